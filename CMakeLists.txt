@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(itasc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+option(ITASC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(ITASC_BUILD_TESTS "Build the test suites" ON)
+option(ITASC_BUILD_BENCHMARKS "Build the benchmark program" ON)
+
+# No -march=native: KDL's Eigen-based types crossing the library boundary need the default ABI.
+add_compile_options(-Wall -Wextra -Wpedantic -Werror)
+# GCC 12 reports false -Wrestrict and -Wmaybe-uninitialized inside std::string and Eigen at -O2 and
+# above (GCC bugs 105329, 105562); they would turn the build red on library code, not ours.
+add_compile_options($<$<CXX_COMPILER_ID:GNU>:-Wno-restrict> $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+if(ITASC_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+  add_compile_definitions(ITASC_SANITIZE=1)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+pkg_check_modules(LUA REQUIRED IMPORTED_TARGET lua5.4)
+pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+pkg_check_modules(KDL REQUIRED IMPORTED_TARGET orocos-kdl)
+# kdl_parser's .pc file drags in ROS packages (pluginlib, rosconsole) it needs no headers of.
+find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+add_library(itasc_kdl_parser INTERFACE)
+target_link_libraries(itasc_kdl_parser INTERFACE ${KDL_PARSER_LIBRARY} PkgConfig::KDL PkgConfig::URDFDOM)
+add_library(KDL::kdl_parser ALIAS itasc_kdl_parser)
+
+# Where the shipped robots, objects and FSM library live, for the binaries and the tests.
+set(ITASC_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+
+# One library target per layer, in the order data flows; a layer's folder owns its CMakeLists.txt.
+set(ITASC_LAYERS core dsl meta model kinematics solver fsm runtime codegen)
+foreach(layer IN LISTS ITASC_LAYERS)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${layer}/CMakeLists.txt")
+    add_subdirectory(src/${layer})
+  endif()
+endforeach()
+add_subdirectory(src/cli)
+
+if(ITASC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ITASC_BUILD_BENCHMARKS AND NOT ITASC_SANITIZE)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,26 @@
+// Reading model files and quoting their lines in diagnostics.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace itasc {
+
+// The whole file, or nullopt when it cannot be read.
+std::optional<std::string> read_file(const std::string& path);
+
+// Line `line` (1-based) of `path`, without its newline; nullopt when absent.
+std::optional<std::string> source_line(const std::string& path, int line);
+
+// Directory part of a path ("" for a bare file name).
+std::string parent_dir(std::string_view path);
+
+// `file://name` resolved relative to `base_dir`; nullopt when `uri` is not a file URI.
+std::optional<std::string> resolve_file_uri(std::string_view uri, std::string_view base_dir);
+
+// The folder that holds the project's shipped robots, objects and FSM library. Taken from
+// $ITASC_HOME when set, else from the source tree the binary was built from.
+std::string data_dir();
+
+}  // namespace itasc

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Configures and builds one flavour: `release` (default, build/) or `sanitize` (build-sanitize/, ASan+UBSan).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+flavour="${1:-release}"
+case "$flavour" in
+  release)  dir=build;          args=(-DCMAKE_BUILD_TYPE=Release) ;;
+  sanitize) dir=build-sanitize; args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DITASC_SANITIZE=ON -DITASC_BUILD_BENCHMARKS=OFF) ;;
+  *) echo "usage: scripts/build.sh [release|sanitize]" >&2; exit 2 ;;
+esac
+jobs="$(nproc)"
+cmake -S . -B "$dir" -G Ninja "${args[@]}" >/dev/null
+cmake --build "$dir" -j "$jobs"

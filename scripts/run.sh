@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# The main job: set up, build, and run the drawer-opening example.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/deps.sh
+scripts/build.sh release
+exec build/itasc check examples/open_drawer/app.lua "$@"

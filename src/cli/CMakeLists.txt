@@ -1,0 +1,9 @@
+# Every src/cli/*.cpp is compiled into the executable, so a command registers itself by existing.
+file(GLOB ITASC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(itasc ${ITASC_CLI_SOURCES})
+foreach(layer IN LISTS ITASC_LAYERS)
+  if(TARGET itasc_${layer})
+    target_link_libraries(itasc PRIVATE itasc_${layer})
+  endif()
+endforeach()
+set_target_properties(itasc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

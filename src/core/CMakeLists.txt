@@ -1,0 +1,6 @@
+add_library(itasc_core
+  diagnostic.cpp
+  source.cpp
+  suggest.cpp)
+target_include_directories(itasc_core PUBLIC ${ITASC_SOURCE_DIR}/include)
+target_compile_definitions(itasc_core PUBLIC ITASC_SOURCE_DIR="${ITASC_SOURCE_DIR}")
