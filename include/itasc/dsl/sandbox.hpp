@@ -1,0 +1,67 @@
+// The Lua sandbox that model files and FSM files run in. A model is code from someone else: no
+// os, io, debug, package, C modules or binary chunks; includes only below the allowed roots; an
+// instruction budget and a memory limit, each ending in one clear diagnostic.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "itasc/core/diagnostic.hpp"
+
+struct lua_State;
+
+namespace itasc::dsl {
+
+struct SandboxLimits {
+  std::uint64_t max_instructions = 100'000'000;  // per run_file / per call through call_protected
+  std::size_t max_memory_bytes = 64u << 20;      // whole state
+  int max_include_depth = 32;
+};
+
+// Why a protected run ended.
+enum class RunStatus : std::uint8_t {
+  Ok,
+  SyntaxError,
+  RuntimeError,
+  InstructionLimit,
+  MemoryLimit,
+  FileNotFound,
+  IncludeOutsideRoot,
+};
+
+class Sandbox {
+ public:
+  // `root_dir` is the model's folder: `include "x.lua"` resolves against the including file's
+  // folder and must stay below one of the roots (this one and those added later).
+  explicit Sandbox(std::string root_dir, SandboxLimits limits = {});
+  ~Sandbox();
+  Sandbox(const Sandbox&) = delete;
+  Sandbox& operator=(const Sandbox&) = delete;
+
+  void add_root(std::string dir);  // e.g. the project's own FSM library folder
+  lua_State* state() { return L_; }
+  const SandboxLimits& limits() const { return limits_; }
+
+  // Runs a file as a chunk, leaving `nresults` values on the stack when Ok. Any failure adds
+  // exactly one diagnostic (with file:line where Lua knows it) to `diags`.
+  RunStatus run_file(const std::string& path, int nresults, Diagnostics& diags);
+
+  // Calls the function on top of the stack below `nargs` arguments with a fresh instruction
+  // budget, as lua_pcall would; any failure adds one diagnostic with `what` as its model path.
+  RunStatus call_protected(int nargs, int nresults, const std::string& what, Diagnostics& diags);
+
+  // The files loaded so far (the model and everything it included), in load order.
+  const std::vector<std::string>& loaded_files() const { return loaded_; }
+
+ private:
+  struct Impl;
+  lua_State* L_ = nullptr;
+  SandboxLimits limits_;
+  std::vector<std::string> roots_;
+  std::vector<std::string> loaded_;
+  Impl* impl_ = nullptr;
+};
+
+}  // namespace itasc::dsl
