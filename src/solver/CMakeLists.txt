@@ -1,0 +1,6 @@
+add_library(itasc_solver
+  problem.cpp
+  common.cpp
+  wdls.cpp
+  hqp.cpp)
+target_link_libraries(itasc_solver PUBLIC itasc_core Eigen3::Eigen)

@@ -1,0 +1,413 @@
+// The problem structure, the joint-bound helper and the WDLS solver against a reference written
+// here from DESIGN.md section 6 with dynamic-size Eigen and JacobiSVD.
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "helpers.hpp"
+
+// The malloc wrapper (linked with -Wl,--wrap=malloc,...): counts calls while a counter is active.
+namespace {
+thread_local std::size_t g_mallocs = 0;
+thread_local int g_malloc_counting = 0;
+}  // namespace
+extern "C" {
+void* __real_malloc(std::size_t);
+void* __real_calloc(std::size_t, std::size_t);
+void* __real_realloc(void*, std::size_t);
+void* __wrap_malloc(std::size_t s) {
+  if (g_malloc_counting > 0) ++g_mallocs;
+  return __real_malloc(s);
+}
+void* __wrap_calloc(std::size_t a, std::size_t b) {
+  if (g_malloc_counting > 0) ++g_mallocs;
+  return __real_calloc(a, b);
+}
+void* __wrap_realloc(void* p, std::size_t s) {
+  if (g_malloc_counting > 0) ++g_mallocs;
+  return __real_realloc(p, s);
+}
+}
+
+namespace itasc::solver::test {
+MallocCounter::MallocCounter() : start_(g_mallocs) { ++g_malloc_counting; }
+MallocCounter::~MallocCounter() { --g_malloc_counting; }
+std::size_t MallocCounter::count() const { return g_mallocs - start_; }
+}  // namespace itasc::solver::test
+
+namespace {
+
+using namespace itasc::solver;
+using namespace itasc::solver::test;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+// ---- reference: DESIGN.md section 6, literally, on the active rows -------------------------
+struct RefLevel {
+  MatrixXd A;
+  VectorXd ydot, weight;
+};
+
+// The n x n formulas in double lose up to 1e-11 through P −= Ap⁺ Ap on rank-deficient levels, so
+// the reference runs the same formulas in long double; the solver must agree to 1e-12.
+VectorXd reference_wdls(const std::vector<RefLevel>& levels, const VectorXd& wq_d, double bound_max) {
+  using T = long double;
+  using M = Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>;
+  using V = Eigen::Matrix<T, Eigen::Dynamic, 1>;
+  const V wq = wq_d.cast<T>();
+  const int n = static_cast<int>(wq.size());
+  const M Lq_inv = wq.cwiseSqrt().cwiseInverse().asDiagonal();
+  M P = M::Identity(n, n);
+  V qdot = V::Zero(n);
+  const T d = T(1) / T(bound_max);
+  for (const RefLevel& l : levels) {
+    const int m = static_cast<int>(l.A.rows());
+    if (m == 0) continue;
+    const M A = l.A.cast<T>();
+    const M Ly = l.weight.cast<T>().cwiseSqrt().asDiagonal();
+    const M Ap = A * P;
+    Eigen::JacobiSVD<M> svd(Ly * Ap * Lq_inv, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const V ydc = l.ydot.cast<T>() - A * qdot;
+    const V& S = svd.singularValues();
+    const int p = std::min(m, n);
+    const T smin = S[p - 1];
+    T lambda = 0;
+    if (smin <= d / 2)
+      lambda = d / 2;
+    else if (smin < d)
+      lambda = std::sqrt(smin * (d - smin));
+    V coef(p);
+    for (int i = 0; i < p; ++i) coef[i] = S[i] / (S[i] * S[i] + lambda * lambda);
+    qdot += Lq_inv * svd.matrixV().leftCols(p) * coef.asDiagonal() *
+            svd.matrixU().leftCols(p).transpose() * Ly * ydc;
+    Eigen::JacobiSVD<M> svd2(Ap, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const V& S2 = svd2.singularValues();
+    V inv = V::Zero(S2.size());
+    for (int i = 0; i < S2.size(); ++i) inv[i] = S2[i] < T(1e-9) ? T(0) : T(1) / S2[i];
+    const int p2 = static_cast<int>(S2.size());
+    const M pinv = svd2.matrixV().leftCols(p2) * inv.asDiagonal() *
+                   svd2.matrixU().leftCols(p2).transpose();
+    P -= pinv * Ap;
+  }
+  return qdot.cast<double>();
+}
+
+// A random equality-only problem (levels 1-4, some rank-deficient, weights random, some blocks
+// inactive or with weight 0) and the matching reference levels (active rows only).
+struct RandomCase {
+  ProblemLayout layout{1, 1};
+  std::unique_ptr<Problem> problem;
+  std::vector<RefLevel> ref;
+};
+
+RandomCase random_equality_case(std::mt19937& rng, bool uniform_joint_weights, bool allow_off) {
+  const int n = uniform_int(rng, 1, 10);
+  const int nl = uniform_int(rng, 1, 4);
+  RandomCase c;
+  c.layout = ProblemLayout(n, nl);
+  for (int k = 0; k < nl; ++k) {
+    const int nb = uniform_int(rng, 1, 2);
+    for (int b = 0; b < nb; ++b)
+      c.layout.add_block("L" + std::to_string(k) + "B" + std::to_string(b), k,
+                         uniform_int(rng, 1, 5), RowKind::Equality);
+  }
+  c.problem = std::make_unique<Problem>(c.layout);
+  Problem& p = *c.problem;
+  for (int j = 0; j < n; ++j)
+    p.joint_weight[j] = uniform_joint_weights ? 1.0 : uniform(rng, 0.2, 5.0);
+  if (uniform_joint_weights && uniform_int(rng, 0, 1)) p.joint_weight.setConstant(2.5);
+  for (int id = 0; id < static_cast<int>(c.layout.blocks().size()); ++id) {
+    const RowBlock& b = c.layout.block(id);
+    const int rank = uniform_int(rng, 0, 3) == 0 ? uniform_int(rng, 0, b.rows - 1) : b.rows;
+    p.A(id) = random_rows(rng, b.rows, n, rank) * uniform(rng, 0.2, 2.0);
+    for (int i = 0; i < b.rows; ++i) p.ydot(id)[i] = uniform(rng, -1.0, 1.0);
+    if (uniform_int(rng, 0, 1))
+      p.weight(id).setConstant(uniform(rng, 0.1, 3.0));
+    else
+      for (int i = 0; i < b.rows; ++i) p.weight(id)[i] = uniform(rng, 0.1, 3.0);
+    if (allow_off && uniform_int(rng, 0, 7) == 0) p.weight(id)[0] = 0.0;
+    if (allow_off && uniform_int(rng, 0, 7) == 0) p.set_active(id, false);
+  }
+  c.ref.resize(static_cast<std::size_t>(nl));
+  for (int k = 0; k < nl; ++k) {
+    const Level& l = p.level(k);
+    std::vector<int> on;
+    for (int i = 0; i < l.A.rows(); ++i)
+      if (l.active[static_cast<std::size_t>(i)]) on.push_back(i);
+    RefLevel& r = c.ref[static_cast<std::size_t>(k)];
+    r.A.resize(static_cast<int>(on.size()), n);
+    r.ydot.resize(static_cast<int>(on.size()));
+    r.weight.resize(static_cast<int>(on.size()));
+    for (std::size_t a = 0; a < on.size(); ++a) {
+      r.A.row(static_cast<int>(a)) = l.A.row(on[a]);
+      r.ydot[static_cast<int>(a)] = l.ydot[on[a]];
+      r.weight[static_cast<int>(a)] = l.weight[on[a]];
+    }
+  }
+  return c;
+}
+
+// ---- problem structure --------------------------------------------------------------------
+
+TEST(ProblemLayout, BlocksGetConsecutiveOffsetsPerLevel) {
+  ProblemLayout layout(8, 2);
+  const int grip = layout.add_block("pull_drawer_handle", 0, 6, RowKind::Equality);
+  const int lim = layout.add_block("elbow_limit", 0, 2, RowKind::Inequality);
+  const int post = layout.add_block("keep_joint_config", 1, 8, RowKind::Equality);
+  EXPECT_EQ(layout.block(grip).offset, 0);
+  EXPECT_EQ(layout.block(lim).offset, 6);
+  EXPECT_EQ(layout.block(post).offset, 0);
+  EXPECT_EQ(layout.rows(0), 8);
+  EXPECT_EQ(layout.rows(1), 8);
+  EXPECT_EQ(layout.total_rows(), 16);
+  EXPECT_EQ(layout.max_rows(), 8);
+  EXPECT_EQ(layout.find("elbow_limit"), lim);
+  EXPECT_FALSE(layout.find("nope").has_value());
+}
+
+TEST(ProblemLayout, SetupErrorsSayExpectedAndGot) {
+  ProblemLayout layout(3, 2);
+  try {
+    layout.add_block("t", 2, 1, RowKind::Equality);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "ProblemLayout::add_block(\"t\"): expected a level in [0, 1], got 2");
+  }
+  try {
+    layout.add_block("t", 0, 0, RowKind::Equality);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "ProblemLayout::add_block(\"t\"): expected at least 1 row, got 0");
+  }
+  layout.add_block("t", 0, 1, RowKind::Equality);
+  EXPECT_THROW(layout.add_block("t", 1, 1, RowKind::Equality), std::invalid_argument);
+  EXPECT_THROW(ProblemLayout(0, 1), std::invalid_argument);
+}
+
+TEST(Problem, BlockViewsWriteInPlaceAndFlagsMirrorRows) {
+  ProblemLayout layout(3, 1);
+  layout.add_block("a", 0, 2, RowKind::Equality);
+  const int b = layout.add_block("b", 0, 1, RowKind::Inequality);
+  Problem p(layout);
+  EXPECT_EQ(p.level(0).kind[2], RowKind::Inequality);
+  EXPECT_TRUE(std::isinf(p.level(0).upper[2]));
+  EXPECT_EQ(p.level(0).weight, VectorXd::Ones(3));
+  p.A(b) << 1, 2, 3;
+  p.upper(b)[0] = 0.5;
+  EXPECT_EQ(p.level(0).A.row(2), Eigen::RowVector3d(1, 2, 3));
+  EXPECT_EQ(p.level(0).upper[2], 0.5);
+  p.set_active(b, false);
+  EXPECT_FALSE(p.active(b));
+  EXPECT_EQ(p.level(0).active[2], 0);
+  EXPECT_EQ(p.level(0).active[0], 1);
+}
+
+TEST(JointBounds, IntersectVelocityAndPositionLimits) {
+  ProblemLayout layout(4, 1);
+  layout.add_block("t", 0, 1, RowKind::Equality);
+  Problem p(layout);
+  JointLimits lim;
+  lim.q_min = VectorXd::Constant(4, -1.0);
+  lim.q_max = VectorXd::Constant(4, 1.0);
+  lim.q_max[3] = std::numeric_limits<double>::infinity();
+  lim.qdot_max = VectorXd::Constant(4, 2.0);
+  lim.margin = 0.1;
+  lim.gain = 0.5;
+  const double dt = 0.01;
+  VectorXd q(4);
+  q << 0.0, 0.895, 1.2, 0.0;  // middle, near the upper limit, beyond it, unbounded above
+  ASSERT_TRUE(set_joint_bounds(p, q, lim, dt).ok());
+  EXPECT_DOUBLE_EQ(p.qdot_min[0], -2.0);
+  EXPECT_DOUBLE_EQ(p.qdot_max[0], 2.0);
+  EXPECT_NEAR(p.qdot_max[1], 0.5 * (1.0 - 0.1 - 0.895) / dt, 1e-12);  // 0.25 rad/s
+  EXPECT_DOUBLE_EQ(p.qdot_min[1], -2.0);
+  // Beyond the upper limit: must move back, at most at the velocity limit.
+  EXPECT_DOUBLE_EQ(p.qdot_max[2], -2.0);
+  EXPECT_DOUBLE_EQ(p.qdot_min[2], -2.0);
+  EXPECT_DOUBLE_EQ(p.qdot_max[3], 2.0);
+  // Margins that overlap never give lower > upper.
+  lim.margin = 1.5;
+  ASSERT_TRUE(set_joint_bounds(p, q, lim, dt).ok());
+  for (int j = 0; j < 4; ++j) EXPECT_LE(p.qdot_min[j], p.qdot_max[j]);
+  Status s = set_joint_bounds(p, q, lim, 0.0);
+  EXPECT_EQ(s.code, StatusCode::InvalidInput);
+  EXPECT_EQ(s.reason, "set_joint_bounds: dt must be > 0");
+  lim.qdot_max.resize(3);
+  EXPECT_EQ(set_joint_bounds(p, q, lim, dt).code, StatusCode::InvalidInput);
+}
+
+// ---- WDLS -----------------------------------------------------------------------------------
+
+TEST(Wdls, MatchesReferenceOnRandomProblemsIncludingRankDeficient) {
+  std::mt19937 rng(20130611);
+  int rank_deficient = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    RandomCase c = random_equality_case(rng, trial % 3 == 0, true);
+    WdlsSolver solver(c.layout);
+    VectorXd qdot(c.layout.joints());
+    const Status s = solver.solve(*c.problem, qdot);
+    ASSERT_TRUE(s.ok()) << s.reason;
+    const VectorXd ref = reference_wdls(c.ref, c.problem->joint_weight, 5.75);
+    ASSERT_LE((qdot - ref).lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, ref.norm()))
+        << "trial " << trial << "\nitasc " << qdot.transpose() << "\nref   " << ref.transpose();
+    for (const RefLevel& l : c.ref) {
+      if (l.A.rows() == 0) continue;
+      Eigen::JacobiSVD<MatrixXd> svd(l.A);
+      if (svd.singularValues().minCoeff() < 1e-9 && l.A.rows() <= l.A.cols()) ++rank_deficient;
+    }
+  }
+  EXPECT_GT(rank_deficient, 100);  // the random cases do exercise the damping and the threshold
+}
+
+TEST(Wdls, MatchesReferenceForOtherBoundMax) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    RandomCase c = random_equality_case(rng, false, false);
+    const double bound_max = uniform(rng, 0.5, 50.0);
+    WdlsSolver solver(c.layout, WdlsOptions{bound_max});
+    VectorXd qdot(c.layout.joints());
+    ASSERT_TRUE(solver.solve(*c.problem, qdot).ok());
+    const VectorXd ref = reference_wdls(c.ref, c.problem->joint_weight, bound_max);
+    ASSERT_LE((qdot - ref).lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, ref.norm()))
+        << "trial " << trial << " bound_max " << bound_max;
+  }
+}
+
+// A lower level never changes what a higher level achieves beyond the 1e-9 threshold of the
+// null-space projector (uniform joint weights: with others the formula's P is not Wq-orthogonal).
+TEST(Wdls, LowerLevelsDoNotChangeHigherOnes) {
+  std::mt19937 rng(42);
+  for (int trial = 0; trial < 300; ++trial) {
+    RandomCase c = random_equality_case(rng, true, false);
+    Problem& p = *c.problem;
+    if (p.levels() < 2) continue;
+    WdlsSolver solver(c.layout);
+    VectorXd full(p.joints()), upto(p.joints());
+    ASSERT_TRUE(solver.solve(p, full).ok());
+    const int keep = uniform_int(rng, 0, p.levels() - 2);
+    for (int id = 0; id < static_cast<int>(c.layout.blocks().size()); ++id)
+      if (c.layout.block(id).level > keep) p.set_active(id, false);
+    ASSERT_TRUE(solver.solve(p, upto).ok());
+    for (int k = 0; k <= keep; ++k) {
+      const MatrixXd& A = p.level(k).A;
+      EXPECT_LE((A * full - A * upto).lpNorm<Eigen::Infinity>(), 1e-8 * (1.0 + upto.norm()))
+          << "trial " << trial << " level " << k;
+    }
+  }
+}
+
+// Per level ‖Lq Δq̇‖ <= bound_max ‖Ly ẏc‖: what bound_max means, also at singularities.
+TEST(Wdls, VelocityBoundedBySingularityDamping) {
+  ProblemLayout layout(3, 1);
+  const int t = layout.add_block("t", 0, 2, RowKind::Equality);
+  Problem p(layout);
+  WdlsSolver solver(layout);
+  VectorXd qdot(3);
+  for (double eps : {1e-1, 1e-3, 1e-6, 1e-12, 0.0}) {
+    p.A(t) << 1, 0, 0, 0, eps, 0;  // second row degenerates
+    p.ydot(t) << 0.0, 1.0;
+    ASSERT_TRUE(solver.solve(p, qdot).ok());
+    EXPECT_LE(qdot.norm(), 5.75 * 1.0 + 1e-12) << eps;
+    const double d = 1.0 / 5.75;
+    EXPECT_DOUBLE_EQ(solver.report().levels[0].sigma_min, eps);
+    EXPECT_DOUBLE_EQ(solver.report().levels[0].damping,
+                     eps <= d / 2 ? d / 2 : (eps < d ? std::sqrt(eps * (d - eps)) : 0.0));
+  }
+  p.A(t) << 1, 0, 0, 0, 1, 0;  // regular: exact solution, no damping
+  ASSERT_TRUE(solver.solve(p, qdot).ok());
+  EXPECT_NEAR(qdot[1], 1.0, 1e-15);
+  EXPECT_EQ(solver.report().levels[0].damping, 0.0);
+}
+
+TEST(Wdls, InequalityRowsAreReportedNotSupported) {
+  ProblemLayout layout(3, 2);
+  layout.add_block("task", 0, 2, RowKind::Equality);
+  const int lim = layout.add_block("limit", 1, 1, RowKind::Inequality);
+  Problem p(layout);
+  WdlsSolver solver(layout);
+  VectorXd qdot = VectorXd::Ones(3);
+  Status s = solver.solve(p, qdot);
+  EXPECT_EQ(s.code, StatusCode::NotSupported);
+  EXPECT_EQ(s.level, 1);
+  EXPECT_EQ(s.reason,
+            "iTaSC::WDLSPriorVelSolver handles equality rows only; this level has active inequality "
+            "rows (use itasc::HQPVelSolver, or switch their block off)");
+  EXPECT_EQ(qdot, VectorXd::Zero(3));
+  p.set_active(lim, false);
+  EXPECT_TRUE(solver.solve(p, qdot).ok());
+}
+
+TEST(Wdls, InvalidInputIsAStatus) {
+  ProblemLayout layout(2, 1);
+  const int t = layout.add_block("task", 0, 1, RowKind::Equality);
+  Problem p(layout);
+  WdlsSolver solver(layout);
+  VectorXd qdot(2);
+  p.joint_weight[1] = 0.0;
+  EXPECT_EQ(solver.solve(p, qdot).code, StatusCode::InvalidInput);
+  EXPECT_EQ(solver.solve(p, qdot).reason, "every joint weight must be finite and > 0");
+  p.joint_weight[1] = 1.0;
+  p.weight(t)[0] = -1.0;
+  EXPECT_EQ(solver.solve(p, qdot).code, StatusCode::InvalidInput);
+  p.weight(t)[0] = 1.0;
+  VectorXd wrong(3);
+  EXPECT_EQ(solver.solve(p, wrong).reason, "qdot must have one entry per joint");
+  EXPECT_EQ(to_string(StatusCode::InfeasibleAtLevel), "infeasible at level");
+}
+
+TEST(Wdls, ReportsResidualsAndFreedom) {
+  ProblemLayout layout(3, 2);
+  const int a = layout.add_block("a", 0, 2, RowKind::Equality);
+  const int b = layout.add_block("b", 1, 3, RowKind::Equality);
+  Problem p(layout);
+  p.A(a) << 1, 0, 0, 0, 1, 0;
+  p.ydot(a) << 0.1, 0.2;
+  p.A(b).setIdentity();
+  p.ydot(b) << 1, 1, 1;
+  WdlsSolver solver(layout);
+  VectorXd qdot(3);
+  ASSERT_TRUE(solver.solve(p, qdot).ok());
+  const Report& r = solver.report();
+  EXPECT_NEAR(qdot[0], 0.1, 1e-15);
+  EXPECT_NEAR(qdot[1], 0.2, 1e-15);
+  // Ly A P Lq⁻¹ of the posture level has singular values (1, 0, 0): σ_min = 0, so the rule damps
+  // it with λ = d / 2 (as the original iTaSC does).
+  const double lambda = 0.5 / 5.75;
+  EXPECT_EQ(r.levels[1].damping, lambda);
+  EXPECT_NEAR(qdot[2], 1.0 / (1.0 + lambda * lambda), 1e-15);
+  EXPECT_EQ(r.levels[0].dof_available, 3);
+  EXPECT_EQ(r.levels[1].dof_available, 1);
+  EXPECT_NEAR(r.levels[0].residual_norm, 0.0, 1e-15);
+  // The posture level is sacrificed on the two joints the task owns.
+  EXPECT_NEAR(r.levels[1].residual_norm, std::hypot(0.9, 0.8, 1.0 - qdot[2]), 1e-14);
+  EXPECT_NEAR(r.levels[1].residual_norm_before, std::hypot(0.9, 0.8, 1.0), 1e-14);
+  EXPECT_NEAR(r.levels[1].residual[0], -0.9, 1e-15);
+  EXPECT_EQ(r.levels[1].state[0], RowState::Equality);
+}
+
+TEST(Wdls, SolveAllocatesNothing) {
+  std::mt19937 rng(3);
+  for (int trial = 0; trial < 20; ++trial) {
+    RandomCase c = random_equality_case(rng, trial % 2 == 0, true);
+    WdlsSolver solver(c.layout);
+    VectorXd qdot(c.layout.joints());
+    solver.solve(*c.problem, qdot);
+    c.problem->level(0).A *= 0.5;
+    const std::size_t n = allocations_during([&] { solver.solve(*c.problem, qdot); });
+    EXPECT_EQ(n, 0u) << "trial " << trial;
+  }
+}
+
+TEST(Solvers, RegistryKnowsBothTypes) {
+  ProblemLayout layout(2, 1);
+  layout.add_block("t", 0, 1, RowKind::Equality);
+  EXPECT_EQ(make_solver("iTaSC::WDLSPriorVelSolver", layout)->type(), "iTaSC::WDLSPriorVelSolver");
+  EXPECT_EQ(make_solver("itasc::HQPVelSolver", layout)->type(), "itasc::HQPVelSolver");
+  EXPECT_EQ(make_solver("iTaSC::Nope", layout), nullptr);
+  EXPECT_EQ(solver_types().size(), 2u);
+}
+
+}  // namespace
