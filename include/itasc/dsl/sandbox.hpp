@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "itasc/core/diagnostic.hpp"
@@ -15,8 +16,8 @@ struct lua_State;
 namespace itasc::dsl {
 
 struct SandboxLimits {
-  std::uint64_t max_instructions = 100'000'000;  // per run_file / per call through call_protected
-  std::size_t max_memory_bytes = 64u << 20;      // whole state
+  std::uint64_t max_instructions = 10'000'000;  // per run_file / call_protected / reset_budget
+  std::size_t max_memory_bytes = 64u << 20;     // whole state
   int max_include_depth = 32;
 };
 
@@ -30,6 +31,8 @@ enum class RunStatus : std::uint8_t {
   FileNotFound,
   IncludeOutsideRoot,
 };
+
+std::string_view run_status_name(RunStatus s);
 
 class Sandbox {
  public:
@@ -45,23 +48,37 @@ class Sandbox {
   const SandboxLimits& limits() const { return limits_; }
 
   // Runs a file as a chunk, leaving `nresults` values on the stack when Ok. Any failure adds
-  // exactly one diagnostic (with file:line where Lua knows it) to `diags`.
-  RunStatus run_file(const std::string& path, int nresults, Diagnostics& diags);
+  // exactly one diagnostic (with file:line where Lua knows it, `what` as its model path) to
+  // `diags` and leaves nothing on the stack. `path` is kept as written, for messages.
+  RunStatus run_file(const std::string& path, int nresults, Diagnostics& diags,
+                     const std::string& what = "");
 
   // Calls the function on top of the stack below `nargs` arguments with a fresh instruction
   // budget, as lua_pcall would; any failure adds one diagnostic with `what` as its model path.
   RunStatus call_protected(int nargs, int nresults, const std::string& what, Diagnostics& diags);
 
+  // A fresh instruction budget, for callers that resume coroutines themselves. After a resume
+  // that failed, `limit_status()` tells whether a limit (not the script) ended it.
+  void reset_budget();
+  RunStatus limit_status() const;
+
+  // Turns the error object on top of the stack (from a failed pcall/resume) into one diagnostic,
+  // and pops it. `status` is the Lua status code the failure returned.
+  RunStatus report_error(int status, const std::string& what, Diagnostics& diags);
+
   // The files loaded so far (the model and everything it included), in load order.
   const std::vector<std::string>& loaded_files() const { return loaded_; }
 
- private:
   struct Impl;
+
+ private:
   lua_State* L_ = nullptr;
   SandboxLimits limits_;
-  std::vector<std::string> roots_;
-  std::vector<std::string> loaded_;
   Impl* impl_ = nullptr;
+  std::vector<std::string> roots_;  // canonical
+  std::vector<std::string> loaded_;
+
+  friend struct SandboxAccess;
 };
 
 }  // namespace itasc::dsl

@@ -1,0 +1,2 @@
+local part = include "sub/part.lua"
+return part.value + 1

@@ -1,0 +1,1 @@
+return include "include_self.lua"

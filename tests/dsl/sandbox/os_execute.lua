@@ -1,0 +1,4 @@
+return Application {
+  name = "x",
+  run = os.execute("echo pwned")
+}

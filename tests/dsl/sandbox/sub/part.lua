@@ -1,0 +1,1 @@
+return { value = include("leaf.lua") }

@@ -1,0 +1,4 @@
+return {
+  name = "a"
+  uri = "b"
+}

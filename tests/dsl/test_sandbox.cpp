@@ -1,0 +1,208 @@
+#include <gtest/gtest.h>
+
+#include <lua.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+#include "itasc/dsl/sandbox.hpp"
+
+namespace itasc::dsl {
+namespace {
+
+const std::string kDir = "tests/dsl/sandbox";
+
+struct Outcome {
+  RunStatus status;
+  Diagnostics diags;
+  double seconds;
+};
+
+Outcome run(const std::string& file, SandboxLimits limits = {}) {
+  Sandbox sb(kDir, limits);
+  Outcome o{};
+  const auto t0 = std::chrono::steady_clock::now();
+  o.status = sb.run_file(kDir + "/" + file, 1, o.diags, "app");
+  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return o;
+}
+
+// One diagnostic, and it came quickly: a hostile model never hangs the tool.
+void expect_one(const Outcome& o, RunStatus status, const std::string& line) {
+  EXPECT_EQ(o.status, status) << run_status_name(o.status);
+  ASSERT_EQ(o.diags.size(), 1u);
+  EXPECT_EQ(format_line(o.diags.items()[0]), line);
+  EXPECT_LT(o.seconds, 1.0);
+}
+
+TEST(Sandbox, InfiniteLoopEndsAtTheInstructionLimit) {
+  const Outcome o = run("infinite_loop.lua");
+  expect_one(o, RunStatus::InstructionLimit,
+             "tests/dsl/sandbox/infinite_loop.lua:3: err@ app: instruction limit of 10000000 "
+             "exceeded (an endless loop?)");
+  EXPECT_NE(o.diags.items()[0].help.find("--max-instructions"), std::string::npos);
+}
+
+TEST(Sandbox, PcallCannotSwallowTheInstructionLimit) {
+  const Outcome o = run("pcall_loop.lua");
+  expect_one(o, RunStatus::InstructionLimit,
+             "tests/dsl/sandbox/pcall_loop.lua:2: err@ app: instruction limit of 10000000 "
+             "exceeded (an endless loop?)");
+}
+
+TEST(Sandbox, InstructionLimitIsConfigurable) {
+  SandboxLimits small;
+  small.max_instructions = 50'000;
+  const Outcome o = run("infinite_loop.lua", small);
+  expect_one(o, RunStatus::InstructionLimit,
+             "tests/dsl/sandbox/infinite_loop.lua:3: err@ app: instruction limit of 50000 exceeded "
+             "(an endless loop?)");
+}
+
+TEST(Sandbox, MemoryBombEndsAtTheMemoryLimit) {
+  const Outcome o = run("memory_bomb.lua");
+  expect_one(o, RunStatus::MemoryLimit,
+             "tests/dsl/sandbox/memory_bomb.lua:4: err@ app: memory limit of 64 MiB exceeded");
+}
+
+TEST(Sandbox, MemoryLimitIsConfigurable) {
+  SandboxLimits small;
+  small.max_memory_bytes = 8u << 20;
+  const Outcome o = run("memory_bomb.lua", small);
+  expect_one(o, RunStatus::MemoryLimit,
+             "tests/dsl/sandbox/memory_bomb.lua:4: err@ app: memory limit of 8 MiB exceeded");
+}
+
+TEST(Sandbox, OneHugeAllocationNamesTheFile) {
+  expect_one(run("memory_one_huge.lua"), RunStatus::MemoryLimit,
+             "tests/dsl/sandbox/memory_one_huge.lua: err@ app: memory limit of 64 MiB exceeded");
+}
+
+TEST(Sandbox, DeepRecursionIsAStackOverflow) {
+  const Outcome o = run("deep_recursion.lua");
+  EXPECT_EQ(o.status, RunStatus::RuntimeError);
+  ASSERT_EQ(o.diags.size(), 1u);
+  EXPECT_EQ(format_line(o.diags.items()[0]),
+            "tests/dsl/sandbox/deep_recursion.lua:2: err@ app: stack overflow");
+  EXPECT_EQ(o.diags.items()[0].help, "a recursion without end?");
+  EXPECT_LT(o.seconds, 1.0);
+}
+
+TEST(Sandbox, OsExecuteIsRefusedWithAReason) {
+  expect_one(run("os_execute.lua"), RunStatus::RuntimeError,
+             "tests/dsl/sandbox/os_execute.lua:3: err@ app: os.execute is not available in a "
+             "model: models run in a sandbox without os, io, debug and package");
+}
+
+TEST(Sandbox, IoIsRefused) {
+  expect_one(run("io_open.lua"), RunStatus::RuntimeError,
+             "tests/dsl/sandbox/io_open.lua:1: err@ app: io.open is not available in a model: "
+             "models run in a sandbox without os, io, debug and package");
+}
+
+TEST(Sandbox, RequireIsRefused) {
+  expect_one(run("require.lua"), RunStatus::RuntimeError,
+             "tests/dsl/sandbox/require.lua:1: err@ app: require is not available in a model: "
+             "models run in a sandbox (use include 'file.lua' to split a model over files)");
+}
+
+TEST(Sandbox, BinaryChunksAreRefused) {
+  expect_one(run("load_binary.lua"), RunStatus::RuntimeError,
+             "tests/dsl/sandbox/load_binary.lua:1: err@ app: binary chunks are not allowed in a "
+             "model");
+}
+
+TEST(Sandbox, BinaryChunkFileIsRefused) {
+  const std::string path = kDir + "/generated_binary.luac";
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << "\x1bLuaT" << std::string(20, '\0');
+  }
+  const Outcome o = run("generated_binary.luac");
+  std::remove(path.c_str());
+  EXPECT_EQ(o.status, RunStatus::SyntaxError);
+  ASSERT_EQ(o.diags.size(), 1u);
+  EXPECT_NE(o.diags.items()[0].message.find("binary chunk"), std::string::npos)
+      << o.diags.items()[0].message;
+}
+
+TEST(Sandbox, StringDumpIsGone) {
+  Sandbox sb(kDir);
+  lua_getglobal(sb.state(), "string");
+  lua_getfield(sb.state(), -1, "dump");
+  EXPECT_TRUE(lua_isnil(sb.state(), -1));
+}
+
+TEST(Sandbox, IncludeOutsideTheModelFolderIsRefused) {
+  expect_one(run("include_outside.lua"), RunStatus::IncludeOutsideRoot,
+             "tests/dsl/sandbox/include_outside.lua:1: err@ app: include of "
+             "'../../../../etc/passwd' outside the model's folder is not allowed");
+}
+
+TEST(Sandbox, IncludeIsRelativeToTheIncludingFile) {
+  Sandbox sb(kDir);
+  Diagnostics diags;
+  ASSERT_EQ(sb.run_file(kDir + "/include_ok.lua", 1, diags, "app"), RunStatus::Ok);
+  EXPECT_TRUE(diags.empty());
+  EXPECT_EQ(lua_tointeger(sb.state(), -1), 42);
+  EXPECT_EQ(sb.loaded_files(),
+            (std::vector<std::string>{kDir + "/include_ok.lua", kDir + "/sub/part.lua",
+                                      kDir + "/sub/leaf.lua"}));
+}
+
+TEST(Sandbox, IncludeOfAMissingFile) {
+  expect_one(run("include_missing.lua"), RunStatus::FileNotFound,
+             "tests/dsl/sandbox/include_missing.lua:1: err@ app: cannot include "
+             "'tests/dsl/sandbox/missing.lua': no such file");
+}
+
+TEST(Sandbox, IncludeCycleEnds) {
+  const Outcome o = run("include_self.lua");
+  EXPECT_EQ(o.status, RunStatus::RuntimeError);
+  ASSERT_EQ(o.diags.size(), 1u);
+  EXPECT_EQ(format_line(o.diags.items()[0]),
+            "tests/dsl/sandbox/include_self.lua:1: err@ app: includes nested deeper than 32 (does "
+            "'include_self.lua' include itself?)");
+}
+
+TEST(Sandbox, SyntaxErrorHasFileAndLine) {
+  expect_one(run("syntax_error.lua"), RunStatus::SyntaxError,
+             "tests/dsl/sandbox/syntax_error.lua:3: err@ app: syntax error: '}' expected (to close "
+             "'{' at line 1) near 'uri'");
+}
+
+TEST(Sandbox, MissingFile) {
+  expect_one(run("no_such_file.lua"), RunStatus::FileNotFound,
+             "tests/dsl/sandbox/no_such_file.lua: err@ app: cannot read file "
+             "'tests/dsl/sandbox/no_such_file.lua'");
+}
+
+TEST(Sandbox, CallProtectedReportsWhereAnActionFailed) {
+  Sandbox sb(kDir);
+  Diagnostics diags;
+  ASSERT_EQ(sb.run_file(kDir + "/action_error.lua", 1, diags, "fsm"), RunStatus::Ok);
+  EXPECT_EQ(sb.call_protected(0, 0, "root.reach.entry", diags), RunStatus::RuntimeError);
+  ASSERT_EQ(diags.size(), 1u);
+  EXPECT_EQ(format_line(diags.items()[0]),
+            "tests/dsl/sandbox/action_error.lua:2: err@ root.reach.entry: bad value 3");
+  EXPECT_EQ(lua_gettop(sb.state()), 0);
+}
+
+TEST(Sandbox, EveryCallGetsAFreshBudget) {
+  Sandbox sb(kDir, SandboxLimits{200'000, 64u << 20, 32});
+  Diagnostics diags;
+  // Each call runs ~100k instructions: under the budget one at a time, over it together.
+  luaL_loadstring(sb.state(), "return function() local s = 0 for i = 1, 30000 do s = s + i end return s end");
+  ASSERT_EQ(lua_pcall(sb.state(), 0, 1, 0), LUA_OK);
+  for (int i = 0; i < 5; ++i) {
+    lua_pushvalue(sb.state(), -1);
+    ASSERT_EQ(sb.call_protected(0, 1, "f", diags), RunStatus::Ok) << i;
+    lua_pop(sb.state(), 1);
+  }
+  EXPECT_TRUE(diags.empty());
+}
+
+}  // namespace
+}  // namespace itasc::dsl
