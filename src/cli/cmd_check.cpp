@@ -18,8 +18,8 @@ constexpr std::string_view kUsageText =
     "The text form ends with a summary line \"N errors, M warnings\"; everything goes to stdout.\n"
     "\n"
     "  --format text|json      output form (default text)\n"
-    "  --max-instructions N    Lua instruction budget of the model (default 100000000)\n"
-    "  --max-memory MB         Lua memory limit in MiB (default 64)\n"
+    "  --max-instructions N    Lua instruction budget of the model (default 10000000)\n"
+    "  --max-memory MB         Lua memory limit in MiB (default 16)\n"
     "\n"
     "exit status: 0 no error (warnings allowed), 1 model errors, 2 usage or unreadable file\n";
 

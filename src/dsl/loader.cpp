@@ -84,9 +84,19 @@ class Converter {
 
   bool failed() const { return failed_; }
 
-  Value convert(int idx, int depth) {
+  Value convert(int idx, int depth) { return convert(idx, depth, SourceRegion{}); }
+
+  // `outer`: the nearest enclosing constructor call, for messages about plain tables.
+  Value convert(int idx, int depth, const SourceRegion& outer) {
     idx = lua_absindex(L_, idx);
     Value v;
+    // Counted as copied: a table shared many times is copied as often, so a small Lua state can
+    // stand for a huge tree.
+    if (++nodes_ > kMaxNodes) {
+      fail("the model has more than " + std::to_string(kMaxNodes) + " values", outer,
+           "a model is a few hundred values; is a table shared in many places?");
+      return v;
+    }
     switch (lua_type(L_, idx)) {
       case LUA_TNIL: v.kind = ValueKind::Nil; break;
       case LUA_TBOOLEAN:
@@ -105,7 +115,7 @@ class Converter {
         v.string.assign(s, len);
         break;
       }
-      case LUA_TTABLE: convert_table(idx, depth, v); break;
+      case LUA_TTABLE: convert_table(idx, depth, outer, v); break;
       case LUA_TFUNCTION: v.kind = ValueKind::Function; break;
       default: v.kind = ValueKind::Other; break;
     }
@@ -113,12 +123,12 @@ class Converter {
   }
 
  private:
-  void fail(const std::string& message, const SourceRegion& where) {
-    if (!failed_) diags_.error("app", message, where);
+  void fail(const std::string& message, const SourceRegion& where, std::string help = {}) {
+    if (!failed_) diags_.error("app", message, where, std::move(help));
     failed_ = true;
   }
 
-  void convert_table(int idx, int depth, Value& v) {
+  void convert_table(int idx, int depth, const SourceRegion& outer, Value& v) {
     v.kind = ValueKind::Table;
     const void* self = lua_topointer(L_, idx);
     const Origin* origin = nullptr;
@@ -128,24 +138,22 @@ class Converter {
       if (!origin->file.empty()) v.where = {origin->file, origin->line, 0};
     }
     if (failed_) return;
+    const SourceRegion here = located(v.where) ? v.where : outer;
     if (on_path_.count(self) != 0) {
-      fail("the model contains a table that contains itself", v.where);
+      fail("the model contains a table that contains itself", here,
+           "a model is a tree: build each table once, or copy it");
       return;
     }
     if (depth > kMaxDepth || lua_checkstack(L_, 8) == 0) {
       fail("the model is nested too deeply (more than " + std::to_string(kMaxDepth) + " levels)",
-           v.where);
-      return;
-    }
-    if (++nodes_ > kMaxNodes) {
-      fail("the model has more than " + std::to_string(kMaxNodes) + " values", v.where);
+           here);
       return;
     }
     on_path_.insert(self);
     const lua_Integer n = static_cast<lua_Integer>(lua_rawlen(L_, idx));
     for (lua_Integer i = 1; i <= n && !failed_; ++i) {
       lua_rawgeti(L_, idx, i);
-      v.array.push_back(convert(-1, depth + 1));
+      v.array.push_back(convert(-1, depth + 1, here));
       lua_pop(L_, 1);
     }
     lua_pushnil(L_);
@@ -170,7 +178,7 @@ class Converter {
         case LUA_TBOOLEAN: key = lua_toboolean(L_, -2) ? "[true]" : "[false]"; break;
         default: key = std::string("[") + lua_typename(L_, lua_type(L_, -2)) + "]"; break;
       }
-      if (!skip) v.fields.push_back(Field{std::move(key), {}, convert(-1, depth + 1)});
+      if (!skip) v.fields.push_back(Field{std::move(key), {}, convert(-1, depth + 1, here)});
       lua_pop(L_, 1);
     }
     if (failed_) lua_settop(L_, idx);
@@ -228,7 +236,7 @@ class Converter {
   }
 
   static constexpr int kMaxDepth = 200;
-  static constexpr std::size_t kMaxNodes = 1'000'000;
+  static constexpr std::size_t kMaxNodes = 200'000;
 
   lua_State* L_;
   const Recorder& rec_;
@@ -293,7 +301,7 @@ std::optional<LoadResult> load_model(const std::string& path, const LoadOptions&
   if (sandbox.call_protected(1, 0, "app", diags) != RunStatus::Ok) return std::nullopt;
 
   const int base = lua_gettop(L);
-  if (sandbox.run_file(path, 1, diags) != RunStatus::Ok) return std::nullopt;
+  if (sandbox.run_file(path, 1, diags, "app") != RunStatus::Ok) return std::nullopt;
   LoadResult result;
   result.files = sandbox.loaded_files();
   if (!lua_istable(L, -1)) {

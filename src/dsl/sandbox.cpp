@@ -241,7 +241,11 @@ struct SandboxAccess {
       }
     }
     if (error[0] != '\0') return luaL_error(L, "%s", error);
-    if (st != LUA_OK) return lua_error(L);  // syntax error: its message has file:line already
+    if (st != LUA_OK) {
+      // A syntax error in the included file: its message has file:line already.
+      if (st == LUA_ERRSYNTAX) impl->include_status = RunStatus::SyntaxError;
+      return lua_error(L);
+    }
     ++impl->include_depth;
     lua_callk(L, 0, LUA_MULTRET, 0, nullptr);
     --impl->include_depth;
@@ -390,8 +394,9 @@ RunStatus Sandbox::report_error(int status, const std::string& what, Diagnostics
     } else if (!where.known() && !impl_->current_file.empty()) {
       where = {impl_->current_file, 0, 0};
     }
-    help = "if the model really needs more, raise the limit with --max-memory";
-  } else if (status == LUA_ERRSYNTAX) {
+    help = "a recursion or a table that grows without end? If the model really needs more, "
+           "raise the limit with --max-memory";
+  } else if (status == LUA_ERRSYNTAX || impl_->include_status == RunStatus::SyntaxError) {
     rs = RunStatus::SyntaxError;
     message = "syntax error: " + message;
   } else if (impl_->include_status != RunStatus::Ok) {

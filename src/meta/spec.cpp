@@ -11,6 +11,12 @@ namespace {
 using dsl::Value;
 using dsl::ValueKind;
 
+// "a Task", "an Object".
+std::string a(std::string_view word) {
+  const bool vowel = !word.empty() && std::string_view("AEIOUaeiou").find(word[0]) != std::string_view::npos;
+  return std::string(vowel ? "an " : "a ") + std::string(word);
+}
+
 std::string bound(double b) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.14g", b);
@@ -190,13 +196,12 @@ class ObjectSpec final : public TableSpec {
 
   bool check(const Value& v, const std::string& path, Diagnostics& d) const override {
     if (!v.is_table()) {
-      d.error(path, "not a " + cls_ + " but a " + std::string(v.type_name()), v.where,
+      d.error(path, "not " + a(cls_) + " but a " + std::string(v.type_name()), v.where,
               "write " + cls_ + "{...}");
       return false;
     }
     if (v.cls != cls_) {
-      d.error(path,
-              "not a " + cls_ + " but a " + (v.cls.empty() ? std::string("plain table") : v.cls),
+      d.error(path, "not " + a(cls_) + " but " + (v.cls.empty() ? std::string("a plain table") : a(v.cls)),
               v.where, "write " + cls_ + "{...}");
       return false;
     }

@@ -33,6 +33,12 @@ struct Entity {
   std::string path;
 };
 
+std::string article(std::string_view word) {
+  const bool vowel =
+      !word.empty() && std::string_view("AEIOUaeiou").find(word[0]) != std::string_view::npos;
+  return std::string(vowel ? "an " : "a ") + std::string(word);
+}
+
 std::string at(const SourceRegion& r) {
   return r.known() ? r.file + (r.line > 0 ? ":" + std::to_string(r.line) : "") : "?";
 }
@@ -122,7 +128,7 @@ class Checker {
     if (help.empty()) {
       for (const Entity& e : all_) {
         if (e.name == name) {
-          help = "'" + name + "' is a " + e.cls + ", not a " + expected_cls;
+          help = "'" + name + "' is " + article(e.cls) + ", not " + article(expected_cls);
           break;
         }
       }
@@ -183,7 +189,9 @@ class Checker {
     }
     scene_resolved_ = d_.count(Severity::Error) == before;
     for (const Value& s : entries(itasc_.get("task_settings"))) {
+      const std::size_t n = d_.count(Severity::Error);
       ref(s, "task", "TaskSetting", tasks_, "Task");
+      if (d_.count(Severity::Error) != n) settings_resolved_ = false;
       frame_ref(s, "o1");
       frame_ref(s, "o2");
       ref(s, "robot", "TaskSetting", robots_, "Robot");
@@ -307,7 +315,8 @@ class Checker {
         break;
       }
     }
-    for (std::size_t i = 0; i < tasks.size(); ++i) {
+    // After a misspelled TaskSetting.task the task it meant has none: said already.
+    for (std::size_t i = 0; i < tasks.size() && settings_resolved_; ++i) {
       const std::string name = str(tasks[i], "name");
       if (setting_of.count(name) != 0) continue;
       d_.error(index("app.itasc.tasks", i), "task '" + name + "' has no TaskSetting",
@@ -324,7 +333,7 @@ class Checker {
       const Value& e = scene[i];
       const bool is_robot = e.get("robot") != nullptr;
       const std::string name = str(e, is_robot ? "robot" : "object");
-      auto [it, fresh] = placed.emplace(name, i);
+      auto [it, fresh] = placed.emplace((is_robot ? "robot " : "object ") + name, i);
       if (!fresh) {
         d_.error(index("app.itasc.scene", i), "'" + name + "' is placed in the scene twice",
                  e.where, "the first SceneElement is at " + at(scene[it->second].where));
@@ -332,7 +341,7 @@ class Checker {
     }
     auto need = [&](const std::vector<Entity>& es, const char* field) {
       for (const Entity& e : es) {
-        if (placed.count(e.name) != 0) continue;
+        if (placed.count(std::string(field) + " " + e.name) != 0) continue;
         d_.error(e.path, e.cls + " '" + e.name + "' has no place in the scene", e.where,
                  "add SceneElement{" + std::string(field) + " = \"" + e.name +
                      "\", location = Frame{...}} to app.itasc.scene");
@@ -351,6 +360,7 @@ class Checker {
   Diagnostics& d_;
   std::vector<Entity> all_, robots_, objects_, tasks_;
   bool scene_resolved_ = true;
+  bool settings_resolved_ = true;
 };
 
 // ---- compile ---------------------------------------------------------------------------------

@@ -17,8 +17,16 @@ namespace itasc::dsl {
 // The constructor globals, in the paper's order (iTaSC is an alias of iTASC).
 const std::vector<std::string>& constructor_names();
 
+// A model is a few kilobytes of tables: 16 MiB leaves ample room and lets a memory bomb end in
+// a fraction of a second (filling fresh pages is what takes the time).
+inline SandboxLimits model_limits() {
+  SandboxLimits l;
+  l.max_memory_bytes = std::size_t{16} << 20;
+  return l;
+}
+
 struct LoadOptions {
-  SandboxLimits limits;
+  SandboxLimits limits = model_limits();
   std::vector<std::string> extra_roots;  // folders besides the model's own that include may read
 };
 

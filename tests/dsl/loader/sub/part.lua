@@ -1,0 +1,2 @@
+part_value = Task{
+  name = "included"}

@@ -1,0 +1,1 @@
+itasc_add_test(test_model SOURCES test_model.cpp test_corpus.cpp LIBS itasc_model)

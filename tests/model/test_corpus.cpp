@@ -1,0 +1,163 @@
+// The corpus of invalid (and a few valid) models: each tests/corpus/<case>/app.lua is checked by
+// the real `itasc check`, and its output must be exactly tests/corpus/<case>/expected.txt (and
+// expected.json where present). ITASC_UPDATE_GOLDEN=1 rewrites the goldens instead: review every
+// line of the diff before committing them.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "itasc/core/source.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ItascRun {
+  std::string out;
+  int status = -1;
+  double seconds = 0;
+};
+
+ItascRun run_itasc(const std::string& args) {
+  const char* bin = std::getenv("ITASC_BINARY");
+  ItascRun r;
+  if (bin == nullptr) return r;
+  const auto t0 = std::chrono::steady_clock::now();
+  FILE* p = popen((std::string(bin) + " " + args + " 2>/dev/null").c_str(), "r");
+  if (p == nullptr) return r;
+  char buf[4096];
+  std::size_t n = 0;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  const int st = pclose(p);
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::vector<std::string> cases(const char* with_file = "app.lua") {
+  std::vector<std::string> out;
+  const fs::path dir = fs::path(ITASC_SOURCE_DIR) / "tests" / "corpus";
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.is_directory() && fs::exists(e.path() / with_file)) {
+      out.push_back(e.path().filename().string());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+bool update_goldens() {
+  const char* u = std::getenv("ITASC_UPDATE_GOLDEN");
+  return u != nullptr && std::string(u) == "1";
+}
+
+class Corpus : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    fs::current_path(ITASC_SOURCE_DIR);
+    ASSERT_NE(std::getenv("ITASC_BINARY"), nullptr) << "ITASC_BINARY is not set";
+  }
+
+  void compare(const std::string& golden, const std::string& args) {
+    const ItascRun r = run_itasc(args);
+    if (update_goldens()) {
+      std::ofstream(golden, std::ios::binary) << r.out;
+      return;
+    }
+    const auto expected = itasc::read_file(golden);
+    ASSERT_TRUE(expected.has_value()) << "no golden " << golden;
+    EXPECT_EQ(r.out, *expected) << "itasc " << args;
+    // Exit status 1 exactly when the golden reports an error.
+    const bool errors = expected->find("err@") != std::string::npos ||
+                        expected->find("\"severity\":\"err\"") != std::string::npos;
+    EXPECT_EQ(r.status, errors ? 1 : 0) << "itasc " << args;
+    // Hostile models included: every case ends well within a second.
+    EXPECT_LT(r.seconds, 1.0) << "itasc " << args;
+  }
+};
+
+TEST_P(Corpus, TextOutputMatchesGolden) {
+  const std::string dir = "tests/corpus/" + GetParam();
+  compare(dir + "/expected.txt", "check " + dir + "/app.lua");
+}
+
+class CorpusJson : public Corpus {};
+
+TEST_P(CorpusJson, JsonOutputMatchesGolden) {
+  const std::string dir = "tests/corpus/" + GetParam();
+  compare(dir + "/expected.json", "check --format json " + dir + "/app.lua");
+}
+
+const auto kName = [](const ::testing::TestParamInfo<std::string>& i) { return i.param; };
+INSTANTIATE_TEST_SUITE_P(Cases, Corpus, ::testing::ValuesIn(cases()), kName);
+INSTANTIATE_TEST_SUITE_P(Cases, CorpusJson, ::testing::ValuesIn(cases("expected.json")), kName);
+
+TEST(CorpusCoverage, EveryMessageOfThePapersSectionSixIsReproducedVerbatim) {
+  fs::current_path(ITASC_SOURCE_DIR);
+  // The paper's messages (section VI), each with the path it prints.
+  const std::vector<std::pair<std::string, std::string>> paper = {
+      {"paper_misspelled_field",
+       "err@ app.itasc.tasks[1].ame: illegal field 'ame' in sealed dict (value: pull_drawer_handle)"},
+      {"paper_misspelled_field", "err@ app.itasc.tasks[1]: non-optional field 'name' missing"},
+      {"paper_wrong_type", "err@ app.itasc.tasks[2].name: not a string but a number"},
+      {"paper_unresolved_robot", "err@ app: failed to resolve SceneElement.robot: PR3"},
+      {"paper_missing_file",
+       "err@ app.itasc.tasks[1].fsm.fsm: non-existing configuration file pr2robot.cpf"},
+      {"paper_identical_chain_segments",
+       "err@ app.itasc.tasks[1].vkc.config[2].chain: identical consecutive chain segments (1-2)"},
+      {"paper_duplicate_name", "err@ : duplicate use of name pr2"},
+      {"paper_outdated_version",
+       "warn@ app.itasc.dsl_version: Current iTaSC meta-model version number 0.1, does not match "
+       "required version number 0.2"},
+  };
+  for (const auto& [c, message] : paper) {
+    const auto golden = itasc::read_file("tests/corpus/" + c + "/expected.txt");
+    ASSERT_TRUE(golden.has_value()) << c;
+    EXPECT_NE(golden->find(": " + message + "\n"), std::string::npos) << c << ": " << message;
+  }
+}
+
+TEST(CheckCommand, UsageErrorsAndUnreadableFilesExitWithTwo) {
+  fs::current_path(ITASC_SOURCE_DIR);
+  EXPECT_EQ(run_itasc("check").status, 2);
+  EXPECT_EQ(run_itasc("check examples/open_drawer/app.lua --format yaml").status, 2);
+  EXPECT_EQ(run_itasc("check examples/open_drawer/app.lua --max-memory lots").status, 2);
+  EXPECT_EQ(run_itasc("check examples/open_drawer/app.lua --bogus").status, 2);
+  const ItascRun missing = run_itasc("check tests/corpus/no_such_case/app.lua");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_EQ(missing.out,
+            "err@ : cannot read model file tests/corpus/no_such_case/app.lua\n"
+            "tests/corpus/no_such_case/app.lua: 1 error, 0 warnings\n");
+}
+
+TEST(CheckCommand, TheShippedExampleHasNoDiagnostic) {
+  fs::current_path(ITASC_SOURCE_DIR);
+  const ItascRun r = run_itasc("check examples/open_drawer/app.lua");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, "examples/open_drawer/app.lua: 0 errors, 0 warnings\n");
+  const ItascRun j = run_itasc("check --format json examples/open_drawer/app.lua");
+  EXPECT_EQ(j.status, 0);
+  EXPECT_EQ(j.out, "{\"diagnostics\":[],\"errors\":0,\"warnings\":0}\n");
+}
+
+TEST(CheckCommand, LimitsAreConfigurable) {
+  fs::current_path(ITASC_SOURCE_DIR);
+  EXPECT_EQ(run_itasc("check examples/open_drawer/app.lua --max-instructions 100000").status, 0);
+  const ItascRun tight = run_itasc("check tests/corpus/sandbox_infinite_loop/app.lua --max-instructions 5000");
+  EXPECT_EQ(tight.status, 1);
+  EXPECT_NE(tight.out.find("instruction limit of 5000 exceeded"), std::string::npos) << tight.out;
+  const ItascRun bomb = run_itasc("check tests/corpus/sandbox_memory_bomb/app.lua --max-memory 4");
+  EXPECT_EQ(bomb.status, 1);
+  EXPECT_NE(bomb.out.find("memory limit of 4 MiB exceeded"), std::string::npos) << bomb.out;
+}
+
+}  // namespace
