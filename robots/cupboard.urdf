@@ -1,0 +1,29 @@
+<?xml version="1.0"?>
+<!--
+  A cupboard (an itasc Object: its joint is not controlled, it moves only when something pulls it).
+  Root frame `cupboard`: on the floor, at the middle of the front face; x points into the cupboard
+  (away from whoever stands in front of it), z up. Placed in a scene with identity rotation at
+  (d, 0, 0), its front faces a robot standing at the origin.
+  Body 0.6 m wide, 0.5 m deep, 0.9 m high; the upper drawer slides out along -x by 0..0.45 m.
+  `handle`: a vertical bar 0.04 m in front of the drawer's front face at height 0.75 m, z along
+  the bar (the axis of the paper's cylindrical task space TransZ RotZ TransX RotX RotY RotZ).
+  For the PR2 (robots/pr2.urdf) at the origin, d = 0.8 puts the closed handle 0.76 m in front of
+  the robot and the fully opened one 0.31 m in front: both inside the right arm's reach.
+-->
+<robot name="cupboard">
+  <link name="cupboard"/>
+  <link name="upper_drawer"/>
+  <link name="handle"/>
+  <joint name="upper_drawer_joint" type="prismatic">
+    <parent link="cupboard"/>
+    <child link="upper_drawer"/>
+    <origin xyz="0 0 0.75" rpy="0 0 0"/>
+    <axis xyz="-1 0 0"/>
+    <limit lower="0" upper="0.45" effort="100" velocity="0.5"/>
+  </joint>
+  <joint name="handle_joint" type="fixed">
+    <parent link="upper_drawer"/>
+    <child link="handle"/>
+    <origin xyz="-0.04 0 0" rpy="0 0 0"/>
+  </joint>
+</robot>
