@@ -283,6 +283,7 @@ std::string_view value_type_name(ValueType t) {
     case ValueType::RealArray: return "array of double";
     case ValueType::IntegerArray: return "array of int";
     case ValueType::TextArray: return "array of string";
+    case ValueType::RealMap: return "struct of named doubles";
   }
   return "?";
 }
@@ -457,6 +458,24 @@ struct Checker {
   bool value(const PropertySpec& s, const PropertyNode& n, ConfigValue& out,
              const std::string& path, std::optional<int> size, const std::string& why) const {
     const std::string label = "property '" + s.name + "'";
+    if (s.type == ValueType::RealMap) {
+      if (n.kind != Kind::Struct && !(n.kind == Kind::Array && n.children.empty())) {
+        diags.error(path, label + ": expected a struct of named doubles but got " + n.describe(),
+                    n.where);
+        return false;
+      }
+      bool ok = true;
+      for (const PropertyNode& c : n.children) {
+        ConfigValue one;
+        if (!scalar(s, ValueType::Real, c, one, label + " member '" + c.name + "'", path)) {
+          ok = false;
+          continue;
+        }
+        out.texts.push_back(c.name);
+        out.reals.push_back(one.real);
+      }
+      return ok;
+    }
     if (!is_array(s.type)) {
       if (n.kind == Kind::Array || n.kind == Kind::Struct) {
         diags.error(path, label + ": expected " + std::string(article(value_type_name(s.type))) +

@@ -66,6 +66,7 @@ enum class ValueType : std::uint8_t {
   RealArray,
   IntegerArray,
   TextArray,
+  RealMap,  // named numbers: a struct of doubles in a file, a {name = value} table inline
 };
 std::string_view value_type_name(ValueType t);  // "double", "int", "uint", "bool", "string", ...
 bool is_array(ValueType t);
@@ -122,8 +123,8 @@ struct ConfigValue {
   long long integer = 0;
   bool boolean = false;
   std::string text;
-  std::vector<double> reals;  // RealArray and IntegerArray (as doubles)
-  std::vector<std::string> texts;
+  std::vector<double> reals;  // RealArray and IntegerArray (as doubles); RealMap values
+  std::vector<std::string> texts;  // TextArray; RealMap names
   SourceRegion where;
   std::string model_path;
 };

@@ -1,0 +1,141 @@
+// The execution engine (M1 -> M0): deploys a verified, compiled model (every entity from the
+// component registry, parameters from .cpf files and inline config tables, TaskSettings applied)
+// and runs the control cycle:
+//   driver read -> kinematics -> each VKC's chi_f and J_f -> each CC's ydot_d and rows
+//   (A = C_q - C_f H J_q) -> solver -> joint velocities to the driver; setpoint generators
+//   advance; the statecharts step on the events raised.
+// After deploy() the cycle allocates nothing and runs no Lua unless events are to be processed.
+//
+//   Diagnostics diags;
+//   auto engine = runtime::Engine::deploy(model, {}, diags);   // nullptr: see diags
+//   engine->start();                                           // statecharts enter
+//   while (!engine->finished()) if (!engine->cycle().ok()) break;
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "itasc/core/diagnostic.hpp"
+#include "itasc/model/model.hpp"
+#include "itasc/runtime/registry.hpp"
+#include "itasc/runtime/status.hpp"
+
+namespace itasc::runtime {
+
+struct DeployOptions {
+  const Registry* registry = nullptr;  // nullptr: builtin_registry()
+  double period = 0.0;                 // s; 0: the driver's `period` property, else 0.001
+  bool load_statecharts = true;        // false: tasks run as deployed, nothing coordinates
+};
+
+// One task as the log and the command line see it (views into the engine's buffers).
+struct TaskView {
+  std::string_view name;
+  bool feature_space = false;  // a VKC task (else joint space)
+  bool enabled = true;
+  double weight = 1.0;
+  int priority = 1;
+  std::span<const double> y;       // outputs
+  std::span<const double> y_d;     // desired outputs
+  std::span<const double> ydot_d;  // desired output velocities
+  std::span<const double> error;   // y_d - y
+  // Feature-space tasks: distance (m) and rotation angle (rad) between the pose of o2 the
+  // setpoint asks for and the measured one; joint-space tasks: the largest |error|, and 0.
+  double position_error = 0.0;
+  double orientation_error = 0.0;
+  // Feature-space tasks: distance and rotation angle between o1 and o2.
+  double distance = 0.0;
+  double angle = 0.0;
+};
+
+struct TransitionRecord {
+  double time = 0.0;
+  std::string chart;  // "application", "itasc", or the task's name
+  std::string from;   // fully qualified active leaf before ("" when entering)
+  std::string to;     // after
+};
+
+struct EventRecord {
+  double time = 0.0;
+  std::string name;
+};
+
+class Engine {
+ public:
+  static std::unique_ptr<Engine> deploy(const model::Model& model, const DeployOptions& options,
+                                        Diagnostics& diags);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  // Enters the statecharts (each level's initial state) and processes the events that raises.
+  Result start();
+  // One control period.
+  Result cycle() noexcept;
+
+  double time() const noexcept;
+  double period() const noexcept;
+  // The application-level statechart reached a state it cannot leave (no outgoing transition).
+  bool finished() const noexcept;
+  // finished() in a state other than the emergency state.
+  bool completed() const noexcept;
+  std::string_view final_state() const noexcept;  // the application chart's active leaf
+
+  // Run-time changes, as the statecharts make them (also callable from C++). Errors name the
+  // problem (unknown task, priority that is no level of the model, ...).
+  std::optional<std::string> set_task_enabled(std::string_view task, bool enabled);
+  std::optional<std::string> set_task_weight(std::string_view task, double weight);
+  std::optional<std::string> set_task_priority(std::string_view task, int priority);
+  std::optional<std::string> start_generator(std::string_view generator);
+  std::optional<std::string> stop_generator(std::string_view generator);
+  std::optional<std::string> set_generator_goal(std::string_view generator,
+                                                std::span<const double> goal);
+  // Raises an event to every statechart and to the engine's own handlers (e_grasp, e_release).
+  void raise(std::string_view event);
+
+  // Introspection.
+  std::span<const std::string> joint_names() const noexcept;         // robots' joints, stacked
+  std::span<const double> q() const noexcept;
+  std::span<const double> qdot() const noexcept;                     // last command sent
+  std::span<const std::string> object_joint_names() const noexcept;  // "upper_drawer.upper_drawer_joint"
+  std::span<const double> object_q() const noexcept;
+  std::span<const double> lower_limits() const noexcept;
+  std::span<const double> upper_limits() const noexcept;
+  std::size_t task_count() const noexcept;
+  TaskView task(std::size_t i) const noexcept;
+  std::vector<std::string> active_states() const;  // per chart: "itasc: root.running.reaching"
+  std::vector<std::string> chart_names() const;
+  std::size_t limit_clamps() const noexcept;       // times the simulation had to clamp a joint
+  bool grasping() const noexcept;
+
+  // Statechart transitions and events since deploy (appended only when charts step).
+  const std::vector<TransitionRecord>& transitions() const noexcept;
+  const std::vector<EventRecord>& events() const noexcept;
+  // Called for each transition as it happens (the CLI prints them live).
+  void on_transition(std::function<void(const TransitionRecord&)> fn);
+  // Problems found while running (failed statechart actions), oldest first.
+  const Diagnostics& runtime_diagnostics() const noexcept;
+
+  struct Impl;
+
+ private:
+  explicit Engine(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// The registry's view as a verifier catalog (for model::load_and_check) and the verification
+// passes the runtime adds: every component's properties checked against its type's specs.
+model::Catalog runtime_catalog();
+
+// Converts an inline config table of the model into a property source.
+PropertySource inline_properties(const dsl::Value& table, std::string model_path,
+                                 Diagnostics& diags);
+
+}  // namespace itasc::runtime

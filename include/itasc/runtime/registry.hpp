@@ -1,0 +1,82 @@
+// The component registry: every type a model may name (`iTaSC::CC_sixDof_pff`, ...) with its
+// kind, its properties and the factory that deploys it. One entry per type, in one place
+// (src/runtime/registry.cpp); the verifier's model::Catalog is made from it (catalog()), so
+// `itasc check` and `itasc run` accept exactly the same types.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "itasc/model/catalog.hpp"
+#include "itasc/runtime/components.hpp"
+#include "itasc/runtime/driver.hpp"
+#include "itasc/runtime/properties.hpp"
+
+namespace itasc::solver {
+class Solver;
+class ProblemLayout;
+}  // namespace itasc::solver
+
+namespace itasc::runtime {
+
+// What a factory gets besides the checked properties.
+struct DeployContext {
+  std::string name;            // the entity's name (task, generator, ...)
+  std::string path;            // its model path
+  int outputs = 0;             // outputs of the task it belongs to / feeds
+  std::vector<double> lower;   // joint-space tasks: the robot's joint limits
+  std::vector<double> upper;
+  std::vector<double> velocity;
+};
+
+// How a constraint controller relates outputs to the robot (DESIGN.md section 6).
+enum class OutputSpace : std::uint8_t {
+  Feature,  // y = chi_f of the task's VKC (C_f = I, C_q = 0): needs a VKC and o1/o2
+  Joint,    // y = q of the TaskSetting's robot (C_q = I): no VKC, needs `robot`
+};
+
+struct ComponentType {
+  ComponentType() = default;
+  ComponentType(std::string n, model::ComponentKind k, std::string d,
+                std::vector<PropertySpec> p = {})
+      : name(std::move(n)), kind(k), description(std::move(d)), properties(std::move(p)) {}
+
+  std::string name;  // the key models use
+  model::ComponentKind kind = model::ComponentKind::ConstraintController;
+  std::string description;
+  std::vector<PropertySpec> properties;
+  OutputSpace space = OutputSpace::Feature;  // constraint controllers only
+
+  // Exactly the one matching `kind` is set (robots, objects and VKCs are built by the engine
+  // from their URDF and chain; their entries carry properties only).
+  std::function<std::unique_ptr<SetpointGenerator>(const Config&, const DeployContext&)>
+      make_generator;
+  std::function<std::unique_ptr<ConstraintController>(const Config&, const DeployContext&)>
+      make_controller;
+  std::function<std::unique_ptr<solver::Solver>(const Config&, const solver::ProblemLayout&)>
+      make_solver;
+};
+
+class Registry {
+ public:
+  // Adds a type; a second entry of the same name replaces the first (setup only).
+  void add(ComponentType t);
+  const ComponentType* find(std::string_view name) const;
+  std::span<const ComponentType> types() const { return types_; }
+  std::vector<std::string> names(model::ComponentKind kind) const;
+
+  // The verifier's view of the same types (name, kind, description).
+  model::Catalog catalog() const;
+
+ private:
+  std::vector<ComponentType> types_;
+};
+
+// The built-in types: the paper's and ours.
+const Registry& builtin_registry();
+
+}  // namespace itasc::runtime

@@ -1,0 +1,1319 @@
+#include "itasc/runtime/engine.hpp"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "itasc/core/source.hpp"
+#include "itasc/core/suggest.hpp"
+#include "itasc/dsl/loader.hpp"
+#include "itasc/fsm/chart.hpp"
+#include "itasc/fsm/host.hpp"
+#include "itasc/kinematics/catalog.hpp"
+#include "itasc/kinematics/model.hpp"
+#include "itasc/kinematics/vkc.hpp"
+#include "itasc/solver/problem.hpp"
+#include "itasc/solver/solver.hpp"
+
+namespace itasc::runtime {
+
+namespace kin = itasc::kinematics;
+using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using Mat6F = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kin::kMaxVkcDof>;
+using MatF6 = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kin::kMaxVkcDof, 6>;
+
+// ---------------------------------------------------------------------------------------------
+// Inline config tables.
+
+namespace {
+
+PropertyNode node_of(const dsl::Value& v, const std::string& name, const std::string& path,
+                     Diagnostics& diags, bool& ok) {
+  PropertyNode n;
+  n.name = name;
+  n.where = v.where;
+  switch (v.kind) {
+    case dsl::ValueKind::Number:
+      n.type = "number";
+      if (v.integer) {
+        n.kind = PropertyNode::Kind::Integer;
+        n.integer = static_cast<long long>(v.number);
+      } else {
+        n.kind = PropertyNode::Kind::Real;
+        n.real = v.number;
+      }
+      break;
+    case dsl::ValueKind::Boolean:
+      n.type = "bool";
+      n.kind = PropertyNode::Kind::Boolean;
+      n.boolean = v.boolean;
+      break;
+    case dsl::ValueKind::String:
+      n.type = "string";
+      n.kind = PropertyNode::Kind::Text;
+      n.text = v.string;
+      break;
+    case dsl::ValueKind::Table:
+      n.type = "table";
+      if (!v.fields.empty()) {
+        n.kind = PropertyNode::Kind::Struct;
+        for (const dsl::Field& f : v.fields) {
+          n.children.push_back(node_of(f.value, f.key, path + "." + f.key, diags, ok));
+          n.children.back().where = f.where.known() ? f.where : f.value.where;
+        }
+      } else {
+        n.kind = PropertyNode::Kind::Array;
+        for (std::size_t i = 0; i < v.array.size(); ++i) {
+          n.children.push_back(node_of(v.array[i], "[" + std::to_string(i + 1) + "]",
+                                       path + "[" + std::to_string(i + 1) + "]", diags, ok));
+        }
+      }
+      break;
+    default:
+      diags.error(path, "a property value must be a number, a string, a boolean or a table, not a " +
+                            std::string(v.type_name()),
+                  v.where);
+      ok = false;
+      n.kind = PropertyNode::Kind::Struct;
+      n.type = std::string(v.type_name());
+      break;
+  }
+  return n;
+}
+
+}  // namespace
+
+PropertySource inline_properties(const dsl::Value& table, std::string model_path,
+                                 Diagnostics& diags) {
+  PropertySource src;
+  src.origin = "inline table";
+  src.model_path = std::move(model_path);
+  src.where = table.where;
+  bool ok = true;
+  for (const dsl::Field& f : table.fields) {
+    PropertyNode n = node_of(f.value, f.key, src.model_path + "." + f.key, diags, ok);
+    if (f.where.known()) n.where = f.where;
+    src.properties.push_back(std::move(n));
+  }
+  for (std::size_t i = 0; i < table.array.size(); ++i) {
+    diags.error(src.model_path + "[" + std::to_string(i + 1) + "]",
+                "an inline config table holds named properties (name = value), not a list entry",
+                table.array[i].where);
+  }
+  return src;
+}
+
+model::Catalog runtime_catalog() { return builtin_registry().catalog(); }
+
+// ---------------------------------------------------------------------------------------------
+
+struct Engine::Impl {
+  struct Entity {
+    std::string name;
+    bool robot = true;
+    kin::Model model;
+    std::unique_ptr<kin::Data> data;
+    int offset = 0;  // robots: into q; objects: into the simulation's object joints
+    int root_link = 0;  // the link the scene places (0: the URDF root)
+    Eigen::VectorXd q;
+    Mat6X J;  // 6 x model.nq() scratch
+  };
+  struct FrameAt {
+    int entity = -1;
+    int frame = -1;
+  };
+  struct Task {
+    std::string name, path;
+    const ComponentType* cc_type = nullptr;
+    bool feature = true;
+    bool enabled = true;
+    double weight = 1.0;
+    int priority = 1;
+    int level = 0;
+    FrameAt o1, o2;
+    int robot = -1;  // entity index of a joint-space task's robot
+    std::optional<kin::Vkc> vkc;
+    double svd_threshold = 1e-6;
+    std::unique_ptr<ConstraintController> cc;
+    int generator = -1;
+    int m = 0;
+    std::vector<double> y, y_d, ydot_ff, ydot_d, error, w, ydot;
+    Eigen::VectorXd chi;  // m entries (feature tasks)
+    Mat6X J1, J2, Jq;     // 6 x n (feature tasks)
+    Mat6F Jf;
+    MatF6 H;
+    Eigen::MatrixXd A;  // m x n
+    std::vector<int> blocks;  // per level
+    double tol_pos = 0.001, tol_rot = 0.01, tol_joint = 0.01;
+    double pos_err = 0, rot_err = 0, dist = 0, angle = 0;
+    bool converged = false;
+    int converged_event = -1;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  };
+  struct Generator {
+    std::string name;
+    std::unique_ptr<SetpointGenerator> g;
+    int task = -1;
+    bool started = false;
+    bool was_finished = false;
+    int finished_event = -1;
+  };
+
+  // Charts.
+  struct ChartSlot {
+    std::string name;
+    std::unique_ptr<fsm::Chart> chart;
+    std::string last_leaf;
+  };
+  struct Observer final : fsm::ChartObserver {
+    Impl* impl = nullptr;
+    void on_enter(const fsm::Chart& chart, fsm::NodeId state) override {
+      const fsm::Node& n = chart.model().nodes[static_cast<std::size_t>(state)];
+      if (!n.is_leaf()) return;
+      for (ChartSlot& s : impl->charts) {
+        if (s.chart.get() != &chart) continue;
+        TransitionRecord r{impl->time, s.name, s.last_leaf, n.fqn};
+        s.last_leaf = n.fqn;
+        impl->transitions.push_back(r);
+        if (impl->on_transition) impl->on_transition(impl->transitions.back());
+      }
+    }
+  };
+
+  const model::Model* model = nullptr;
+  double period = 0.001;
+  double time = 0.0;
+  std::vector<Entity> entities;
+  int n = 0;  // robot joints, stacked
+  std::vector<std::string> joint_names, object_joint_names;
+  std::vector<double> q, qdot, lower, upper, vmax;  // vmax: scaled velocity limits
+  Eigen::VectorXd qdot_cmd;
+  std::vector<Task> tasks;
+  std::vector<Generator> generators;
+  std::vector<int> priorities;  // level -> priority number
+  std::unique_ptr<solver::ProblemLayout> layout;
+  std::unique_ptr<solver::Problem> problem;
+  std::unique_ptr<solver::Solver> solver;
+  solver::JointLimits limits;
+  bool uses_bounds = false;
+  std::unique_ptr<SimulationDriver> sim;
+  double grasp_distance = 0.01;
+  FrameAt grasp_frame;
+  std::vector<std::string> event_names;
+  std::vector<int> pending;  // event ids raised this cycle (capacity reserved)
+  int ev_grasp = -1, ev_release = -1, ev_grasped = -1, ev_grasp_failed = -1, ev_released = -1;
+
+  std::unique_ptr<fsm::FsmHost> host;
+  fsm::EventBus bus;
+  std::vector<ChartSlot> charts;
+  Observer observer;
+  int app_chart = -1;
+  std::vector<TransitionRecord> transitions;
+  std::vector<EventRecord> events;
+  std::function<void(const TransitionRecord&)> on_transition;
+  Diagnostics runtime_diags;
+  bool in_step = false;
+
+  std::optional<std::string> set_enabled(std::string_view task, bool on);
+  std::optional<std::string> set_weight(std::string_view task, double w);
+  std::optional<std::string> set_priority(std::string_view task, int p);
+  std::optional<std::string> start_gen(std::string_view g);
+  std::optional<std::string> stop_gen(std::string_view g);
+  std::optional<std::string> goal(std::string_view g, std::span<const double> v);
+
+  int intern(std::string_view e) {
+    for (std::size_t i = 0; i < event_names.size(); ++i) {
+      if (event_names[i] == e) return static_cast<int>(i);
+    }
+    event_names.emplace_back(e);
+    return static_cast<int>(event_names.size()) - 1;
+  }
+  void queue(int ev) noexcept {
+    if (pending.size() < pending.capacity()) pending.push_back(ev);
+  }
+
+  int find_task(std::string_view name) const {
+    for (std::size_t i = 0; i < tasks.size(); ++i) {
+      if (tasks[i].name == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+  int find_generator(std::string_view name) const {
+    for (std::size_t i = 0; i < generators.size(); ++i) {
+      if (generators[i].name == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+  std::string unknown(std::string_view what, std::string_view name,
+                      const std::vector<std::string>& known) const {
+    std::string msg = "unknown " + std::string(what) + " '" + std::string(name) + "'";
+    const std::string help = did_you_mean(name, known);
+    return help.empty() ? msg : msg + "; " + help;
+  }
+  std::vector<std::string> task_names() const {
+    std::vector<std::string> v;
+    for (const Task& t : tasks) v.push_back(t.name);
+    return v;
+  }
+  std::vector<std::string> generator_names() const {
+    std::vector<std::string> v;
+    for (const Generator& g : generators) v.push_back(g.name);
+    return v;
+  }
+
+  const Eigen::Isometry3d& pose(FrameAt f) const {
+    return kin::frame_pose(*entities[f.entity].data, f.frame);
+  }
+
+  // The Jacobian of a frame over all robot joints (zero for objects), about its own origin.
+  void frame_jacobian(FrameAt f, Mat6X& J) noexcept {
+    J.setZero();
+    Entity& e = entities[f.entity];
+    if (!e.robot || e.model.nq() == 0) return;
+    kin::frame_jacobian(e.model, *e.data, f.frame, e.J);
+    J.middleCols(e.offset, e.model.nq()) = e.J;
+  }
+
+  void start_generator_at(int gi) noexcept {
+    Generator& g = generators[gi];
+    Task& t = tasks[g.task];
+    (void)g.g->start(t.y);
+    g.started = true;
+    g.was_finished = false;
+    t.converged = false;
+  }
+
+  Result kinematics() noexcept {
+    for (Entity& e : entities) {
+      if (!e.robot) continue;
+      for (int i = 0; i < e.model.nq(); ++i) e.q[i] = q[e.offset + i];
+      const kin::Result r = kin::forward_kinematics(e.model, *e.data, e.q);
+      if (!r.ok()) return fail(Status::KinematicsFailed, "forward kinematics of a robot failed");
+    }
+    if (sim && sim->attached()) {
+      const Result r = sim->follow(pose(grasp_frame).translation());
+      if (!r.ok()) return r;
+    }
+    for (Entity& e : entities) {
+      if (e.robot) continue;
+      const auto oq = sim ? sim->object_positions() : std::span<const double>();
+      for (int i = 0; i < e.model.nq(); ++i) {
+        e.q[i] = static_cast<std::size_t>(e.offset + i) < oq.size() ? oq[e.offset + i] : 0.0;
+      }
+      const kin::Result r = kin::forward_kinematics(e.model, *e.data, e.q);
+      if (!r.ok()) return fail(Status::KinematicsFailed, "forward kinematics of an object failed");
+    }
+    return {};
+  }
+
+  // Outputs, setpoints, the CC, and the task's rows in the solver problem.
+  Result task_rows(Task& t) noexcept {
+    if (t.feature) {
+      const Eigen::Isometry3d& T1 = pose(t.o1);
+      const Eigen::Isometry3d& T2 = pose(t.o2);
+      t.T = T1.inverse() * T2;
+      const kin::VkcIkResult ik = t.vkc->inverse(t.T, t.chi);
+      if (ik.status == kin::VkcStatus::NotFinite || ik.status == kin::VkcStatus::WrongSize) {
+        return fail(Status::KinematicsFailed, "VKC inverse position kinematics failed");
+      }
+      for (int i = 0; i < t.m; ++i) t.y[i] = t.chi[i];
+      t.vkc->jacobian(t.chi, t.Jf);
+      // J_f in world coordinates, about o2's origin (the reference point of the loop closure).
+      const Eigen::Matrix3d R1 = T1.linear();
+      t.Jf.topRows<3>() = R1 * t.Jf.topRows<3>();
+      t.Jf.bottomRows<3>() = R1 * t.Jf.bottomRows<3>();
+      // H: thresholded SVD pseudo-inverse of J_f.
+      Eigen::JacobiSVD<Mat6F> svd(t.Jf, Eigen::ComputeFullU | Eigen::ComputeFullV);
+      const auto& s = svd.singularValues();
+      t.H.setZero();
+      for (int k = 0; k < s.size(); ++k) {
+        if (s[k] > t.svd_threshold) {
+          t.H.noalias() += svd.matrixV().col(k) * (1.0 / s[k]) * svd.matrixU().col(k).transpose();
+        }
+      }
+      // J_q: the robots' twists of o2 relative to o1, both about o2's origin:
+      // J(o1) qdot + J_f chidot = J(o2) qdot  =>  chidot = H (J(o2) - J(o1)) qdot.
+      frame_jacobian(t.o1, t.J1);
+      kin::change_reference_point(t.J1, T1.translation(), T2.translation());
+      frame_jacobian(t.o2, t.J2);
+      t.Jq = t.J2 - t.J1;
+      t.A.noalias() = t.H * t.Jq;  // C_f = I, C_q = 0: A = C_q - C_f H J_q (J_q = J(o1) - J(o2))
+      t.dist = t.T.translation().norm();
+      t.angle = Eigen::AngleAxisd(t.T.linear()).angle();
+    } else {
+      const Entity& e = entities[t.robot];
+      for (int i = 0; i < t.m; ++i) {
+        t.y[i] = q[e.offset + i];
+        t.ydot[i] = qdot[e.offset + i];
+      }
+      // A = C_q = I on the robot's columns; set once at deploy.
+    }
+    // Setpoints: the generator's, or "stay where you are" until one is started.
+    const Generator* g = t.generator >= 0 ? &generators[t.generator] : nullptr;
+    if (g && g->started) {
+      std::copy(g->g->position().begin(), g->g->position().end(), t.y_d.begin());
+      std::copy(g->g->velocity().begin(), g->g->velocity().end(), t.ydot_ff.begin());
+    } else if (!t.cc->has_own_setpoint()) {
+      std::copy(t.y.begin(), t.y.end(), t.y_d.begin());
+      std::fill(t.ydot_ff.begin(), t.ydot_ff.end(), 0.0);
+    }
+    const CcInput in{t.y, t.y_d, t.ydot_ff,
+                     t.feature ? std::span<const double>() : std::span<const double>(t.ydot)};
+    const CcOutput out{t.ydot_d, t.error, t.w};
+    const Result r = t.cc->compute(in, out);
+    if (!r.ok()) return r;
+
+    if (t.feature) {
+      Eigen::Isometry3d Td;
+      Eigen::Map<const Eigen::VectorXd> yd(t.y_d.data(), t.m);
+      t.vkc->forward(yd, Td);
+      t.pos_err = (Td.translation() - t.T.translation()).norm();
+      t.rot_err = Eigen::AngleAxisd(Td.linear().transpose() * t.T.linear()).angle();
+    } else {
+      double worst = 0.0;
+      for (double e : t.error) worst = std::max(worst, std::abs(e));
+      t.pos_err = worst;
+      t.rot_err = 0.0;
+    }
+
+    const int b = t.blocks[t.level];
+    auto A = problem->A(b);
+    auto ydot = problem->ydot(b);
+    auto w = problem->weight(b);
+    for (int i = 0; i < t.m; ++i) {
+      const double wi = t.w[i] * t.weight;
+      w[i] = wi;
+      ydot[i] = t.ydot_d[i];
+      if (wi == 0.0) {
+        // A weightless row would still take its null space in WDLS: drop it.
+        A.row(i).setZero();
+        ydot[i] = 0.0;
+      } else if (t.feature) {
+        A.row(i) = t.A.row(i);
+      } else {
+        A.row(i).setZero();
+        A(i, entities[t.robot].offset + i) = 1.0;
+      }
+    }
+    return {};
+  }
+
+  void monitor(int ti) noexcept {
+    Task& t = tasks[ti];
+    const Generator* g = t.generator >= 0 ? &generators[t.generator] : nullptr;
+    bool now = t.enabled && t.weight > 0.0 && (g == nullptr || (g->started && g->g->finished()));
+    if (t.feature) {
+      now = now && t.pos_err <= t.tol_pos && t.rot_err <= t.tol_rot;
+    } else {
+      now = now && t.pos_err <= t.tol_joint;
+    }
+    if (now && !t.converged) queue(t.converged_event);
+    t.converged = now;
+  }
+
+  void handle_engine_event(int ev) {
+    if (ev == ev_grasp) {
+      grasp();
+    } else if (ev == ev_release) {
+      if (sim) sim->release();
+      queue(ev_released);
+    }
+  }
+
+  void grasp() {
+    if (!sim) {
+      queue(ev_grasp_failed);
+      return;
+    }
+    double best = INFINITY;
+    FrameAt best_r, best_o;
+    int best_j = -1;
+    for (const Task& t : tasks) {
+      if (!t.feature) continue;
+      for (FrameAt r : {t.o1, t.o2}) {
+        if (!entities[r.entity].robot) continue;
+        for (FrameAt o : {t.o1, t.o2}) {
+          const Entity& e = entities[o.entity];
+          if (e.robot) continue;
+          // The nearest prismatic joint that moves the object frame.
+          int joint = -1;
+          for (int qi : e.model.frame_support(o.frame)) {
+            if (e.model.q_joint(qi).type == kin::JointType::Prismatic) joint = qi;
+          }
+          if (joint < 0) continue;
+          const double d = (pose(r).translation() - pose(o).translation()).norm();
+          if (d < best) {
+            best = d;
+            best_r = r;
+            best_o = o;
+            best_j = joint;
+          }
+        }
+      }
+    }
+    if (best_j < 0 || best > grasp_distance) {
+      runtime_diags.info("", "e_grasp at t=" + std::to_string(time) + " s: " +
+                                 (best_j < 0 ? std::string("no gripper frame and movable object "
+                                                           "frame share a task")
+                                             : "the nearest handle is " + std::to_string(best) +
+                                                   " m away, more than grasp_distance " +
+                                                   std::to_string(grasp_distance) + " m"));
+      queue(ev_grasp_failed);
+      return;
+    }
+    const Entity& e = entities[best_o.entity];
+    const Eigen::Vector3d axis = e.data->joint_R[best_j] * e.model.q_joint(best_j).axis;
+    sim->release();
+    const Result r = sim->attach(e.offset + best_j, axis, pose(best_r).translation());
+    if (!r.ok()) {
+      queue(ev_grasp_failed);
+      return;
+    }
+    grasp_frame = best_r;
+    queue(ev_grasped);
+  }
+
+  // Events of this cycle: the engine's own handlers, then every chart, until all are idle.
+  void process_events() {
+    in_step = true;
+    for (std::size_t k = 0; k < pending.size(); ++k) {
+      const int ev = pending[k];
+      events.push_back({time, event_names[ev]});
+      handle_engine_event(ev);  // may queue more (e_grasped)
+      if (!charts.empty()) bus.raise(event_names[ev], "all");
+    }
+    pending.clear();
+    if (!charts.empty()) {
+      bus.run_all();
+      for (ChartSlot& s : charts) runtime_diags.append(s.chart->take_diagnostics());
+    }
+    in_step = false;
+    if (!pending.empty()) process_events();  // raised by actions through the engine
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// Deployment.
+
+namespace {
+
+struct Deployer {
+  const model::Model& m;
+  const Registry& reg;
+  Diagnostics& diags;
+
+  std::vector<PropertySource> sources(const model::Component& c, const std::string& path) {
+    std::vector<PropertySource> out;
+    for (std::size_t i = 0; i < c.config.size(); ++i) {
+      const model::ConfigSource& s = c.config[i];
+      const std::string p =
+          s.origin.path.empty() ? path + ".config[" + std::to_string(i + 1) + "]" : s.origin.path;
+      if (s.kind == model::ConfigSource::Kind::File) {
+        if (auto src = read_cpf(s.file, p, diags)) out.push_back(std::move(*src));
+      } else {
+        out.push_back(inline_properties(s.properties, p, diags));
+      }
+    }
+    return out;
+  }
+
+  const ComponentType* type(std::string_view name, model::ComponentKind kind,
+                            const std::string& path, const SourceRegion& where) {
+    const ComponentType* t = reg.find(name);
+    if (t && t->kind == kind) return t;
+    diags.error(path, "no " + std::string(model::constructor_of(kind)) + " type '" +
+                          std::string(name) + "' in the component registry",
+                where, did_you_mean(name, reg.names(kind)));
+    return nullptr;
+  }
+};
+
+std::string entity_path(const model::Model& m, model::EntityKind k, std::size_t i) {
+  (void)m;
+  return k == model::EntityKind::Robot ? "app.itasc.robots[" + std::to_string(i + 1) + "]"
+                                       : "app.itasc.objects[" + std::to_string(i + 1) + "]";
+}
+
+// Applies named joint positions; unknown names are diagnostics with a did-you-mean.
+void apply_positions(const kin::Model& km, const ConfigValue& v, Eigen::VectorXd& q,
+                     Diagnostics& diags) {
+  const std::vector<std::string> names = km.q_names();
+  for (std::size_t k = 0; k < v.texts.size(); ++k) {
+    int idx = -1;
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == v.texts[k]) idx = static_cast<int>(i);
+    }
+    if (idx < 0) {
+      diags.error(v.model_path, "no moving joint '" + v.texts[k] + "' in " + km.name(), v.where,
+                  did_you_mean(v.texts[k], names));
+      continue;
+    }
+    const double lo = km.lower_limits()[idx], hi = km.upper_limits()[idx];
+    if (v.reals[k] < lo || v.reals[k] > hi) {
+      diags.error(v.model_path,
+                  "initial position " + std::to_string(v.reals[k]) + " of joint '" + v.texts[k] +
+                      "' is outside its limits [" + std::to_string(lo) + ", " +
+                      std::to_string(hi) + "]",
+                  v.where);
+      continue;
+    }
+    q[idx] = v.reals[k];
+  }
+}
+
+}  // namespace
+
+Engine::Engine(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Engine::~Engine() = default;
+
+std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOptions& options,
+                                       Diagnostics& diags) {
+  const Registry& reg = options.registry ? *options.registry : builtin_registry();
+  Deployer dep{m, reg, diags};
+  auto impl = std::make_unique<Impl>();
+  Impl& E = *impl;
+  E.model = &m;
+  E.observer.impl = &E;
+  const std::size_t errors_before = diags.count(Severity::Error);
+
+  // Robots and objects.
+  std::vector<Config> robot_cfg;
+  std::vector<double> joint_weight;
+  int n_obj = 0;
+  auto add_entity = [&](const model::Component& c, const std::string& name, bool robot,
+                        const std::string& path) {
+    const ComponentType* t =
+        dep.type(c.type, robot ? model::ComponentKind::Robot : model::ComponentKind::Object, path,
+                 c.type_origin.where.known() ? c.type_origin.where : c.origin.where);
+    std::vector<PropertySource> src = dep.sources(c, path);
+    // Size of per-joint properties: known once the URDF is loaded; check urdf first.
+    SizeContext sizes;
+    std::optional<std::string_view> urdf_uri;
+    for (const PropertySource& s : src) {
+      for (const PropertyNode& p : s.properties) {
+        if (p.name == "urdf" && p.kind == PropertyNode::Kind::Text) urdf_uri = p.text;
+      }
+    }
+    const std::optional<std::string> urdf = kin::urdf_for_entity(c.type, urdf_uri, m.base_dir);
+    if (!urdf) {
+      diags.error(path, "no URDF for " + name + ": type '" + c.type +
+                            "' ships none and its config has no urdf property",
+                  c.origin.where, "add a config entry {urdf = \"file://my_robot.urdf\"}");
+      return;
+    }
+    const kin::Model* km = kin::cached_model(*urdf, diags, robot);
+    if (!km) return;
+    sizes.set("n_joints", km->nq());
+    Config cfg = t ? check_config(t->properties, src, sizes, c.type, path, diags) : Config{};
+    Impl::Entity e;
+    e.name = name;
+    e.robot = robot;
+    e.model = *km;
+    e.data = std::make_unique<kin::Data>(e.model);
+    e.q = e.model.initial_configuration();
+    e.J.setZero(6, e.model.nq());
+    if (const ConfigValue* v = cfg.find("initial_configuration")) {
+      apply_positions(e.model, *v, e.q, diags);
+    }
+    if (const ConfigValue* v = cfg.find("root_link")) {
+      const auto f = e.model.frame_index(v->text);
+      if (!f) {
+        diags.error(v->model_path, "no link '" + v->text + "' in " + *urdf, v->where,
+                    did_you_mean(v->text, e.model.frame_names()));
+      } else if (!e.model.frame_support(*f).empty()) {
+        diags.error(v->model_path, "root_link '" + v->text + "' moves with joints of " +
+                                       e.model.name() + "; it must be rigidly attached to the root",
+                    v->where);
+      } else {
+        e.root_link = *f;
+      }
+    }
+    if (robot) {
+      e.offset = E.n;
+      E.n += e.model.nq();
+      const double scale = t ? cfg.real("velocity_limit_scale") : 1.0;
+      for (int i = 0; i < e.model.nq(); ++i) {
+        E.joint_names.push_back(name + "." + e.model.q_names()[i]);
+        E.lower.push_back(e.model.lower_limits()[i]);
+        E.upper.push_back(e.model.upper_limits()[i]);
+        E.vmax.push_back(e.model.velocity_limits()[i] * (t ? scale : 1.0));
+        const auto jw = cfg.reals("joint_weight");
+        joint_weight.push_back(jw.size() == static_cast<std::size_t>(e.model.nq()) ? jw[i] : 1.0);
+        E.q.push_back(e.q[i]);
+      }
+    } else {
+      e.offset = n_obj;
+      n_obj += e.model.nq();
+      for (int i = 0; i < e.model.nq(); ++i) {
+        E.object_joint_names.push_back(name + "." + e.model.q_names()[i]);
+      }
+    }
+    E.entities.push_back(std::move(e));
+  };
+  for (std::size_t i = 0; i < m.robots.size(); ++i) {
+    add_entity(m.robots[i], m.robots[i].name, true, entity_path(m, model::EntityKind::Robot, i));
+  }
+  const std::size_t first_object = E.entities.size();
+  for (std::size_t i = 0; i < m.objects.size(); ++i) {
+    add_entity(m.objects[i], m.objects[i].name, false,
+               entity_path(m, model::EntityKind::Object, i));
+  }
+  if (diags.count(Severity::Error) > errors_before) return nullptr;
+  auto entity_of = [&](model::EntityKind k, std::size_t i) -> int {
+    return static_cast<int>(k == model::EntityKind::Robot ? i : first_object + i);
+  };
+
+  // Scene placement.
+  for (const model::ScenePlacement& s : m.scene) {
+    Impl::Entity& e = E.entities[entity_of(s.entity.kind, s.entity.index)];
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) T.linear()(r, c) = s.rotation[3 * r + c];
+      T.translation()[r] = s.position[r];
+    }
+    e.data->world_T_root = T;
+    if (e.root_link > 0) {
+      // The placed link is rigidly attached to the root: world_T_root = T * (root_T_link)^-1.
+      kin::Data tmp(e.model);
+      kin::forward_kinematics(e.model, tmp, e.q);
+      e.data->world_T_root = T * kin::frame_pose(tmp, e.root_link).inverse();
+    }
+  }
+
+  // Period and driver.
+  E.period = options.period > 0.0 ? options.period : 0.0;
+  std::vector<double> urdf_vmax;
+  for (const Impl::Entity& e : E.entities) {
+    if (!e.robot) continue;
+    for (int i = 0; i < e.model.nq(); ++i) urdf_vmax.push_back(e.model.velocity_limits()[i]);
+  }
+  for (std::size_t di = 0; di < m.drivers.size(); ++di) {
+    const model::Driver& d = m.drivers[di];
+    const std::string path = "app.drivers[" + std::to_string(di + 1) + "]";
+    std::vector<PropertySource> src;
+    if (!d.file.empty()) {
+      dsl::LoadOptions lo;
+      auto loaded = dsl::load_model(d.file, lo, diags);
+      if (!loaded) continue;
+      src.push_back(inline_properties(loaded->root, path + ".file", diags));
+      src.back().origin = d.file;
+    }
+    const ComponentType* t = reg.find("itasc::SimulationDriver");
+    const std::string type_name =
+        !d.type.empty() ? d.type : "itasc::SimulationDriver";
+    Config cfg = check_config(t->properties, src, {}, type_name, path, diags);
+    const std::string written = cfg.text("type");
+    const std::string effective = !d.type.empty() ? d.type : written;
+    if (!effective.empty() && effective != "itasc::SimulationDriver") {
+      diags.info(path, "driver '" + d.name + "' of type " + effective +
+                           ": itasc run drives the robot with the built-in simulation instead",
+                 d.origin.where);
+    }
+    if (cfg.given("robot") && cfg.text("robot") != d.robot.name) {
+      diags.error(path + ".robot", "driver file says robot '" + cfg.text("robot") +
+                                       "' but the model's Driver says '" + d.robot.name + "'",
+                  cfg.find("robot")->where);
+    }
+    if (E.period == 0.0 && cfg.given("period")) E.period = cfg.real("period");
+    E.grasp_distance = cfg.real("grasp_distance");
+    if (const ConfigValue* v = cfg.find("initial_positions")) {
+      Impl::Entity& e = E.entities[d.robot.index];
+      apply_positions(e.model, *v, e.q, diags);
+      for (int i = 0; i < e.model.nq(); ++i) E.q[e.offset + i] = e.q[i];
+    }
+  }
+  if (E.period == 0.0) E.period = 0.001;
+  E.sim = std::make_unique<SimulationDriver>(E.q, E.lower, E.upper, urdf_vmax);
+  for (const Impl::Entity& e : E.entities) {
+    if (e.robot) continue;
+    for (int i = 0; i < e.model.nq(); ++i) {
+      E.sim->add_object_joint(e.q[i], e.model.lower_limits()[i], e.model.upper_limits()[i]);
+    }
+  }
+  E.qdot.assign(E.n, 0.0);
+  E.qdot_cmd = Eigen::VectorXd::Zero(E.n);
+
+  // Priorities -> solver levels.
+  for (const model::TaskSetting& s : m.task_settings) E.priorities.push_back(s.priority);
+  std::sort(E.priorities.begin(), E.priorities.end());
+  E.priorities.erase(std::unique(E.priorities.begin(), E.priorities.end()), E.priorities.end());
+  if (E.priorities.empty()) E.priorities.push_back(1);
+
+  // Tasks.
+  for (std::size_t ti = 0; ti < m.tasks.size(); ++ti) {
+    const model::Task& mt = m.tasks[ti];
+    const model::TaskSetting& st = m.task_settings[mt.setting];
+    const std::string path = "app.itasc.tasks[" + std::to_string(ti + 1) + "]";
+    Impl::Task t;
+    t.name = mt.name;
+    t.path = path;
+    t.weight = st.weight;
+    t.priority = st.priority;
+    t.level = static_cast<int>(
+        std::lower_bound(E.priorities.begin(), E.priorities.end(), st.priority) -
+        E.priorities.begin());
+    t.cc_type = dep.type(mt.cc.type, model::ComponentKind::ConstraintController, path + ".cc",
+                         mt.cc.type_origin.where.known() ? mt.cc.type_origin.where
+                                                         : mt.cc.origin.where);
+    if (!t.cc_type) continue;
+    t.feature = t.cc_type->space == OutputSpace::Feature;
+    if (t.feature) {
+      if (!mt.vkc || !st.o1 || !st.o2) {
+        diags.error(path, "task '" + mt.name + "' uses " + mt.cc.type +
+                              ", which constrains feature coordinates: it needs a VKC and a "
+                              "TaskSetting with o1 and o2",
+                    mt.origin.where);
+        continue;
+      }
+      const ComponentType* vt = dep.type(mt.vkc->type, model::ComponentKind::Vkc, path + ".vkc",
+                                         mt.vkc->origin.where);
+      std::vector<PropertySource> vsrc = dep.sources(*mt.vkc, path + ".vkc");
+      Config vcfg = vt ? check_config(vt->properties, vsrc, {}, mt.vkc->type, path + ".vkc", diags)
+                       : Config{};
+      std::vector<kin::Primitive> chain;
+      for (model::ChainPrimitive p : mt.vkc->chain) {
+        chain.push_back(*kin::parse_primitive(model::to_string(p)));
+      }
+      if (chain.empty()) {
+        for (const std::string& s : vcfg.texts("chain")) {
+          if (auto p = kin::parse_primitive(s)) chain.push_back(*p);
+        }
+      }
+      t.vkc = kin::Vkc::create(chain);
+      if (!t.vkc) {
+        diags.error(path + ".vkc", "task '" + mt.name + "' has no usable VKC chain (1 to " +
+                                       std::to_string(kin::kMaxVkcDof) + " primitives)",
+                    mt.vkc->origin.where);
+        continue;
+      }
+      if (vcfg.find("svd_threshold")) t.svd_threshold = vcfg.real("svd_threshold");
+      t.m = t.vkc->dof();
+      auto frame_at = [&](const model::FrameRef& f) -> Impl::FrameAt {
+        const int ei = entity_of(f.entity.kind, f.entity.index);
+        const auto idx = E.entities[ei].model.frame_index(f.frame);
+        if (!idx) {
+          diags.error(f.entity.origin.path,
+                      "failed to resolve frame " + f.entity.name + "." + f.frame,
+                      f.entity.origin.where,
+                      did_you_mean(f.frame, E.entities[ei].model.frame_names()));
+          return {};
+        }
+        return {ei, *idx};
+      };
+      t.o1 = frame_at(*st.o1);
+      t.o2 = frame_at(*st.o2);
+      if (t.o1.entity < 0 || t.o2.entity < 0) continue;
+      t.J1.setZero(6, E.n);
+      t.J2.setZero(6, E.n);
+      t.Jq.setZero(6, E.n);
+      t.Jf.setZero(6, t.m);
+      t.H.setZero(t.m, 6);
+      t.A.setZero(t.m, E.n);
+      t.chi = Eigen::VectorXd::Zero(t.m);
+    } else {
+      if (!st.robot) {
+        diags.error(path, "task '" + mt.name + "' uses " + mt.cc.type +
+                              ", which constrains the joints of a robot: its TaskSetting needs "
+                              "robot = \"...\"",
+                    st.origin.where);
+        continue;
+      }
+      t.robot = static_cast<int>(st.robot->index);
+      t.m = E.entities[t.robot].model.nq();
+    }
+    SizeContext sizes;
+    sizes.set("n_outputs", t.m);
+    std::vector<PropertySource> src = dep.sources(mt.cc, path + ".cc");
+    Config cfg = check_config(t.cc_type->properties, src, sizes, mt.cc.type, path + ".cc", diags);
+    DeployContext ctx;
+    ctx.name = mt.name;
+    ctx.path = path + ".cc";
+    ctx.outputs = t.m;
+    if (!t.feature) {
+      const Impl::Entity& e = E.entities[t.robot];
+      for (int i = 0; i < t.m; ++i) {
+        ctx.lower.push_back(E.lower[e.offset + i]);
+        ctx.upper.push_back(E.upper[e.offset + i]);
+        ctx.velocity.push_back(E.vmax[e.offset + i]);
+      }
+    }
+    t.cc = t.cc_type->make_controller(cfg, ctx);
+    if (cfg.find("position_tolerance")) t.tol_pos = cfg.real("position_tolerance");
+    if (cfg.find("orientation_tolerance")) t.tol_rot = cfg.real("orientation_tolerance");
+    if (cfg.find("tolerance")) t.tol_joint = cfg.real("tolerance");
+    t.y.assign(t.m, 0.0);
+    t.y_d.assign(t.m, 0.0);
+    t.ydot_ff.assign(t.m, 0.0);
+    t.ydot_d.assign(t.m, 0.0);
+    t.error.assign(t.m, 0.0);
+    t.w.assign(t.m, 1.0);
+    t.ydot.assign(t.m, 0.0);
+    E.tasks.push_back(std::move(t));
+  }
+  if (diags.count(Severity::Error) > errors_before) return nullptr;
+
+  // Setpoint generators.
+  for (std::size_t gi = 0; gi < m.setpoint_generators.size(); ++gi) {
+    const model::SetpointGenerator& mg = m.setpoint_generators[gi];
+    const std::string path = "app.setpoint_generators[" + std::to_string(gi + 1) + "]";
+    const ComponentType* t = dep.type(mg.type, model::ComponentKind::SetpointGenerator, path,
+                                      mg.type_origin.where.known() ? mg.type_origin.where
+                                                                   : mg.origin.where);
+    const int ti = E.find_task(mg.task.name);
+    if (!t || ti < 0) continue;
+    Impl::Task& task = E.tasks[ti];
+    SizeContext sizes;
+    sizes.set("n_outputs", task.m);
+    std::vector<PropertySource> src = dep.sources(mg, path);
+    Config cfg = check_config(t->properties, src, sizes, mg.type, path, diags);
+    for (const char* count : {"num_axes", "num_outputs"}) {
+      if (const ConfigValue* v = cfg.find(count); v && v->integer != task.m) {
+        diags.error(v->model_path,
+                    std::string(count) + " is " + std::to_string(v->integer) + " but task '" +
+                        task.name + "' has " + std::to_string(task.m) + " outputs",
+                    v->where);
+      }
+    }
+    if (task.generator >= 0) {
+      diags.error(path + ".task", "task '" + task.name + "' is already fed by setpoint generator '" +
+                                      E.generators[task.generator].name + "'",
+                  mg.task.origin.where);
+      continue;
+    }
+    if (diags.count(Severity::Error) > errors_before) continue;
+    DeployContext ctx;
+    ctx.name = mg.name;
+    ctx.path = path;
+    ctx.outputs = task.m;
+    Impl::Generator g;
+    g.name = mg.name;
+    g.g = t->make_generator(cfg, ctx);
+    g.task = ti;
+    task.generator = static_cast<int>(E.generators.size());
+    E.generators.push_back(std::move(g));
+  }
+  if (diags.count(Severity::Error) > errors_before) return nullptr;
+
+  // Events.
+  E.ev_grasp = E.intern("e_grasp");
+  E.ev_release = E.intern("e_release");
+  E.ev_grasped = E.intern("e_grasped");
+  E.ev_grasp_failed = E.intern("e_grasp_failed");
+  E.ev_released = E.intern("e_released");
+  for (Impl::Task& t : E.tasks) t.converged_event = E.intern("e_" + t.name + "_converged");
+  for (Impl::Generator& g : E.generators) g.finished_event = E.intern("e_" + g.name + "_finished");
+  E.pending.reserve(4 * (E.tasks.size() + E.generators.size()) + 64);
+
+  // Solver: one block per task in every level, active only in the task's current level, so
+  // statecharts can move tasks between levels without reallocating.
+  E.layout = std::make_unique<solver::ProblemLayout>(E.n, static_cast<int>(E.priorities.size()));
+  for (Impl::Task& t : E.tasks) {
+    for (std::size_t l = 0; l < E.priorities.size(); ++l) {
+      t.blocks.push_back(E.layout->add_block(t.name + "@" + std::to_string(E.priorities[l]),
+                                             static_cast<int>(l), t.m,
+                                             solver::RowKind::Equality));
+    }
+  }
+  E.problem = std::make_unique<solver::Problem>(*E.layout);
+  for (Impl::Task& t : E.tasks) {
+    for (std::size_t l = 0; l < E.priorities.size(); ++l) {
+      E.problem->set_active(t.blocks[l], static_cast<int>(l) == t.level && t.enabled &&
+                                             t.weight > 0.0);
+    }
+  }
+  for (int i = 0; i < E.n; ++i) E.problem->joint_weight[i] = joint_weight[i];
+  {
+    const model::Solver& ms = m.solver;
+    const ComponentType* t = dep.type(ms.type, model::ComponentKind::Solver, "app.itasc.solver",
+                                      ms.type_origin.where.known() ? ms.type_origin.where
+                                                                   : ms.origin.where);
+    if (!t) return nullptr;
+    Config cfg = check_config(t->properties, {}, {}, ms.type, "app.itasc.solver", diags);
+    E.solver = t->make_solver(cfg, *E.layout);
+    E.uses_bounds = ms.type == solver::HqpSolver::kType;
+  }
+  E.limits.q_min = Eigen::Map<const Eigen::VectorXd>(E.lower.data(), E.n);
+  E.limits.q_max = Eigen::Map<const Eigen::VectorXd>(E.upper.data(), E.n);
+  E.limits.qdot_max = Eigen::Map<const Eigen::VectorXd>(E.vmax.data(), E.n);
+  E.limits.margin = 0.01;
+  E.limits.gain = 0.5;
+
+  // Statecharts.
+  if (options.load_statecharts) {
+    E.host = std::make_unique<fsm::FsmHost>(m.base_dir);
+    Impl* ip = &E;
+    auto name_arg = [](const fsm::HostCall& c, std::size_t i) -> const std::string* {
+      if (c.args.size() <= i) return nullptr;
+      return std::get_if<std::string>(&c.args[i]);
+    };
+    auto num_arg = [](const fsm::HostCall& c, std::size_t i) -> const double* {
+      if (c.args.size() <= i) return nullptr;
+      return std::get_if<double>(&c.args[i]);
+    };
+    auto reply = [](const std::optional<std::string>& err) {
+      return err ? fsm::HostReply::fail(*err) : fsm::HostReply::ok();
+    };
+    E.host->register_function("itasc.enable_task", [ip, name_arg, reply](const fsm::HostCall& c) {
+      const std::string* t = name_arg(c, 0);
+      if (!t) return fsm::HostReply::fail("itasc.enable_task(task): task name expected");
+      return reply(ip->set_enabled(*t, true));
+    });
+    E.host->register_function("itasc.disable_task", [ip, name_arg, reply](const fsm::HostCall& c) {
+      const std::string* t = name_arg(c, 0);
+      if (!t) return fsm::HostReply::fail("itasc.disable_task(task): task name expected");
+      return reply(ip->set_enabled(*t, false));
+    });
+    E.host->register_function(
+        "itasc.set_weight", [ip, name_arg, num_arg, reply](const fsm::HostCall& c) {
+          const std::string* t = name_arg(c, 0);
+          const double* w = num_arg(c, 1);
+          if (!t || !w) return fsm::HostReply::fail("itasc.set_weight(task, weight) expected");
+          return reply(ip->set_weight(*t, *w));
+        });
+    E.host->register_function(
+        "itasc.set_priority", [ip, name_arg, num_arg, reply](const fsm::HostCall& c) {
+          const std::string* t = name_arg(c, 0);
+          const double* p = num_arg(c, 1);
+          if (!t || !p) return fsm::HostReply::fail("itasc.set_priority(task, priority) expected");
+          return reply(ip->set_priority(*t, static_cast<int>(*p)));
+        });
+    E.host->register_function(
+        "itasc.start_generator", [ip, name_arg, reply](const fsm::HostCall& c) {
+          const std::string* g = name_arg(c, 0);
+          if (!g) return fsm::HostReply::fail("itasc.start_generator(name): name expected");
+          return reply(ip->start_gen(*g));
+        });
+    E.host->register_function("itasc.stop_generator", [ip, name_arg, reply](const fsm::HostCall& c) {
+      const std::string* g = name_arg(c, 0);
+      if (!g) return fsm::HostReply::fail("itasc.stop_generator(name): name expected");
+      return reply(ip->stop_gen(*g));
+    });
+    E.host->register_function("itasc.set_goal", [ip, name_arg, reply](const fsm::HostCall& c) {
+      const std::string* g = name_arg(c, 0);
+      if (!g) return fsm::HostReply::fail("itasc.set_goal(name, v1, v2, ...): name expected");
+      std::vector<double> goal;
+      for (std::size_t i = 1; i < c.args.size(); ++i) {
+        const double* v = std::get_if<double>(&c.args[i]);
+        if (!v) return fsm::HostReply::fail("itasc.set_goal: goal values must be numbers");
+        goal.push_back(*v);
+      }
+      return reply(ip->goal(*g, goal));
+    });
+    E.host->register_function("itasc.time", [ip](const fsm::HostCall&) {
+      return fsm::HostReply::ok(ip->time);
+    });
+    E.host->register_function(
+        "itasc.task_error", [ip, name_arg](const fsm::HostCall& c) {
+          const std::string* t = name_arg(c, 0);
+          const int ti = t ? ip->find_task(*t) : -1;
+          if (ti < 0) {
+            return fsm::HostReply::fail(
+                ip->unknown("task", t ? *t : std::string(), ip->task_names()));
+          }
+          return fsm::HostReply::ok(ip->tasks[ti].pos_err);
+        });
+    E.bus.install(*E.host);
+    // itasc.raise also reaches the engine (e_grasp, e_release): wrap the bus's function.
+    E.host->register_function("itasc.raise", [ip, name_arg](const fsm::HostCall& c) {
+      const std::string* ev = name_arg(c, 0);
+      if (!ev) return fsm::HostReply::fail("itasc.raise(event [, target]): event name expected");
+      const std::string* target = name_arg(c, 1);
+      const int id = ip->intern(*ev);
+      if (id == ip->ev_grasp || id == ip->ev_release) {
+        ip->queue(id);  // handled, then broadcast, after this step
+        return fsm::HostReply::ok();
+      }
+      if (ip->bus.raise(*ev, target ? *target : std::string_view("all"), c.chart) ==
+          fsm::RaiseStatus::UnknownTarget) {
+        std::string known;
+        for (const std::string& n : ip->bus.target_names()) known += (known.empty() ? "" : ", ") + n;
+        return fsm::HostReply::fail("itasc.raise: unknown target '" + *target +
+                                    "' (known: " + known + ")");
+      }
+      ip->events.push_back({ip->time, *ev});
+      return fsm::HostReply::ok();
+    });
+    E.host->declare_events(E.event_names);
+    fsm::LoadOptions lo;
+    lo.external_events = E.event_names;
+    auto load = [&](const std::optional<model::FsmRef>& ref, fsm::Level level, std::string name) {
+      if (!ref) return;
+      std::unique_ptr<fsm::Chart> chart = E.host->load(ref->file, diags, lo);
+      if (!chart) return;
+      chart->add_observer(&E.observer);
+      E.bus.attach(*chart, level, name);
+      E.charts.push_back({std::move(name), std::move(chart), {}});
+    };
+    load(m.application.fsm, fsm::Level::Application, "application");
+    if (m.application.fsm && !E.charts.empty()) E.app_chart = 0;
+    load(m.itasc.fsm, fsm::Level::Itasc, "itasc");
+    for (const model::Task& t : m.tasks) load(t.fsm, fsm::Level::Task, t.name);
+  }
+  if (diags.count(Severity::Error) > errors_before) return nullptr;
+  return std::unique_ptr<Engine>(new Engine(std::move(impl)));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Run-time changes (static helpers so that host functions can reach them through Impl).
+
+std::optional<std::string> Engine::Impl::set_enabled(std::string_view task, bool on) {
+  Impl& E = *this;
+  const int ti = E.find_task(task);
+  if (ti < 0) return E.unknown("task", task, E.task_names());
+  Impl::Task& t = E.tasks[ti];
+  t.enabled = on;
+  t.converged = false;
+  E.problem->set_active(t.blocks[t.level], on && t.weight > 0.0);
+  return std::nullopt;
+}
+
+std::optional<std::string> Engine::Impl::set_weight(std::string_view task, double w) {
+  Impl& E = *this;
+  const int ti = E.find_task(task);
+  if (ti < 0) return E.unknown("task", task, E.task_names());
+  if (!(w >= 0.0) || !std::isfinite(w)) {
+    return "weight of task '" + std::string(task) + "' must be a finite number >= 0";
+  }
+  Impl::Task& t = E.tasks[ti];
+  t.weight = w;
+  E.problem->set_active(t.blocks[t.level], t.enabled && w > 0.0);
+  return std::nullopt;
+}
+
+std::optional<std::string> Engine::Impl::set_priority(std::string_view task, int p) {
+  Impl& E = *this;
+  const int ti = E.find_task(task);
+  if (ti < 0) return E.unknown("task", task, E.task_names());
+  const auto it = std::find(E.priorities.begin(), E.priorities.end(), p);
+  if (it == E.priorities.end()) {
+    std::string levels;
+    for (int x : E.priorities) levels += (levels.empty() ? "" : ", ") + std::to_string(x);
+    return "priority " + std::to_string(p) + " is not a level of this model (levels: " + levels +
+           ")";
+  }
+  Impl::Task& t = E.tasks[ti];
+  E.problem->set_active(t.blocks[t.level], false);
+  t.level = static_cast<int>(it - E.priorities.begin());
+  t.priority = p;
+  E.problem->set_active(t.blocks[t.level], t.enabled && t.weight > 0.0);
+  return std::nullopt;
+}
+
+std::optional<std::string> Engine::Impl::start_gen(std::string_view g) {
+  Impl& E = *this;
+  const int gi = E.find_generator(g);
+  if (gi < 0) return E.unknown("setpoint generator", g, E.generator_names());
+  E.start_generator_at(gi);
+  return std::nullopt;
+}
+
+std::optional<std::string> Engine::Impl::stop_gen(std::string_view g) {
+  Impl& E = *this;
+  const int gi = E.find_generator(g);
+  if (gi < 0) return E.unknown("setpoint generator", g, E.generator_names());
+  E.generators[gi].g->stop();
+  return std::nullopt;
+}
+
+std::optional<std::string> Engine::Impl::goal(std::string_view g, std::span<const double> v) {
+  Impl& E = *this;
+  const int gi = E.find_generator(g);
+  if (gi < 0) return E.unknown("setpoint generator", g, E.generator_names());
+  const Result r = E.generators[gi].g->set_goal(v);
+  if (!r.ok()) return std::string(r.reason);
+  E.generators[gi].was_finished = false;
+  E.tasks[E.generators[gi].task].converged = false;
+  return std::nullopt;
+}
+
+std::optional<std::string> Engine::set_task_enabled(std::string_view task, bool enabled) {
+  return impl_->set_enabled(task, enabled);
+}
+std::optional<std::string> Engine::set_task_weight(std::string_view task, double weight) {
+  return impl_->set_weight(task, weight);
+}
+std::optional<std::string> Engine::set_task_priority(std::string_view task, int priority) {
+  return impl_->set_priority(task, priority);
+}
+std::optional<std::string> Engine::start_generator(std::string_view g) {
+  return impl_->start_gen(g);
+}
+std::optional<std::string> Engine::stop_generator(std::string_view g) {
+  return impl_->stop_gen(g);
+}
+std::optional<std::string> Engine::set_generator_goal(std::string_view g,
+                                                      std::span<const double> v) {
+  return impl_->goal(g, v);
+}
+
+void Engine::raise(std::string_view event) {
+  impl_->queue(impl_->intern(event));
+  if (!impl_->in_step) impl_->process_events();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The cycle.
+
+Result Engine::start() {
+  Impl& E = *impl_;
+  // Outputs at the initial configuration, so that generators started while entering start
+  // from where the tasks are.
+  Result r = E.kinematics();
+  if (!r.ok()) return r;
+  for (Impl::Task& t : E.tasks) {
+    r = E.task_rows(t);
+    if (!r.ok()) return r;
+  }
+  E.in_step = true;
+  if (!E.charts.empty()) {
+    E.bus.run_all();
+    for (Impl::ChartSlot& s : E.charts) E.runtime_diags.append(s.chart->take_diagnostics());
+  }
+  E.in_step = false;
+  if (!E.pending.empty()) E.process_events();
+  return {};
+}
+
+Result Engine::cycle() noexcept {
+  Impl& E = *impl_;
+  Result r = E.sim->read(E.q, E.qdot);
+  if (!r.ok()) return r;
+  r = E.kinematics();
+  if (!r.ok()) return r;
+  for (Impl::Task& t : E.tasks) {
+    if (!t.enabled) continue;
+    r = E.task_rows(t);
+    if (!r.ok()) return {r.status, r.reason, static_cast<int>(&t - E.tasks.data())};
+  }
+  if (E.uses_bounds) {
+    Eigen::Map<const Eigen::VectorXd> qv(E.q.data(), E.n);
+    solver::set_joint_bounds(*E.problem, qv, E.limits, E.period);
+  }
+  const solver::Status s = E.solver->solve(*E.problem, E.qdot_cmd);
+  if (s.code == solver::StatusCode::InvalidInput || s.code == solver::StatusCode::NotSupported ||
+      !E.qdot_cmd.allFinite()) {
+    return fail(Status::SolverFailed, s.reason.data(), s.level);
+  }
+  // Keep every joint within its (scaled) velocity limit by slowing the whole motion down
+  // uniformly: the direction the tasks asked for is kept.
+  double scale = 1.0;
+  for (int i = 0; i < E.n; ++i) {
+    const double v = std::abs(E.qdot_cmd[i]);
+    if (v * scale > E.vmax[i]) scale = E.vmax[i] / v;
+  }
+  if (scale < 1.0) E.qdot_cmd *= scale;
+  r = E.sim->write({E.qdot_cmd.data(), static_cast<std::size_t>(E.n)}, E.period);
+  if (!r.ok()) return r;
+  for (int i = 0; i < E.n; ++i) E.qdot[i] = E.qdot_cmd[i];
+
+  for (Impl::Generator& g : E.generators) {
+    if (!g.started) continue;
+    (void)g.g->step(E.period);
+    if (g.g->finished() && !g.was_finished) E.queue(g.finished_event);
+    g.was_finished = g.g->finished();
+  }
+  for (std::size_t i = 0; i < E.tasks.size(); ++i) E.monitor(static_cast<int>(i));
+  E.time += E.period;
+  if (!E.pending.empty()) {
+    try {
+      E.process_events();
+    } catch (...) {
+      return fail(Status::DriverFailed, "statechart step failed (out of memory?)");
+    }
+  }
+  return {};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Introspection.
+
+double Engine::time() const noexcept { return impl_->time; }
+double Engine::period() const noexcept { return impl_->period; }
+
+std::string_view Engine::final_state() const noexcept {
+  const Impl& E = *impl_;
+  if (E.app_chart < 0) return {};
+  return E.charts[E.app_chart].chart->active_leaf_fqn();
+}
+
+bool Engine::finished() const noexcept {
+  const Impl& E = *impl_;
+  if (E.app_chart < 0) return false;
+  const fsm::Chart& c = *E.charts[E.app_chart].chart;
+  const fsm::NodeId leaf = c.active_leaf();
+  if (leaf == fsm::kNoNode) return false;
+  // Final: no transition leaves the active leaf or any of its ancestors below the root.
+  for (fsm::NodeId n = leaf; n != fsm::kNoNode; n = c.model().nodes[n].parent) {
+    if (c.model().nodes[n].parent == fsm::kNoNode) break;
+    if (!c.model().nodes[n].out.empty()) return false;
+  }
+  return true;
+}
+
+bool Engine::completed() const noexcept {
+  if (!finished()) return false;
+  const std::string_view leaf = final_state();
+  return leaf.find("emergency") == std::string_view::npos;
+}
+
+std::span<const std::string> Engine::joint_names() const noexcept { return impl_->joint_names; }
+std::span<const double> Engine::q() const noexcept { return impl_->q; }
+std::span<const double> Engine::qdot() const noexcept { return impl_->qdot; }
+std::span<const std::string> Engine::object_joint_names() const noexcept {
+  return impl_->object_joint_names;
+}
+std::span<const double> Engine::object_q() const noexcept {
+  return impl_->sim->object_positions();
+}
+std::span<const double> Engine::lower_limits() const noexcept { return impl_->lower; }
+std::span<const double> Engine::upper_limits() const noexcept { return impl_->upper; }
+std::size_t Engine::task_count() const noexcept { return impl_->tasks.size(); }
+
+TaskView Engine::task(std::size_t i) const noexcept {
+  const Impl::Task& t = impl_->tasks[i];
+  TaskView v;
+  v.name = t.name;
+  v.feature_space = t.feature;
+  v.enabled = t.enabled;
+  v.weight = t.weight;
+  v.priority = t.priority;
+  v.y = t.y;
+  v.y_d = t.y_d;
+  v.ydot_d = t.ydot_d;
+  v.error = t.error;
+  v.position_error = t.pos_err;
+  v.orientation_error = t.rot_err;
+  v.distance = t.dist;
+  v.angle = t.angle;
+  return v;
+}
+
+std::vector<std::string> Engine::active_states() const {
+  std::vector<std::string> out;
+  for (const Impl::ChartSlot& s : impl_->charts) {
+    out.push_back(s.name + ": " + std::string(s.chart->active_leaf_fqn()));
+  }
+  return out;
+}
+
+std::vector<std::string> Engine::chart_names() const {
+  std::vector<std::string> out;
+  for (const Impl::ChartSlot& s : impl_->charts) out.push_back(s.name);
+  return out;
+}
+
+std::size_t Engine::limit_clamps() const noexcept {
+  return impl_->sim->position_clamps() + impl_->sim->velocity_clamps();
+}
+bool Engine::grasping() const noexcept { return impl_->sim->attached(); }
+const std::vector<TransitionRecord>& Engine::transitions() const noexcept {
+  return impl_->transitions;
+}
+const std::vector<EventRecord>& Engine::events() const noexcept { return impl_->events; }
+void Engine::on_transition(std::function<void(const TransitionRecord&)> fn) {
+  impl_->on_transition = std::move(fn);
+}
+const Diagnostics& Engine::runtime_diagnostics() const noexcept { return impl_->runtime_diags; }
+
+}  // namespace itasc::runtime

@@ -1,0 +1,304 @@
+#include "itasc/runtime/registry.hpp"
+
+#include "itasc/solver/solver.hpp"
+
+namespace itasc::runtime {
+
+void Registry::add(ComponentType t) {
+  for (ComponentType& e : types_) {
+    if (e.name == t.name) {
+      e = std::move(t);
+      return;
+    }
+  }
+  types_.push_back(std::move(t));
+}
+
+const ComponentType* Registry::find(std::string_view name) const {
+  for (const ComponentType& t : types_) {
+    if (t.name == name) return &t;
+  }
+  return nullptr;
+}
+
+std::vector<std::string> Registry::names(model::ComponentKind kind) const {
+  std::vector<std::string> out;
+  for (const ComponentType& t : types_) {
+    if (t.kind == kind) out.push_back(t.name);
+  }
+  return out;
+}
+
+model::Catalog Registry::catalog() const {
+  model::Catalog c;
+  for (const ComponentType& t : types_) c.add({t.name, t.kind, t.description});
+  return c;
+}
+
+namespace {
+
+using K = model::ComponentKind;
+using V = ValueType;
+
+std::vector<PropertySpec> entity_properties(bool robot) {
+  std::vector<PropertySpec> p;
+  p.push_back(PropertySpec("urdf", V::Text)
+                  .no_default()
+                  .described("file:// URI of the URDF (default: the shipped model of the type)"));
+  p.push_back(PropertySpec("root_link", V::Text)
+                  .no_default()
+                  .described("link placed at the SceneElement location (default: the URDF root); "
+                             "must be rigidly attached to the root"));
+  p.push_back(PropertySpec("initial_configuration", V::RealMap)
+                  .no_default()
+                  .described("initial joint positions by joint name (default: the URDF's)"));
+  if (robot) {
+    p.push_back(PropertySpec("velocity_limit_scale", V::Real)
+                    .default_to(1.0)
+                    .at_least(1e-6)
+                    .at_most(1.0)
+                    .described("fraction of the URDF velocity limits the engine allows"));
+    p.push_back(PropertySpec("joint_weight", V::RealArray)
+                    .default_to(1.0)
+                    .at_least(1e-9)
+                    .sized(ArraySize::by("n_joints"))
+                    .broadcasts()
+                    .described("solver joint weights Wq (one value for all, or one per joint)"));
+  }
+  return p;
+}
+
+// The feature-space and joint-space controllers share gains and weights.
+std::vector<PropertySpec> pff_properties(bool joint) {
+  std::vector<PropertySpec> p;
+  p.push_back(PropertySpec("Kp", V::RealArray)
+                  .default_to(1.0)
+                  .at_least(0.0)
+                  .sized(ArraySize::by("n_outputs"))
+                  .broadcasts()
+                  .described("proportional gain per output (1/s)"));
+  if (joint) {
+    p.push_back(PropertySpec("Kd", V::RealArray)
+                    .default_to(0.0)
+                    .at_least(0.0)
+                    .sized(ArraySize::by("n_outputs"))
+                    .broadcasts()
+                    .described("gain on the joint velocity error (feed-forward minus measured)"));
+  }
+  p.push_back(PropertySpec("W", V::RealArray)
+                  .default_to(1.0)
+                  .at_least(0.0)
+                  .sized(ArraySize::by("n_outputs"))
+                  .broadcasts()
+                  .described("weight per output, multiplied by the TaskSetting's weight"));
+  if (joint) {
+    p.push_back(PropertySpec("tolerance", V::Real)
+                    .default_to(0.01)
+                    .at_least(0.0)
+                    .described("largest joint error (rad or m) for e_<task>_converged"));
+  } else {
+    p.push_back(PropertySpec("position_tolerance", V::Real)
+                    .default_to(0.001)
+                    .at_least(0.0)
+                    .described("o2-to-setpoint distance (m) for e_<task>_converged"));
+    p.push_back(PropertySpec("orientation_tolerance", V::Real)
+                    .default_to(0.01)
+                    .at_least(0.0)
+                    .described("o2-to-setpoint rotation angle (rad) for e_<task>_converged"));
+  }
+  return p;
+}
+
+std::vector<double> copy(std::span<const double> s) { return {s.begin(), s.end()}; }
+
+Registry make_builtin() {
+  Registry r;
+
+  // Robots and objects: kinematics from URDF (the kinematics layer ships the files).
+  r.add({"iTaSC::pr2Robot", K::Robot, "Willow Garage PR2, kinematics from robots/pr2.urdf",
+         entity_properties(true)});
+  r.add({"itasc::youBot", K::Robot, "KUKA youBot, kinematics from robots/youbot.urdf",
+         entity_properties(true)});
+  r.add({"itasc::panda", K::Robot, "Franka Emika Panda arm, kinematics from robots/panda.urdf",
+         entity_properties(true)});
+  r.add({"iTaSC::FixedObject", K::Object,
+         "an object without degrees of freedom at a fixed place (robots/fixed_object.urdf)",
+         entity_properties(false)});
+  r.add({"itasc::Cupboard", K::Object,
+         "a cupboard whose upper drawer slides on a prismatic joint (robots/cupboard.urdf)",
+         entity_properties(false)});
+
+  // Virtual kinematic chains.
+  r.add({"iTaSC::VKC_sixDof",
+         K::Vkc,
+         "six-DOF virtual kinematic chain of 1-DOF primitives between o1 and o2",
+         {PropertySpec("chain", V::TextArray)
+              .needed()
+              .one_of({"TransX", "TransY", "TransZ", "RotX", "RotY", "RotZ"})
+              .described("primitives from o1 to o2, one feature coordinate each"),
+          PropertySpec("svd_threshold", V::Real)
+              .default_to(1e-6)
+              .at_least(0.0)
+              .described("singular values of J_f below it are not inverted (H = J_f^+)")}});
+
+  // Constraint controllers.
+  {
+    ComponentType t{"iTaSC::CC_sixDof_pff", K::ConstraintController,
+                    "proportional control with velocity feed-forward on the feature coordinates "
+                    "(y = chi_f)",
+                    pff_properties(false)};
+    t.space = OutputSpace::Feature;
+    t.make_controller = [](const Config& c, const DeployContext&) {
+      return std::make_unique<ProportionalFeedForward>(copy(c.reals("Kp")), copy(c.reals("W")));
+    };
+    r.add(std::move(t));
+  }
+  {
+    ComponentType t{"iTaSC::CC_PDFJoints", K::ConstraintController,
+                    "PD control with feed-forward on the joints of one robot (y = q)",
+                    pff_properties(true)};
+    t.space = OutputSpace::Joint;
+    t.make_controller = [](const Config& c, const DeployContext&) {
+      return std::make_unique<ProportionalFeedForward>(copy(c.reals("Kp")), copy(c.reals("W")),
+                                                       copy(c.reals("Kd")));
+    };
+    r.add(std::move(t));
+  }
+  {
+    ComponentType t{"itasc::JointLimitAvoidance",
+                    K::ConstraintController,
+                    "keeps the joints of one robot away from their limits (y = q, active only "
+                    "within `margin` of a limit)",
+                    {PropertySpec("margin", V::Real)
+                         .default_to(0.1)
+                         .at_least(1e-6)
+                         .described("width of the band inside each limit where the task acts "
+                                    "(rad or m; at most a quarter of the joint's range)"),
+                     PropertySpec("Kp", V::Real)
+                         .default_to(2.0)
+                         .at_least(0.0)
+                         .described("gain pushing a joint back out of the band (1/s)")}};
+    t.space = OutputSpace::Joint;
+    t.make_controller = [](const Config& c, const DeployContext& ctx) {
+      return std::make_unique<JointLimitAvoidance>(ctx.lower, ctx.upper, c.real("margin"),
+                                                   c.real("Kp"));
+    };
+    r.add(std::move(t));
+  }
+
+  // Solvers.
+  {
+    ComponentType t{"iTaSC::WDLSPriorVelSolver",
+                    K::Solver,
+                    "weighted damped least-squares prioritized velocity solver (the original "
+                    "iTaSC's)",
+                    {PropertySpec("bound_max", V::Real)
+                         .default_to(5.75)
+                         .at_least(1e-9)
+                         .described("damping starts when the smallest singular value falls "
+                                    "below 1/bound_max")}};
+    t.make_solver = [](const Config& c, const solver::ProblemLayout& layout) {
+      solver::WdlsOptions o;
+      o.bound_max = c.real("bound_max");
+      return std::unique_ptr<solver::Solver>(std::make_unique<solver::WdlsSolver>(layout, o));
+    };
+    r.add(std::move(t));
+  }
+  {
+    ComponentType t{"itasc::HQPVelSolver",
+                    K::Solver,
+                    "hierarchical QP velocity solver with joint position and velocity limits as "
+                    "hard bounds",
+                    {PropertySpec("damping", V::Real)
+                         .default_to(1e-3)
+                         .at_least(0.0)
+                         .described("regularisation of each level (bounded velocities at "
+                                    "singularities)")}};
+    t.make_solver = [](const Config& c, const solver::ProblemLayout& layout) {
+      solver::HqpOptions o;
+      o.damping = c.real("damping");
+      return std::unique_ptr<solver::Solver>(std::make_unique<solver::HqpSolver>(layout, o));
+    };
+    r.add(std::move(t));
+  }
+
+  // Setpoint generators.
+  {
+    ComponentType t{
+        "trajectory_generators::nAxesGeneratorPos",
+        K::SetpointGenerator,
+        "n-axes position trajectory: one trapezoidal velocity profile, all axes synchronized",
+        {PropertySpec("num_axes", V::Count)
+             .no_default()
+             .described("number of axes; when given, must equal the task's outputs"),
+         PropertySpec("max_vel", V::RealArray)
+             .needed()
+             .at_least(1e-9)
+             .sized(ArraySize::by("n_outputs"))
+             .broadcasts()
+             .described("velocity limit per axis"),
+         PropertySpec("max_acc", V::RealArray)
+             .needed()
+             .at_least(1e-9)
+             .sized(ArraySize::by("n_outputs"))
+             .broadcasts()
+             .described("acceleration limit per axis"),
+         PropertySpec("target", V::RealArray)
+             .no_default()
+             .sized(ArraySize::by("n_outputs"))
+             .described("the goal (absolute, or an offset from the start when `relative`)"),
+         PropertySpec("relative", V::Boolean)
+             .default_to(0.0)
+             .described("the target is an offset from where the task is when started")}};
+    t.make_generator = [](const Config& c, const DeployContext&) {
+      return std::make_unique<NAxesGeneratorPos>(copy(c.reals("max_vel")), copy(c.reals("max_acc")),
+                                                 copy(c.reals("target")), c.boolean("relative"));
+    };
+    r.add(std::move(t));
+  }
+  {
+    ComponentType t{"trajectory_generators::SimpleGenerator6D",
+                    K::SetpointGenerator,
+                    "a constant setpoint for the task's outputs",
+                    {PropertySpec("num_outputs", V::Count)
+                         .no_default()
+                         .described("number of outputs; when given, must equal the task's"),
+                     PropertySpec("setpoint", V::RealArray)
+                         .needed()
+                         .sized(ArraySize::by("n_outputs"))
+                         .described("the desired outputs")}};
+    t.make_generator = [](const Config& c, const DeployContext&) {
+      return std::make_unique<SimpleGenerator>(copy(c.reals("setpoint")));
+    };
+    r.add(std::move(t));
+  }
+
+  // Drivers. The engine builds the simulation (it needs the whole scene).
+  r.add({"itasc::SimulationDriver",
+         K::Driver,
+         "built-in kinematic simulation: integrates the joint velocities within the joint "
+         "limits, moves grasped drawers",
+         {PropertySpec("type", V::Text).no_default().described("itasc::SimulationDriver"),
+          PropertySpec("robot", V::Text).no_default().described("the robot it drives"),
+          PropertySpec("period", V::Real)
+              .no_default()
+              .at_least(1e-6)
+              .described("control period (s) when `itasc run` is not given --period"),
+          PropertySpec("initial_positions", V::RealMap)
+              .no_default()
+              .described("initial joint positions by joint name"),
+          PropertySpec("grasp_distance", V::Real)
+              .default_to(0.01)
+              .at_least(0.0)
+              .described("e_grasp attaches a gripper to a handle closer than this (m)")}});
+  return r;
+}
+
+}  // namespace
+
+const Registry& builtin_registry() {
+  static const Registry r = make_builtin();
+  return r;
+}
+
+}  // namespace itasc::runtime
