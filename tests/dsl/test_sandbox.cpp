@@ -2,7 +2,7 @@
 
 #include <lua.hpp>
 
-#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -14,6 +14,12 @@ namespace {
 
 const std::string kDir = "tests/dsl/sandbox";
 
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 struct Outcome {
   RunStatus status;
   Diagnostics diags;
@@ -23,9 +29,11 @@ struct Outcome {
 Outcome run(const std::string& file, SandboxLimits limits = {}) {
   Sandbox sb(kDir, limits);
   Outcome o{};
-  const auto t0 = std::chrono::steady_clock::now();
+  // CPU time of this thread, not wall time: the bound is about the sandbox, not about how busy
+  // the machine is.
+  const double t0 = thread_cpu_seconds();
   o.status = sb.run_file(kDir + "/" + file, 1, o.diags, "app");
-  o.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  o.seconds = thread_cpu_seconds() - t0;
   return o;
 }
 
