@@ -1,0 +1,235 @@
+// Model checks of a loaded chart: unreachable states, events nothing raises, conflicting
+// transitions. (Unknown states, doo on composites and missing initial connectors are found
+// while resolving, in host.cpp.)
+#include <algorithm>
+#include <cctype>
+#include <string>
+#include <vector>
+
+#include "itasc/core/source.hpp"
+#include "itasc/core/suggest.hpp"
+#include "itasc/fsm/chart.hpp"
+
+namespace itasc::fsm {
+
+namespace {
+
+std::string at(const SourceRegion& w) { return w.file + ":" + std::to_string(w.line); }
+
+// A small Lua tokenizer: enough to find the string literals passed to send_events / raise.
+struct Token {
+  enum Kind { Name, String, Punct } kind;
+  std::string text;
+};
+
+std::vector<Token> tokenize(const std::string& src) {
+  std::vector<Token> out;
+  std::size_t i = 0;
+  const std::size_t n = src.size();
+  auto long_bracket = [&](std::size_t pos, std::size_t& level) {
+    // at '[': [[ or [=*[
+    std::size_t j = pos + 1;
+    level = 0;
+    while (j < n && src[j] == '=') {
+      ++level;
+      ++j;
+    }
+    return j < n && src[j] == '[' ? j + 1 : std::string::npos;
+  };
+  auto skip_long = [&](std::size_t from, std::size_t level, std::string* text) {
+    const std::string close = "]" + std::string(level, '=') + "]";
+    const std::size_t end = src.find(close, from);
+    if (text != nullptr) *text = src.substr(from, end == std::string::npos ? std::string::npos : end - from);
+    return end == std::string::npos ? n : end + close.size();
+  };
+  while (i < n) {
+    const char c = src[i];
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      ++i;
+    } else if (c == '-' && i + 1 < n && src[i + 1] == '-') {
+      std::size_t level = 0;
+      const std::size_t open = i + 2 < n && src[i + 2] == '[' ? long_bracket(i + 2, level) : std::string::npos;
+      if (open != std::string::npos) {
+        i = skip_long(open, level, nullptr);
+      } else {
+        const std::size_t nl = src.find('\n', i);
+        i = nl == std::string::npos ? n : nl + 1;
+      }
+    } else if (c == '"' || c == '\'') {
+      std::string text;
+      std::size_t j = i + 1;
+      while (j < n && src[j] != c && src[j] != '\n') {
+        if (src[j] == '\\' && j + 1 < n) {
+          text += src[j + 1];
+          j += 2;
+        } else {
+          text += src[j++];
+        }
+      }
+      out.push_back({Token::String, text});
+      i = j + 1;
+    } else if (c == '[') {
+      std::size_t level = 0;
+      const std::size_t open = long_bracket(i, level);
+      if (open != std::string::npos) {
+        std::string text;
+        i = skip_long(open, level, &text);
+        out.push_back({Token::String, text});
+      } else {
+        out.push_back({Token::Punct, "["});
+        ++i;
+      }
+    } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
+      std::size_t j = i;
+      while (j < n && (std::isalnum(static_cast<unsigned char>(src[j])) || src[j] == '_')) ++j;
+      out.push_back({Token::Name, src.substr(i, j - i)});
+      i = j;
+    } else {
+      out.push_back({Token::Punct, std::string(1, c)});
+      ++i;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+// Events some action of these files raises: every string literal among the arguments of
+// `send_events(...)` / `send_event(...)`, and the first one of `raise(...)`.
+std::vector<std::string> scan_raised_events(const std::vector<std::string>& files) {
+  std::vector<std::string> out;
+  for (const std::string& f : files) {
+    const auto text = read_file(f);
+    if (!text) continue;
+    const std::vector<Token> toks = tokenize(*text);
+    for (std::size_t i = 0; i + 1 < toks.size(); ++i) {
+      if (toks[i].kind != Token::Name) continue;
+      const bool all = toks[i].text == "send_events" || toks[i].text == "send_event";
+      const bool first_only = toks[i].text == "raise";
+      if (!all && !first_only) continue;
+      if (toks[i + 1].kind != Token::Punct || toks[i + 1].text != "(") continue;
+      int depth = 0;
+      for (std::size_t j = i + 1; j < toks.size(); ++j) {
+        if (toks[j].kind == Token::Punct && (toks[j].text == "(" || toks[j].text == "{")) ++depth;
+        if (toks[j].kind == Token::Punct && (toks[j].text == ")" || toks[j].text == "}")) {
+          if (--depth == 0) break;
+        }
+        if (toks[j].kind == Token::String && depth == 1) {
+          if (std::find(out.begin(), out.end(), toks[j].text) == out.end()) out.push_back(toks[j].text);
+          if (first_only) break;
+        }
+      }
+    }
+  }
+  return out;
+}
+
+void check_model(const ChartModel& m, const std::vector<std::string>& known_events,
+                 bool warn_unraised, Diagnostics& diags) {
+  const std::size_t n = m.nodes.size();
+  auto node = [&m](NodeId id) -> const Node& { return m.nodes[static_cast<std::size_t>(id)]; };
+
+  // Reachability: from root.initial along transitions; an active state has active ancestors,
+  // and entering a composite reaches its initial connector.
+  std::vector<char> reach(n, 0);
+  reach[0] = 1;
+  for (bool changed = true; changed;) {
+    changed = false;
+    auto mark = [&](NodeId id) {
+      if (id != kNoNode && reach[static_cast<std::size_t>(id)] == 0) {
+        reach[static_cast<std::size_t>(id)] = 1;
+        changed = true;
+      }
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      if (reach[i] == 0) continue;
+      const Node& nd = m.nodes[i];
+      if (nd.parent != kNoNode) mark(nd.parent);
+      if (nd.is_composite()) mark(nd.initial);
+      for (TransitionId t : nd.out) {
+        mark(m.transitions[static_cast<std::size_t>(t)].written_tgt);
+        mark(m.transitions[static_cast<std::size_t>(t)].tgt);
+      }
+    }
+  }
+  for (std::size_t i = 1; i < n; ++i) {
+    const Node& nd = m.nodes[i];
+    if (reach[i] != 0 || !nd.is_state() || reach[static_cast<std::size_t>(nd.parent)] == 0) continue;
+    diags.warning(nd.fqn, "unreachable state: no transition leads to it or into it", nd.where,
+                  "add a transition with tgt='" + nd.name + "' (or remove the state)");
+  }
+
+  // Events that nothing raises.
+  if (warn_unraised) {
+    std::vector<std::string> raisable = known_events;
+    raisable.insert(raisable.end(), m.raised_events.begin(), m.raised_events.end());
+    raisable.insert(raisable.end(), m.external_events.begin(), m.external_events.end());
+    raisable.emplace_back("e_init_fsm");
+    for (const Node& nd : m.nodes) {
+      if (nd.is_leaf()) raisable.push_back("e_done@" + nd.fqn);
+    }
+    for (std::size_t ti = 0; ti < m.transitions.size(); ++ti) {
+      const Transition& t = m.transitions[ti];
+      for (std::size_t k = 0; k < t.events.size(); ++k) {
+        const std::string& e = m.event_name(t.events[k]);
+        if (std::find(raisable.begin(), raisable.end(), e) != raisable.end()) continue;
+        if (std::find(t.events.begin(), t.events.begin() + static_cast<std::ptrdiff_t>(k),
+                      t.events[k]) != t.events.begin() + static_cast<std::ptrdiff_t>(k)) {
+          continue;
+        }
+        std::string help;
+        if (e.rfind("e_done@", 0) == 0) {
+          const NodeId s = m.find(e.substr(7));
+          if (s != kNoNode && node(s).is_composite()) {
+            help = "only leaf states complete: " + node(s).fqn +
+                   " is composite and never raises e_done; use a sub-state's completion";
+          }
+        }
+        if (help.empty()) help = did_you_mean(e, raisable);
+        if (help.empty()) {
+          help = "raise it with rfsm.send_events(fsm, '" + e +
+                 "') in an action, or declare it as an event the host sends";
+        }
+        diags.warning(t.path + ".events",
+                      "event '" + e + "' of transition " + m.transition_label(static_cast<TransitionId>(ti)) +
+                          " is never raised: no action sends it, it is no completion event, and "
+                          "the host does not declare it",
+                      t.where, std::move(help));
+      }
+    }
+  }
+
+  // Conflicting transitions: same source, an event in common (or no events at all), same pn,
+  // no guard on either: which one runs would be an accident of ordering.
+  for (const Node& nd : m.nodes) {
+    for (std::size_t a = 0; a < nd.out.size(); ++a) {
+      const Transition& ta = m.transitions[static_cast<std::size_t>(nd.out[a])];
+      if (ta.has_guard) continue;
+      for (std::size_t b = a + 1; b < nd.out.size(); ++b) {
+        const Transition& tb = m.transitions[static_cast<std::size_t>(nd.out[b])];
+        if (tb.has_guard || tb.pn != ta.pn) continue;
+        std::string shared;
+        if (ta.events.empty() || tb.events.empty()) {
+          shared = ta.events.empty() && tb.events.empty() ? "" : "any event";
+          if (ta.events.empty() && tb.events.empty()) shared = "no events";
+        } else {
+          for (EventId e : ta.events) {
+            if (std::find(tb.events.begin(), tb.events.end(), e) != tb.events.end()) {
+              shared = "'" + m.event_name(e) + "'";
+              break;
+            }
+          }
+        }
+        if (shared.empty()) continue;
+        auto tgt = [&](const Transition& t) { return node(t.written_tgt).fqn; };
+        diags.error(tb.path,
+                    "conflicting transitions from " + nd.fqn + " on " + shared + " (pn " +
+                        std::to_string(ta.pn) + ", no guard): to " + tgt(ta) + " (" + at(ta.where) +
+                        ") and to " + tgt(tb) + " (" + at(tb.where) + ")",
+                    tb.where, "give one a higher pn, or a guard");
+      }
+    }
+  }
+}
+
+}  // namespace itasc::fsm
