@@ -1,6 +1,7 @@
 // The step semantics of DESIGN.md section 7, each as a small chart with its expected trace.
 #include <gtest/gtest.h>
 
+#include "alloc_counter.hpp"
 #include "fsm_fixture.hpp"
 
 namespace itasc::fsm {
@@ -408,6 +409,30 @@ return rfsm.state {
   EXPECT_EQ(d.items()[2].message, "instruction limit of 200000 exceeded (an endless loop?)");
   EXPECT_TRUE(c->idle());  // a failed doo is over
   EXPECT_TRUE(c->take_diagnostics().empty());
+}
+
+TEST_F(FsmTest, IdleStepsAndLeafTransitionsWithoutActionsAllocateNothing) {
+  auto c = load("loop.lua", R"(return rfsm.state {
+  a = rfsm.state{}, b = rfsm.state{},
+  rfsm.transition{ src = 'initial', tgt = 'a' },
+  rfsm.transition{ src = 'a', tgt = 'b', events = {'e_go'} },
+  rfsm.transition{ src = 'b', tgt = 'a', events = {'e_go'} },
+}
+)", {{"e_go"}});
+  ASSERT_NE(c, nullptr) << diag_lines();
+  c->run();
+  const EventId go = c->model().find_event("e_go");
+  itasc::testing::AllocationCounter counter;
+  for (int i = 0; i < 1000; ++i) {
+    EXPECT_EQ(c->step().status, StepStatus::Idle);
+  }
+  for (int i = 0; i < 100; ++i) {
+    c->send_event(i % 2 == 0 ? go : kNoEvent);
+    c->send_event("e_go");  // by name: a known event is looked up without allocating
+    c->run();
+  }
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_EQ(c->active_leaf_fqn(), "root.a");
 }
 
 }  // namespace
