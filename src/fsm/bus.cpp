@@ -84,8 +84,18 @@ void EventBus::install(FsmHost& host) {
   });
 }
 
-StepStatus EventBus::run_all(int max_rounds) {
+StepStatus EventBus::start_all() {
   StepStatus worst = StepStatus::Idle;
+  for (auto it = members_.rbegin(); it != members_.rend(); ++it) {
+    if (it->chart->started()) continue;
+    const StepResult r = it->chart->step(1);
+    if (r.status != StepStatus::Idle && r.status != StepStatus::Busy) worst = r.status;
+  }
+  return worst;
+}
+
+StepStatus EventBus::run_all(int max_rounds) {
+  StepStatus worst = start_all();
   for (int round = 0; round < max_rounds; ++round) {
     bool all_idle = true;
     for (const Member& m : members_) {

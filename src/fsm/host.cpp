@@ -558,18 +558,23 @@ struct Loader {
         const std::vector<std::string> names = child_names(at);
         hint = did_you_mean(p, names);
         if (hint.empty()) {
-          // Maybe the right name at the wrong level.
-          std::vector<std::string> all;
+          // Maybe the right name at the wrong level, or a typo of a state elsewhere.
+          std::vector<std::string> fqns, short_names;
           for (const Node& n : model.nodes) {
-            if (n.name == p && n.parent != kNoNode) {
+            if (n.parent == kNoNode) continue;
+            if (n.name == p) {
               hint = "there is a '" + p + "' at " + n.fqn + "; write it as '" + n.fqn + "'";
               break;
             }
-            all.push_back(n.fqn);
+            fqns.push_back(n.fqn);
+            short_names.push_back(n.name);
           }
           if (hint.empty()) {
-            const std::string m = did_you_mean(p, names);
-            hint = m;
+            if (auto m = closest_match(p, short_names)) {
+              const auto i = static_cast<std::size_t>(
+                  std::find(short_names.begin(), short_names.end(), *m) - short_names.begin());
+              hint = "did you mean '" + fqns[i] + "'?";
+            }
           }
         }
         return kNoNode;
@@ -582,6 +587,7 @@ struct Loader {
   void resolve_all() {
     // Sources first: `initial` is created when a transition starts from it.
     std::vector<bool> src_ok(raw.size(), false);
+    std::vector<NodeId> unresolved_out;  // sources of transitions whose target is unknown
     for (std::size_t i = 0; i < raw.size(); ++i) {
       RawTransition& r = raw[i];
       Transition& t = model.transitions[static_cast<std::size_t>(r.id)];
@@ -622,6 +628,7 @@ struct Loader {
       std::string failure, hint;
       t.written_tgt = resolve(r.tgt, r.owner, failure, hint);
       if (t.written_tgt == kNoNode) {
+        if (src_ok[i]) unresolved_out.push_back(t.src);
         diags.error(t.path + ".tgt", "unknown target state '" + r.tgt + "': " + failure, t.where,
                     hint);
         continue;
@@ -681,7 +688,8 @@ struct Loader {
                       "'} inside " + node(t.written_tgt).fqn + ", or target one of its sub-states");
     }
     for (Node& n : model.nodes) {
-      if (n.is_composite() && n.initial != kNoNode && node(n.initial).out.empty()) {
+      if (n.is_composite() && n.initial != kNoNode && node(n.initial).out.empty() &&
+          std::find(unresolved_out.begin(), unresolved_out.end(), n.initial) == unresolved_out.end()) {
         diags.error(n.fqn + ".initial",
                     "the 'initial' connector has no outgoing transition: entering " + n.fqn +
                         " would stop there",

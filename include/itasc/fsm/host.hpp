@@ -115,7 +115,11 @@ class EventBus {
   // other levels. An unknown target is a Lua error listing the known ones.
   void install(FsmHost& host);
 
-  // Steps every attached chart until all are idle (Application first, then iTaSC, then tasks),
+  // Enters every attached chart that has not started, Task charts first, so that no chart is
+  // sent an event before it runs: rFSM's first step consumes all queued events while entering.
+  StepStatus start_all();
+
+  // Starts the charts, then steps every attached chart until all are idle (Application first, then iTaSC, then tasks),
   // at most `max_rounds` rounds. Returns the worst status seen.
   StepStatus run_all(int max_rounds = 100);
 
