@@ -168,14 +168,19 @@ void check_model(const ChartModel& m, const std::vector<std::string>& known_even
     for (const Node& nd : m.nodes) {
       if (nd.is_leaf()) raisable.push_back("e_done@" + nd.fqn);
     }
+    // Once per event, at its first use: the same event on many transitions is one mistake.
+    std::vector<EventId> reported;
     for (std::size_t ti = 0; ti < m.transitions.size(); ++ti) {
       const Transition& t = m.transitions[ti];
       for (std::size_t k = 0; k < t.events.size(); ++k) {
         const std::string& e = m.event_name(t.events[k]);
         if (std::find(raisable.begin(), raisable.end(), e) != raisable.end()) continue;
-        if (std::find(t.events.begin(), t.events.begin() + static_cast<std::ptrdiff_t>(k),
-                      t.events[k]) != t.events.begin() + static_cast<std::ptrdiff_t>(k)) {
-          continue;
+        if (std::find(reported.begin(), reported.end(), t.events[k]) != reported.end()) continue;
+        reported.push_back(t.events[k]);
+        int others = 0;
+        for (std::size_t tj = ti + 1; tj < m.transitions.size(); ++tj) {
+          const auto& ev = m.transitions[tj].events;
+          if (std::find(ev.begin(), ev.end(), t.events[k]) != ev.end()) ++others;
         }
         std::string help;
         if (e.rfind("e_done@", 0) == 0) {
@@ -188,12 +193,16 @@ void check_model(const ChartModel& m, const std::vector<std::string>& known_even
         if (help.empty()) help = did_you_mean(e, raisable);
         if (help.empty()) {
           help = "raise it with rfsm.send_events(fsm, '" + e +
-                 "') in an action, or declare it as an event the host sends";
+                 "') in an action, or list it in the root's external_events = {...} when another "
+                 "level or the host sends it";
         }
         diags.warning(t.path + ".events",
                       "event '" + e + "' of transition " + m.transition_label(static_cast<TransitionId>(ti)) +
                           " is never raised: no action sends it, it is no completion event, and "
-                          "the host does not declare it",
+                          "the host does not declare it" +
+                          (others == 0 ? std::string()
+                                       : " (" + std::to_string(others) + " more transition" +
+                                             (others == 1 ? "" : "s") + " use it)"),
                       t.where, std::move(help));
       }
     }

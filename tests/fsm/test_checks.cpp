@@ -8,6 +8,7 @@
 
 #include "fsm_fixture.hpp"
 #include "itasc/core/source.hpp"
+#include "itasc/fsm/model_check.hpp"
 
 namespace itasc::fsm {
 namespace {
@@ -397,6 +398,53 @@ TEST_F(FsmTest, CliPrintsEachStep) {
             std::string::npos) << err;
   run_cli("fsm", rc);
   EXPECT_EQ(rc, 2);
+}
+
+TEST_F(FsmTest, ItascCheckVerifiesTheStatechartsOfAModel) {
+  if (std::getenv("ITASC_BINARY") == nullptr) GTEST_SKIP() << "ITASC_BINARY not set";
+  // The shipped example, with a typo in its iTaSC-level statechart.
+  const std::string model = dir_ + "/open_drawer";
+  std::filesystem::copy("examples/open_drawer", model, std::filesystem::copy_options::recursive);
+  int rc = -1;
+  std::string out = run_cli("check " + model + "/app.lua", rc);
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("0 errors, 0 warnings"), std::string::npos) << out;
+
+  const std::string sup = model + "/itasc_supervisor.lua";
+  std::string text = *read_file(sup);
+  const std::size_t at = text.find("tgt = 'opening'");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 15, "tgt = 'openin'");
+  std::ofstream(sup) << text;
+  out = run_cli("check " + model + "/app.lua", rc);
+  EXPECT_EQ(rc, 1) << out;
+  EXPECT_NE(out.find(sup + ":10: err@ root.running[1].tgt: unknown target state 'openin': no state "
+                           "'openin' in root.running\n"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("help: did you mean 'opening'?"), std::string::npos) << out;
+}
+
+TEST_F(FsmTest, CheckFilesCountsEventsRaisedByOtherLevels) {
+  const std::string up = write("up.lua", R"(return rfsm.state {
+  a = rfsm.state{ entry = function() itasc.raise('e_ping', 'itasc') end },
+  rfsm.transition{ src = 'initial', tgt = 'a' },
+}
+)");
+  const std::string down = write("down.lua", R"(return rfsm.state {
+  a = rfsm.state{}, b = rfsm.state{},
+  rfsm.transition{ src = 'initial', tgt = 'a' },
+  rfsm.transition{ src = 'a', tgt = 'b', events = {'e_ping'} },
+  rfsm.transition{ src = 'b', tgt = 'a', events = {'e_pong'} },
+}
+)");
+  Diagnostics d;
+  const std::vector<std::string> files{up, down, down};
+  check_files(files, d);
+  ASSERT_EQ(d.size(), 1u);  // e_ping is raised by up.lua; e_pong by nobody; down.lua once
+  EXPECT_EQ(d.items()[0].message,
+            "event 'e_pong' of transition root.b -> root.a is never raised: no action sends it, it "
+            "is no completion event, and the host does not declare it");
 }
 
 }  // namespace
