@@ -97,6 +97,30 @@ inline bool cholesky(MatRef H) noexcept {
   return true;
 }
 
+// Least-squares updating: L (lower, k x k, L = Rᵀ of a QR factor) and c (k, = Qᵀ t) absorb one
+// more row d with target t by Givens rotations, so that L Lᵀ += d dᵀ stays accurate (no normal
+// equations). d and t are destroyed. L's diagonal must be positive.
+inline void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
+  const Eigen::Index k = L.rows();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const double b = d[j];
+    if (b == 0.0) continue;
+    const double a = L(j, j);
+    const double rho = std::hypot(a, b);
+    const double cs = a / rho, sn = b / rho;
+    L(j, j) = rho;
+    double* lj = L.col(j).data();
+    for (Eigen::Index i = j + 1; i < k; ++i) {
+      const double x = lj[i], y = d[i];
+      lj[i] = cs * x + sn * y;
+      d[i] = -sn * x + cs * y;
+    }
+    const double x = c[j];
+    c[j] = cs * x + sn * t;
+    t = -sn * x + cs * t;
+  }
+}
+
 // x <- L⁻¹ x and x <- L⁻ᵀ x with the factor from cholesky().
 inline void solve_lower(const MatRef& L, VecRef x) noexcept {
   const Eigen::Index k = L.rows();

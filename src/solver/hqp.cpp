@@ -139,26 +139,19 @@ struct HqpSolver::Impl {
 //   min ½ zᵀ H z + gᵀ z  s.t. Gz_w z = bound − gv (w in working set).
 // zs, lam (per working-set slot) out.
 HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept {
+  // Factor of the level's Hessian from the base (regularisation and equality rows) plus the soft
+  // rows, by Givens rotations: H = L Lᵀ, zu = L⁻ᵀ c the unconstrained minimiser.
   auto Hm = H.topLeftCorner(r, r);
   Hm = H0.topLeftCorner(r, r);
-  g.head(r) = g0.head(r);
+  zu.head(r) = g0.head(r);
   for (int i = 0; i < ni; ++i) {
     const signed char s = soft[static_cast<std::size_t>(i)];
     if (s == 0) continue;
+    const double sw = std::sqrt(cw[i]);
     const double target = s > 0 ? cu[i] : cl[i];
-    const double* c = Cz.row(i).data();
-    const Eigen::Index ld = Cz.outerStride();
-    const double gi = cw[i] * (target - cv[i]);
-    for (int b = 0; b < r; ++b) {
-      const double cb = cw[i] * c[b * ld];
-      g[b] -= gi * c[b * ld];
-      for (int a = b; a < r; ++a) Hm(a, b) += cb * c[a * ld];
-    }
+    tmpk.head(r) = sw * Cz.row(i).head(r).transpose();
+    dense::givens_add_row(Hm, zu.head(r), tmpk.head(r), sw * (target - cv[i]));
   }
-  if (!dense::cholesky(Hm)) return Eqp::Singular;
-  // zu = −H⁻¹ g
-  zu.head(r) = -g.head(r);
-  dense::solve_lower(Hm, zu.head(r));
   dense::solve_lower_transpose(Hm, zu.head(r));
   if (nw == 0) {
     zs.head(r) = zu.head(r);
@@ -251,7 +244,8 @@ int HqpSolver::Impl::solve_level(int k, int r, int ni, Status& status) noexcept 
     }
     p.head(r) = zs.head(r) - z.head(r);
     const double pn = p.head(r).lpNorm<Eigen::Infinity>();
-    if (pn > 1e-13 * (1.0 + z.head(r).lpNorm<Eigen::Infinity>())) {
+    // With r working constraints z is pinned: any step is rounding.
+    if (ws_count < r && pn > 1e-13 * (1.0 + z.head(r).lpNorm<Eigen::Infinity>())) {
       // Ratio test over the hard constraints outside the working set and the free rows.
       double alpha = 1.0;
       int block = -1;
@@ -353,6 +347,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     ++nh;
   }
   Z.setIdentity();
+  const bool uniform_wq = (problem.joint_weight.array() == problem.joint_weight[0]).all();
   int r = n;
   bool z_identity = true;
 
@@ -363,6 +358,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     rep.dof_available = r;
     rep.damping = std::sqrt(mu2);
     rep.iterations = 0;
+    rep.code = StatusCode::Ok;
     rep.bound_multiplier.setZero();
     rep.row_multiplier.setZero();
     rep.residual_norm_before = detail::level_residual_norm(l, x);
@@ -410,25 +406,32 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         gv[h] = id < n ? x[id] : G.row(h).dot(x);
         pos_of_id[static_cast<std::size_t>(id)] = h;
       }
+      // Base factor: L0 L0ᵀ = μ² ZᵀWqZ, then the equality rows by Givens (H0 = L, g0 = c).
       auto H0m = H0.topLeftCorner(r, r);
-      if (z_identity) {
-        H0m.setZero();
-        for (int j = 0; j < n; ++j) H0m(j, j) = mu2 * problem.joint_weight[j];
+      H0m.setZero();
+      if (z_identity || uniform_wq) {
+        for (int j = 0; j < r; ++j)
+          H0m(j, j) = std::sqrt(mu2 * problem.joint_weight[z_identity ? j : 0]);
       } else {
         auto Ym = Y.topLeftCorner(n, r);
         for (int c = 0; c < r; ++c)
           for (int j = 0; j < n; ++j) Ym(j, c) = std::sqrt(problem.joint_weight[j]) * Z(j, c);
-        H0m.noalias() = mu2 * (Ym.transpose() * Ym);
+        H0m.noalias() = Ym.transpose() * Ym;
+        H0m *= mu2;
+        if (!dense::cholesky(H0m)) {
+          if (status.ok()) status = {StatusCode::Singular, k, "the joint-weight metric lost rank"};
+          break;
+        }
+        for (int c = 1; c < r; ++c) H0m.col(c).head(c).setZero();
       }
-      if (me > 0) {
-        H0m.noalias() += De.topLeftCorner(me, r).transpose() * De.topLeftCorner(me, r);
-        g0.head(r).noalias() = De.topLeftCorner(me, r).transpose() * te.head(me);
-        g0.head(r) = -g0.head(r);
-      } else {
-        g0.head(r).setZero();
+      g0.head(r).setZero();
+      for (int a = 0; a < me; ++a) {
+        tmpk.head(r) = De.row(a).head(r).transpose();
+        dense::givens_add_row(H0m, g0.head(r), tmpk.head(r), te[a]);
       }
       Status ls;
       rep.iterations = solve_level(k, r, ni, ls);
+      rep.code = ls.code;
       report.iterations += rep.iterations;
       if (!ls.ok() && status.ok()) status = ls;
       if (ls.code == StatusCode::Singular) {
@@ -468,14 +471,15 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     // The rows this level fixes for the ones below: equality rows, violated inequality rows.
     // Satisfied inequality rows become hard constraints.
     int mf = 0;
-    bool violated = false;
+    bool violated = false;  // beyond what the damping explains
     for (int a = 0; a < me; ++a) F.row(mf++) = l.A.row(eq_row[static_cast<std::size_t>(a)]);
     for (int a = 0; a < ni; ++a) {
       const int i = in_row[static_cast<std::size_t>(a)];
       const double v = l.A.row(i).dot(x);
       if (v < l.lower[i] - detail::at_tol(l.lower[i]) || v > l.upper[i] + detail::at_tol(l.upper[i])) {
         F.row(mf++) = l.A.row(i);
-        violated = true;
+        const double b = v < l.lower[i] ? l.lower[i] : l.upper[i];
+        if (std::abs(v - b) > options.feasibility_tolerance * (1.0 + std::abs(b))) violated = true;
       } else {
         G.row(nh) = l.A.row(i);
         glo[nh] = l.lower[i];

@@ -38,6 +38,7 @@ struct LevelReport {
   double sigma_min = 0.0;             // WDLS: smallest singular value used by the damping rule
   double damping = 0.0;               // WDLS: λ of this level; HQP: its regularisation weight
   int iterations = 0;                 // HQP: active-set iterations of this level
+  StatusCode code = StatusCode::Ok;   // this level's own outcome (the solve reports the first)
   Eigen::VectorXd qdot;               // q̇ after this level (the input of the next one)
   // HQP, for KKT certificates: signed multipliers (> 0 upper, < 0 lower bound active) of the hard
   // constraints of this level: the q̇ bounds, and the inequality rows of higher levels that those
@@ -90,10 +91,16 @@ class WdlsSolver final : public Solver {
 };
 
 struct HqpOptions {
-  // Each level k minimises ½ Σ w (a q̇ − ẏ)² + ½ Σ w dist(a q̇, [l, u])² + ½ damping² ‖Lq Δq̇‖²
+  // Each level k minimises
+  //   ½ Σ_eq w (a q̇ − ẏ)² + ½ Σ_ineq w dist(a q̇, [l, u])² + ½ damping² ‖Lq Δq̇‖²
   // over the q̇ its higher levels allow, with Δq̇ the change this level makes: bounded q̇ at
-  // singular configurations (‖Δq̇‖ <= ‖Ly ẏ‖ / (2 damping) in the Lq metric).
+  // singular configurations (‖Lq Δq̇‖ <= ‖Ly ẏ‖ / (2 damping) for the equality rows). The q̇
+  // bounds hold exactly; an inequality row the level starts outside of is met up to the damping's
+  // pull (relative ~damping² / weight).
   double damping = 1e-3;
+  // A level's inequality rows left outside their bounds by more than this (times 1 + |bound|)
+  // make the status InfeasibleAtLevel.
+  double feasibility_tolerance = 1e-5;
   double rank_threshold = 1e-9;  // rows fixed by a level are independent above this
   double tolerance = 1e-10;      // primal and dual feasibility of the active set
   int max_iterations = 0;        // per level; 0 = 4 (joints + rows) + 20

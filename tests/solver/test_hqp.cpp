@@ -1,0 +1,383 @@
+// The hierarchical QP solver: KKT conditions of every level on thousands of seeded random
+// problems, the hierarchy property, hard bounds, agreement with WDLS, infeasibility, no allocation.
+#include <gtest/gtest.h>
+
+#include <Eigen/SVD>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "helpers.hpp"
+
+namespace {
+
+using namespace itasc::solver;
+using namespace itasc::solver::test;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double at_tol(double b) { return 1e-9 * (1.0 + std::abs(b)); }
+double outside(double v, double lo, double hi) { return v < lo ? v - lo : (v > hi ? v - hi : 0.0); }
+
+struct Case {
+  ProblemLayout layout{1, 1};
+  std::unique_ptr<Problem> problem;
+};
+
+// Random levels of equality and inequality blocks (some rank-deficient, some one-sided, some
+// impossible to satisfy), random joint weights and q̇ bounds that may exclude 0.
+Case random_case(std::mt19937& rng, int max_joints = 10) {
+  const int n = uniform_int(rng, 1, max_joints);
+  const int nl = uniform_int(rng, 1, 4);
+  Case c;
+  c.layout = ProblemLayout(n, nl);
+  for (int k = 0; k < nl; ++k) {
+    const int nb = uniform_int(rng, 1, 3);
+    for (int b = 0; b < nb; ++b)
+      c.layout.add_block("L" + std::to_string(k) + "B" + std::to_string(b), k, uniform_int(rng, 1, 5),
+                         uniform_int(rng, 0, 1) ? RowKind::Inequality : RowKind::Equality);
+  }
+  c.problem = std::make_unique<Problem>(c.layout);
+  Problem& p = *c.problem;
+  for (int j = 0; j < n; ++j) p.joint_weight[j] = uniform_int(rng, 0, 1) ? 1.0 : uniform(rng, 0.3, 3.0);
+  for (int j = 0; j < n; ++j) {
+    if (uniform_int(rng, 0, 4) == 0) continue;  // unbounded joint
+    p.qdot_min[j] = uniform(rng, -2.0, 0.3);
+    p.qdot_max[j] = p.qdot_min[j] + uniform(rng, 0.0, 3.0);
+  }
+  for (int id = 0; id < static_cast<int>(c.layout.blocks().size()); ++id) {
+    const RowBlock& b = c.layout.block(id);
+    const int rank = uniform_int(rng, 0, 3) == 0 ? uniform_int(rng, 1, b.rows) : b.rows;
+    p.A(id) = random_rows(rng, b.rows, n, rank);
+    for (int i = 0; i < b.rows; ++i) {
+      p.ydot(id)[i] = uniform(rng, -1.5, 1.5);
+      const double mid = uniform(rng, -1.5, 1.5), half = uniform(rng, 0.0, 1.0);
+      p.lower(id)[i] = uniform_int(rng, 0, 5) == 0 ? -kInf : mid - half;
+      p.upper(id)[i] = uniform_int(rng, 0, 5) == 0 ? kInf : mid + half;
+      p.weight(id)[i] = uniform(rng, 0.2, 3.0);
+    }
+  }
+  return c;
+}
+
+// Checks the KKT conditions of every level of the solution in `report`, rebuilding each level's
+// QP from the problem: stationarity (with the reported multipliers, the fixed rows' multipliers
+// free), primal feasibility, dual feasibility and complementarity. Returns "" or what failed.
+std::string check_kkt(const Problem& p, const Report& report) {
+  const int n = p.joints();
+  const double tol = 1e-7;
+  std::vector<int> level_offset;
+  int off = 0;
+  for (int k = 0; k < p.levels(); ++k) level_offset.push_back(off), off += p.level(k).A.rows();
+  MatrixXd F(0, n);  // fixed rows so far
+  VectorXd Fv(0);    // their values
+  struct Hard {
+    VectorXd a;
+    double lo, hi;
+    int global;
+  };
+  std::vector<Hard> hard;  // inequality rows of higher levels that those satisfied
+  for (int k = 0; k < p.levels(); ++k) {
+    const Level& l = p.level(k);
+    const LevelReport& rep = report.levels[static_cast<std::size_t>(k)];
+    const VectorXd& prev = k == 0 ? report.qdot_start : report.levels[static_cast<std::size_t>(k - 1)].qdot;
+    const VectorXd& q = rep.qdot;
+    const std::string where = "level " + std::to_string(k) + ": ";
+    // Gradient of the level objective.
+    VectorXd grad = rep.damping * rep.damping * p.joint_weight.cwiseProduct(q - prev);
+    for (int i = 0; i < l.A.rows(); ++i) {
+      if (!l.active[static_cast<std::size_t>(i)] || l.weight[i] == 0.0) continue;
+      const double v = l.A.row(i).dot(q);
+      const double r = l.kind[static_cast<std::size_t>(i)] == RowKind::Inequality
+                           ? outside(v, l.lower[i], l.upper[i])
+                           : v - l.ydot[i];
+      grad += l.weight[i] * r * l.A.row(i).transpose();
+    }
+    VectorXd stat = grad;
+    for (int j = 0; j < n; ++j) {
+      const double lam = rep.bound_multiplier[j];
+      stat[j] += lam;
+      if (q[j] < p.qdot_min[j] - 1e-9 || q[j] > p.qdot_max[j] + 1e-9) return where + "q̇ bound violated";
+      if (lam > tol && q[j] < p.qdot_max[j] - 1e-7) return where + "upper multiplier off the bound";
+      if (lam < -tol && q[j] > p.qdot_min[j] + 1e-7) return where + "lower multiplier off the bound";
+    }
+    std::vector<char> is_hard(static_cast<std::size_t>(off), 0);
+    for (const Hard& h : hard) {
+      is_hard[static_cast<std::size_t>(h.global)] = 1;
+      const double lam = rep.row_multiplier[h.global];
+      const double v = h.a.dot(q);
+      stat += lam * h.a;
+      if (v < h.lo - at_tol(h.lo) - 1e-9 || v > h.hi + at_tol(h.hi) + 1e-9)
+        return where + "a higher level's satisfied inequality row is violated";
+      if (lam > tol && v < h.hi - 1e-7) return where + "upper row multiplier off the bound";
+      if (lam < -tol && v > h.lo + 1e-7) return where + "lower row multiplier off the bound";
+    }
+    for (int g = 0; g < off; ++g)
+      if (!is_hard[static_cast<std::size_t>(g)] && rep.row_multiplier[g] != 0.0)
+        return where + "a multiplier on a row that is not a hard constraint";
+    // Stationarity: stat lies in the span of the fixed rows.
+    VectorXd res = stat;
+    if (F.rows() > 0) {
+      Eigen::JacobiSVD<MatrixXd> svd(F, Eigen::ComputeFullV);
+      const VectorXd& s = svd.singularValues();
+      for (int i = 0; i < s.size(); ++i)
+        if (s[i] > 1e-8) res -= svd.matrixV().col(i) * svd.matrixV().col(i).dot(res);
+      if ((F * q - Fv).lpNorm<Eigen::Infinity>() > 1e-7 * (1.0 + Fv.lpNorm<Eigen::Infinity>()))
+        return where + "a higher level's fixed row changed";
+    }
+    const double scale = 1.0 + grad.lpNorm<Eigen::Infinity>() + rep.bound_multiplier.lpNorm<Eigen::Infinity>() +
+                         rep.row_multiplier.lpNorm<Eigen::Infinity>();
+    if (res.lpNorm<Eigen::Infinity>() > tol * scale)
+      return where + "stationarity residual " + std::to_string(res.lpNorm<Eigen::Infinity>());
+    // What this level fixes and keeps for the levels below, as the solver documents it.
+    for (int i = 0; i < l.A.rows(); ++i) {
+      if (!l.active[static_cast<std::size_t>(i)] || l.weight[i] == 0.0) continue;
+      const double v = l.A.row(i).dot(q);
+      bool fix = l.kind[static_cast<std::size_t>(i)] == RowKind::Equality;
+      if (!fix) {
+        if (!std::isfinite(l.lower[i]) && !std::isfinite(l.upper[i])) continue;
+        if (v < l.lower[i] - at_tol(l.lower[i]) || v > l.upper[i] + at_tol(l.upper[i]))
+          fix = true;
+        else
+          hard.push_back({l.A.row(i).transpose(), l.lower[i], l.upper[i], level_offset[static_cast<std::size_t>(k)] + i});
+      }
+      if (fix) {
+        F.conservativeResize(F.rows() + 1, n);
+        F.row(F.rows() - 1) = l.A.row(i);
+        Fv.conservativeResize(Fv.size() + 1);
+        Fv[Fv.size() - 1] = v;
+      }
+    }
+  }
+  return "";
+}
+
+TEST(Hqp, KktHoldsAtEveryLevelOnRandomProblems) {
+  std::mt19937 rng(1986);
+  int infeasible = 0, active_bounds = 0, active_rows = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    Case c = random_case(rng);
+    HqpSolver solver(c.layout);
+    VectorXd qdot(c.layout.joints());
+    const Status s = solver.solve(*c.problem, qdot);
+    ASSERT_TRUE(s.ok() || s.code == StatusCode::InfeasibleAtLevel) << "trial " << trial << ": " << s.reason;
+    for (const LevelReport& l : solver.report().levels)
+      ASSERT_EQ(l.code, s.ok() ? StatusCode::Ok : l.code == StatusCode::InfeasibleAtLevel ? l.code : StatusCode::Ok) << "trial " << trial;
+    if (!s.ok()) ++infeasible;
+    const std::string kkt = check_kkt(*c.problem, solver.report());
+    ASSERT_EQ(kkt, "") << "trial " << trial << [&]{ std::ostringstream o; o << " status " << s.reason << " n " << qdot.size(); for (int k = 0; k < c.problem->levels(); ++k) { auto& L = solver.report().levels[k]; o << "\n L" << k << " it " << L.iterations << " dof " << L.dof_available << " kinds "; for (auto kk : c.problem->level(k).kind) o << (kk == RowKind::Inequality ? 'I' : 'E'); o << " bm " << L.bound_multiplier.transpose() << " rm " << L.row_multiplier.transpose(); } return o.str(); }();
+    for (int j = 0; j < qdot.size(); ++j) {
+      ASSERT_GE(qdot[j], c.problem->qdot_min[j] - 1e-9);
+      ASSERT_LE(qdot[j], c.problem->qdot_max[j] + 1e-9);
+    }
+    for (const LevelReport& l : solver.report().levels) {
+      active_bounds += (l.bound_multiplier.array() != 0.0).count();
+      active_rows += (l.row_multiplier.array() != 0.0).count();
+    }
+  }
+  // The random problems exercise what the conditions are about.
+  EXPECT_GT(infeasible, 300);
+  EXPECT_GT(active_bounds, 1000);
+  EXPECT_GT(active_rows, 200);
+}
+
+// A level's optimum is not degraded by the levels below it: solving only levels 0..k gives the
+// same residual at every level <= k as solving all of them.
+TEST(Hqp, LowerLevelsDoNotDegradeHigherOnes) {
+  std::mt19937 rng(77);
+  for (int trial = 0; trial < 1000; ++trial) {
+    Case c = random_case(rng);
+    Problem& p = *c.problem;
+    if (p.levels() < 2) continue;
+    HqpSolver solver(c.layout);
+    VectorXd full(p.joints()), upto(p.joints());
+    solver.solve(p, full);
+    std::vector<double> full_res;
+    for (const LevelReport& l : solver.report().levels) full_res.push_back(l.residual_norm);
+    const int keep = uniform_int(rng, 0, p.levels() - 2);
+    for (int id = 0; id < static_cast<int>(c.layout.blocks().size()); ++id)
+      if (c.layout.block(id).level > keep) p.set_active(id, false);
+    HqpSolver alone(c.layout);
+    alone.solve(p, upto);
+    for (int k = 0; k <= keep; ++k) {
+      const double a = alone.report().levels[static_cast<std::size_t>(k)].residual_norm;
+      EXPECT_LE(full_res[static_cast<std::size_t>(k)], a + 1e-7 * (1.0 + a))
+          << "trial " << trial << " level " << k;
+    }
+  }
+}
+
+TEST(Hqp, EqualityOnlyAgreesWithUndampedWdls) {
+  std::mt19937 rng(5);
+  int compared = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const int n = uniform_int(rng, 2, 10);
+    const int nl = uniform_int(rng, 1, 3);
+    ProblemLayout layout(n, nl);
+    int left = n;
+    std::vector<int> ids;
+    for (int k = 0; k < nl && left > 0; ++k) {
+      const int m = uniform_int(rng, 1, left);
+      left -= m;
+      ids.push_back(layout.add_block("L" + std::to_string(k), k, m, RowKind::Equality));
+    }
+    Problem p(layout);
+    const bool single = nl == 1;
+    for (int j = 0; j < n; ++j) p.joint_weight[j] = single ? uniform(rng, 0.3, 3.0) : 1.0;
+    for (int id : ids) {
+      p.A(id) = random_rows(rng, layout.block(id).rows, n, n);
+      for (int i = 0; i < layout.block(id).rows; ++i) {
+        p.ydot(id)[i] = uniform(rng, -1.0, 1.0);
+        p.weight(id)[i] = uniform(rng, 0.3, 3.0);
+      }
+    }
+    WdlsSolver wdls(layout, WdlsOptions{1e12});
+    HqpOptions ho;
+    ho.damping = 1e-7;
+    HqpSolver hqp(layout, ho);
+    VectorXd a(n), b(n);
+    ASSERT_TRUE(wdls.solve(p, a).ok());
+    bool undamped = true;
+    for (const LevelReport& l : wdls.report().levels) undamped = undamped && l.damping == 0.0;
+    if (!undamped || a.norm() > 1e3) continue;  // a level with σ_min < 1e-12: no undamped answer
+    ASSERT_TRUE(hqp.solve(p, b).ok());
+    EXPECT_LE((a - b).lpNorm<Eigen::Infinity>(), 1e-6 * (1.0 + a.norm())) << "trial " << trial;
+    ++compared;
+  }
+  EXPECT_GT(compared, 450);
+}
+
+TEST(Hqp, InfeasibleProblemsAreReported) {
+  ProblemLayout layout(2, 2);
+  const int task = layout.add_block("task", 0, 1, RowKind::Equality);
+  const int lim = layout.add_block("limit", 1, 1, RowKind::Inequality);
+  Problem p(layout);
+  HqpSolver solver(layout);
+  VectorXd qdot(2);
+  p.A(task) << 1, 0;
+  p.ydot(task) << 1.0;
+  p.A(lim) << 1, 0;
+  p.upper(lim) << 0.0;  // contradicts the higher task
+  Status s = solver.solve(p, qdot);
+  EXPECT_EQ(s.code, StatusCode::InfeasibleAtLevel);
+  EXPECT_EQ(s.level, 1);
+  EXPECT_EQ(s.reason,
+            "inequality rows of this level cannot all hold given the higher levels and the q̇ "
+            "bounds; q̇ minimises their weighted violation");
+  EXPECT_NEAR(qdot[0], 1.0 / (1.0 + 1e-6), 1e-12);  // the task keeps priority (damped by 1e-3)
+  EXPECT_EQ(solver.report().levels[1].state[0], RowState::AboveUpper);
+
+  // The same row at the top level against the q̇ bounds: least violation at the bound.
+  p.set_active(task, false);
+  p.lower(lim) << 2.0;
+  p.upper(lim) << kInf;
+  p.qdot_max << 1.0, 1.0;
+  s = solver.solve(p, qdot);
+  EXPECT_EQ(s.code, StatusCode::InfeasibleAtLevel);
+  EXPECT_EQ(s.level, 1);
+  EXPECT_DOUBLE_EQ(qdot[0], 1.0);
+  EXPECT_EQ(solver.report().bounds[0], RowState::AtUpper);
+
+  // Empty q̇ bounds: nothing to start from.
+  p.qdot_min << 0.0, 2.0;
+  s = solver.solve(p, qdot);
+  EXPECT_EQ(s.code, StatusCode::InfeasibleAtLevel);
+  EXPECT_EQ(s.level, -1);
+  EXPECT_EQ(qdot, VectorXd::Zero(2));
+
+  // Feasible again.
+  p.qdot_min << -1.0, -1.0;
+  p.lower(lim) << 0.5;
+  s = solver.solve(p, qdot);
+  EXPECT_TRUE(s.ok()) << s.reason;
+  EXPECT_NEAR(qdot[0], 0.5 / (1.0 + 1e-6), 1e-12);  // met up to the damping's pull towards 0
+  EXPECT_EQ(solver.report().levels[1].state[0], RowState::BelowLower);
+}
+
+TEST(Hqp, SingularTaskGivesBoundedVelocity) {
+  ProblemLayout layout(2, 1);
+  const int t = layout.add_block("t", 0, 2, RowKind::Equality);
+  Problem p(layout);
+  HqpSolver solver(layout);
+  VectorXd qdot(2);
+  for (double eps : {1e-2, 1e-4, 1e-6, 1e-9, 0.0}) {
+    p.A(t) << 1, 0, 0, eps;
+    p.ydot(t) << 0.0, 1.0;
+    ASSERT_TRUE(solver.solve(p, qdot).ok());
+    EXPECT_LE(std::abs(qdot[1]), 1.0 / (2 * 1e-3) + 1e-9) << eps;
+  }
+}
+
+TEST(Hqp, WarmStartReusesTheActiveSetAndChangesNothing) {
+  std::mt19937 rng(11);
+  int one_iteration = 0, levels_seen = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Case c = random_case(rng);
+    Problem& p = *c.problem;
+    HqpSolver warm(c.layout);
+    HqpOptions cold_opt;
+    cold_opt.warm_start = false;
+    HqpSolver cold(c.layout, cold_opt);
+    VectorXd a(p.joints()), b(p.joints());
+    warm.solve(p, a);
+    for (int step = 0; step < 5; ++step) {
+      for (int k = 0; k < p.levels(); ++k) p.level(k).A *= 1.0 + 1e-4 * uniform(rng, -1.0, 1.0);
+      const Status sw = warm.solve(p, a);
+      const Status sc = cold.solve(p, b);
+      ASSERT_EQ(sw.code, sc.code);
+      // Same optimum; the paths round differently on levels conditioned by damping² = 1e-6.
+      ASSERT_LE((a - b).lpNorm<Eigen::Infinity>(), 1e-6 * (1.0 + b.norm())) << "trial " << trial;
+      for (const LevelReport& l : warm.report().levels) {
+        if (l.iterations == 0) continue;
+        ++levels_seen;
+        if (l.iterations == 1) ++one_iteration;
+      }
+    }
+  }
+  EXPECT_GT(one_iteration, levels_seen * 8 / 10);  // small changes: the previous active set holds
+}
+
+TEST(Hqp, SolveAllocatesNothing) {
+  std::mt19937 rng(13);
+  for (int trial = 0; trial < 30; ++trial) {
+    Case c = random_case(rng);
+    HqpSolver solver(c.layout);
+    VectorXd qdot(c.layout.joints());
+    solver.solve(*c.problem, qdot);
+    for (int k = 0; k < c.problem->levels(); ++k) c.problem->level(k).A *= 0.9;
+    const std::size_t n = allocations_during([&] { solver.solve(*c.problem, qdot); });
+    EXPECT_EQ(n, 0u) << "trial " << trial;
+    solver.reset_warm_start();
+    EXPECT_EQ(allocations_during([&] { solver.solve(*c.problem, qdot); }), 0u);
+  }
+}
+
+TEST(Hqp, JointBoundsFromPositionLimitsHold) {
+  ProblemLayout layout(3, 1);
+  const int t = layout.add_block("reach", 0, 3, RowKind::Equality);
+  Problem p(layout);
+  p.A(t).setIdentity();
+  p.ydot(t) << 5.0, -5.0, 0.1;
+  JointLimits lim;
+  lim.q_min = VectorXd::Constant(3, -1.0);
+  lim.q_max = VectorXd::Constant(3, 1.0);
+  lim.qdot_max = VectorXd::Constant(3, 2.0);
+  lim.margin = 0.05;
+  VectorXd q(3);
+  q << 0.945, -0.5, 0.0;
+  ASSERT_TRUE(set_joint_bounds(p, q, lim, 0.01).ok());
+  HqpSolver solver(layout);
+  VectorXd qdot(3);
+  ASSERT_TRUE(solver.solve(p, qdot).ok());
+  EXPECT_NEAR(qdot[0], (1.0 - 0.05 - 0.945) / 0.01, 1e-12);  // stops at the margin
+  EXPECT_NEAR(qdot[1], -2.0, 1e-12);                        // velocity limit
+  EXPECT_NEAR(qdot[2], 0.1 / (1.0 + 1e-6), 1e-12);
+  EXPECT_EQ(solver.report().bounds[0], RowState::AtUpper);
+  EXPECT_EQ(solver.report().bounds[1], RowState::AtLower);
+  EXPECT_EQ(solver.report().bounds[2], RowState::Inside);
+}
+
+}  // namespace
