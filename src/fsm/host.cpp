@@ -593,7 +593,8 @@ struct Loader {
       Transition& t = model.transitions[static_cast<std::size_t>(r.id)];
       t.src_text = r.src;
       t.tgt_text = r.tgt;
-      if (r.src == "initial" && node(r.owner).initial == kNoNode &&
+      // As rFSM: only in a state that has sub-states (a leaf's table does not become composite).
+      if (r.src == "initial" && node(r.owner).initial == kNoNode && node(r.owner).is_composite() &&
           child_named(r.owner, "initial") == kNoNode) {
         const NodeId c = static_cast<NodeId>(model.nodes.size());
         Node n;

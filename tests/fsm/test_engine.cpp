@@ -435,5 +435,42 @@ TEST_F(FsmTest, IdleStepsAndLeafTransitionsWithoutActionsAllocateNothing) {
   EXPECT_EQ(c->active_leaf_fqn(), "root.a");
 }
 
+TEST_F(FsmTest, StateReferencesLocalRelativeAndAbsolute) {
+  auto c = load("refs.lua", R"(return rfsm.state {
+  initial = rfsm.connector{},  -- declared, not created
+  ops = rfsm.state {
+    a = rfsm.state{},
+    deep = rfsm.state{ x = rfsm.state{}, y = rfsm.state{},
+                       rfsm.transition{ src = 'initial', tgt = 'x' } },
+    rfsm.transition{ src = 'initial', tgt = 'a' },
+    rfsm.transition{ src = 'a', tgt = '.deep.y', events = {'e_rel'} },      -- relative
+    rfsm.transition{ src = '.deep.y', tgt = 'root.parked', events = {'e_abs'} },  -- absolute
+  },
+  parked = rfsm.state{},
+  rfsm.transition{ src = 'initial', tgt = 'ops' },
+  rfsm.transition{ src = 'parked', tgt = 'ops.deep', events = {'e_back'} },  -- absolute without root
+}
+)", {{"e_rel", "e_abs", "e_back"}});
+  ASSERT_NE(c, nullptr) << diag_lines();
+  EXPECT_TRUE(diags.empty()) << diag_lines();
+  EXPECT_FALSE(c->model().nodes[static_cast<std::size_t>(c->model().find("root.initial"))].implicit);
+  EXPECT_TRUE(c->model().nodes[static_cast<std::size_t>(c->model().find("root.ops.initial"))].implicit);
+  c->run();
+  EXPECT_EQ(c->active_leaf_fqn(), "root.ops.a");
+  c->send_event("e_rel");
+  c->run();
+  EXPECT_EQ(c->active_leaf_fqn(), "root.ops.deep.y");
+  c->send_event("e_abs");
+  c->run();
+  EXPECT_EQ(c->active_leaf_fqn(), "root.parked");
+  c->send_event("e_back");
+  c->run();
+  EXPECT_EQ(c->active_leaf_fqn(), "root.ops.deep.x");  // a composite target enters its initial
+  // Every node knows where it was written.
+  const Node& y = c->model().nodes[static_cast<std::size_t>(c->model().find("root.ops.deep.y"))];
+  EXPECT_EQ(y.where.line, 5);
+  EXPECT_EQ(c->model().transitions[2].where.line, 8);
+}
+
 }  // namespace
 }  // namespace itasc::fsm
