@@ -1,28 +1,41 @@
--- iTaSC level statechart (rFSM). Coordinates the composite task. Both tasks run in parallel during the
--- single opening motion, so running has no sub-states here.
--- Lifecycle: configuring -> configured -> starting -> started -> running -> stopping -> stopped,
--- and emergency on e_emergency from any active state.
-return rfsm.state {
-  configuring = rfsm.state{},
-  configured = rfsm.state{},
-  starting = rfsm.state{},
-  started = rfsm.state{},
-  running = rfsm.state{},
-  stopping = rfsm.state{},
-  stopped = rfsm.state{},
-  emergency = rfsm.state{},
+-- iTaSC level statechart (rFSM): the lifecycle of the shipped library, with the drawer opening
+-- as its running state. Tasks are switched on and off and setpoint generators started here;
+-- the engine raises e_<task>_converged, e_<generator>_finished, e_grasped and e_released.
+local lifecycle = rfsm.library("lifecycle.lua")
 
-  rfsm.transition{src = 'initial', tgt = 'configuring'},
-  rfsm.transition{src = 'configuring', tgt = 'configured', events = {'e_done'}},
-  rfsm.transition{src = 'configured', tgt = 'starting', events = {'e_start'}},
-  rfsm.transition{src = 'starting', tgt = 'started', events = {'e_done'}},
-  rfsm.transition{src = 'started', tgt = 'running', events = {'e_run'}},
-  rfsm.transition{src = 'running', tgt = 'stopping', events = {'e_stop'}},
-  rfsm.transition{src = 'stopping', tgt = 'stopped', events = {'e_done'}},
-  rfsm.transition{src = 'configuring', tgt = 'emergency', events = {'e_emergency'}},
-  rfsm.transition{src = 'configured', tgt = 'emergency', events = {'e_emergency'}},
-  rfsm.transition{src = 'starting', tgt = 'emergency', events = {'e_emergency'}},
-  rfsm.transition{src = 'started', tgt = 'emergency', events = {'e_emergency'}},
-  rfsm.transition{src = 'running', tgt = 'emergency', events = {'e_emergency'}},
-  rfsm.transition{src = 'stopping', tgt = 'emergency', events = {'e_emergency'}},
+return lifecycle.itasc{
+  entry = {
+    -- Only the reaching task holds the gripper until running; the pull waits for the grasp.
+    configured = function() itasc.disable_task("open_drawer") end,
+  },
+  running = rfsm.state{
+    -- (i) reach the handle: the gripper moves along the approach trajectory to the grasp pose.
+    reaching = rfsm.state{
+      entry = function()
+        itasc.enable_task("pull_drawer_handle")
+        itasc.start_generator("approach_trajectory_generator")
+      end},
+    -- (ii) grasp: close the gripper on the handle (the simulation attaches the drawer).
+    grasping = rfsm.state{
+      entry = function() itasc.raise("e_grasp") end},
+    -- (iii) pull: hand over from the handle-relative task to the cupboard-relative one.
+    opening = rfsm.state{
+      entry = function()
+        itasc.disable_task("pull_drawer_handle")
+        itasc.enable_task("open_drawer")
+        itasc.start_generator("open_drawer_trajectory_generator")
+      end},
+    releasing = rfsm.state{
+      entry = function() itasc.raise("e_release") end},
+    -- Done: tell the application level to stop.
+    opened = rfsm.state{
+      entry = function() itasc.raise("e_stop", "application") end},
+
+    rfsm.transition{src = 'initial', tgt = 'reaching'},
+    rfsm.transition{src = 'reaching', tgt = 'grasping', events = {'e_pull_drawer_handle_converged'}},
+    rfsm.transition{src = 'grasping', tgt = 'opening', events = {'e_grasped'}},
+    rfsm.transition{src = 'grasping', tgt = 'reaching', events = {'e_grasp_failed'}},
+    rfsm.transition{src = 'opening', tgt = 'releasing', events = {'e_open_drawer_converged'}},
+    rfsm.transition{src = 'releasing', tgt = 'opened', events = {'e_released'}},
+  },
 }

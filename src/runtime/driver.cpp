@@ -48,7 +48,8 @@ Result SimulationDriver::write(std::span<const double> qdot, double dt) noexcept
   last_clamps_ = 0;
   for (std::size_t i = 0; i < q_.size(); ++i) {
     double v = qdot[i];
-    if (v > vmax_[i] || v < -vmax_[i]) {
+    // A command at the limit up to rounding is not a clamp.
+    if (std::abs(v) > vmax_[i] * (1.0 + 1e-9)) {
       v = std::clamp(v, -vmax_[i], vmax_[i]);
       ++velocity_clamps_;
       ++last_clamps_;

@@ -189,6 +189,10 @@ struct Engine::Impl {
   std::vector<std::string> joint_names, object_joint_names;
   std::vector<double> q, qdot, lower, upper, vmax;  // vmax: scaled velocity limits
   Eigen::VectorXd qdot_cmd;
+  // Joint weights as a change of variables z = Lq qdot, Lq = diag(sqrt(w)): the solver sees
+  // A Lq^-1 with unit weights, so the hierarchy stays exact whatever the weights (the WDLS
+  // formula with weights inside lets lower levels leak into higher ones).
+  Eigen::VectorXd joint_scale;  // 1/sqrt(w)
   std::vector<Task> tasks;
   std::vector<Generator> generators;
   std::vector<int> priorities;  // level -> priority number
@@ -307,17 +311,34 @@ struct Engine::Impl {
     return {};
   }
 
-  // Outputs, setpoints, the CC, and the task's rows in the solver problem.
-  Result task_rows(Task& t) noexcept {
+  // The task's outputs: chi_f by inverse position kinematics (continuous: the previous value is
+  // the hint), or the robot's joints. Also for disabled tasks, so that chi_f stays continuous
+  // and a generator started later starts from where the task really is.
+  Result measure(Task& t) noexcept {
     if (t.feature) {
-      const Eigen::Isometry3d& T1 = pose(t.o1);
-      const Eigen::Isometry3d& T2 = pose(t.o2);
-      t.T = T1.inverse() * T2;
+      t.T = pose(t.o1).inverse() * pose(t.o2);
       const kin::VkcIkResult ik = t.vkc->inverse(t.T, t.chi);
       if (ik.status == kin::VkcStatus::NotFinite || ik.status == kin::VkcStatus::WrongSize) {
         return fail(Status::KinematicsFailed, "VKC inverse position kinematics failed");
       }
       for (int i = 0; i < t.m; ++i) t.y[i] = t.chi[i];
+      t.dist = t.T.translation().norm();
+      t.angle = Eigen::AngleAxisd(t.T.linear()).angle();
+    } else {
+      const Entity& e = entities[t.robot];
+      for (int i = 0; i < t.m; ++i) {
+        t.y[i] = q[e.offset + i];
+        t.ydot[i] = qdot[e.offset + i];
+      }
+    }
+    return {};
+  }
+
+  // Setpoints, the CC, and the task's rows in the solver problem (after measure()).
+  Result task_rows(Task& t) noexcept {
+    if (t.feature) {
+      const Eigen::Isometry3d& T1 = pose(t.o1);
+      const Eigen::Isometry3d& T2 = pose(t.o2);
       t.vkc->jacobian(t.chi, t.Jf);
       // J_f in world coordinates, about o2's origin (the reference point of the loop closure).
       const Eigen::Matrix3d R1 = T1.linear();
@@ -339,15 +360,6 @@ struct Engine::Impl {
       frame_jacobian(t.o2, t.J2);
       t.Jq = t.J2 - t.J1;
       t.A.noalias() = t.H * t.Jq;  // C_f = I, C_q = 0: A = C_q - C_f H J_q (J_q = J(o1) - J(o2))
-      t.dist = t.T.translation().norm();
-      t.angle = Eigen::AngleAxisd(t.T.linear()).angle();
-    } else {
-      const Entity& e = entities[t.robot];
-      for (int i = 0; i < t.m; ++i) {
-        t.y[i] = q[e.offset + i];
-        t.ydot[i] = qdot[e.offset + i];
-      }
-      // A = C_q = I on the robot's columns; set once at deploy.
     }
     // Setpoints: the generator's, or "stay where you are" until one is started.
     const Generator* g = t.generator >= 0 ? &generators[t.generator] : nullptr;
@@ -390,10 +402,11 @@ struct Engine::Impl {
         A.row(i).setZero();
         ydot[i] = 0.0;
       } else if (t.feature) {
-        A.row(i) = t.A.row(i);
+        A.row(i) = t.A.row(i).cwiseProduct(joint_scale.transpose());
       } else {
         A.row(i).setZero();
-        A(i, entities[t.robot].offset + i) = 1.0;
+        const int col = entities[t.robot].offset + i;
+        A(i, col) = joint_scale[col];
       }
     }
     return {};
@@ -537,7 +550,7 @@ std::string entity_path(const model::Model& m, model::EntityKind k, std::size_t 
 
 // Applies named joint positions; unknown names are diagnostics with a did-you-mean.
 void apply_positions(const kin::Model& km, const ConfigValue& v, Eigen::VectorXd& q,
-                     Diagnostics& diags) {
+                     Diagnostics& diags, std::string_view what = "initial position") {
   const std::vector<std::string> names = km.q_names();
   for (std::size_t k = 0; k < v.texts.size(); ++k) {
     int idx = -1;
@@ -550,9 +563,9 @@ void apply_positions(const kin::Model& km, const ConfigValue& v, Eigen::VectorXd
       continue;
     }
     const double lo = km.lower_limits()[idx], hi = km.upper_limits()[idx];
-    if (v.reals[k] < lo || v.reals[k] > hi) {
+    if (what == "initial position" && (v.reals[k] < lo || v.reals[k] > hi)) {
       diags.error(v.model_path,
-                  "initial position " + std::to_string(v.reals[k]) + " of joint '" + v.texts[k] +
+                  std::string(what) + " " + std::to_string(v.reals[k]) + " of joint '" + v.texts[k] +
                       "' is outside its limits [" + std::to_string(lo) + ", " +
                       std::to_string(hi) + "]",
                   v.where);
@@ -633,13 +646,21 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       e.offset = E.n;
       E.n += e.model.nq();
       const double scale = t ? cfg.real("velocity_limit_scale") : 1.0;
+      std::vector<double> jw(e.model.nq(), 1.0);
+      if (const auto a = cfg.reals("joint_weight"); a.size() == jw.size()) {
+        std::copy(a.begin(), a.end(), jw.begin());
+      }
+      if (const ConfigValue* v = cfg.find("joint_weights")) {
+        Eigen::VectorXd tmp = Eigen::Map<const Eigen::VectorXd>(jw.data(), e.model.nq());
+        apply_positions(e.model, *v, tmp, diags, "joint weight");
+        std::copy(tmp.data(), tmp.data() + tmp.size(), jw.begin());
+      }
       for (int i = 0; i < e.model.nq(); ++i) {
         E.joint_names.push_back(name + "." + e.model.q_names()[i]);
         E.lower.push_back(e.model.lower_limits()[i]);
         E.upper.push_back(e.model.upper_limits()[i]);
         E.vmax.push_back(e.model.velocity_limits()[i] * (t ? scale : 1.0));
-        const auto jw = cfg.reals("joint_weight");
-        joint_weight.push_back(jw.size() == static_cast<std::size_t>(e.model.nq()) ? jw[i] : 1.0);
+        joint_weight.push_back(jw[i]);
         E.q.push_back(e.q[i]);
       }
     } else {
@@ -922,7 +943,11 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
                                              t.weight > 0.0);
     }
   }
-  for (int i = 0; i < E.n; ++i) E.problem->joint_weight[i] = joint_weight[i];
+  E.joint_scale.resize(E.n);
+  for (int i = 0; i < E.n; ++i) {
+    E.problem->joint_weight[i] = 1.0;
+    E.joint_scale[i] = 1.0 / std::sqrt(joint_weight[i]);
+  }
   {
     const model::Solver& ms = m.solver;
     const ComponentType* t = dep.type(ms.type, model::ComponentKind::Solver, "app.itasc.solver",
@@ -1162,7 +1187,8 @@ Result Engine::start() {
   Result r = E.kinematics();
   if (!r.ok()) return r;
   for (Impl::Task& t : E.tasks) {
-    r = E.task_rows(t);
+    r = E.measure(t);
+    if (r.ok()) r = E.task_rows(t);
     if (!r.ok()) return r;
   }
   E.in_step = true;
@@ -1182,15 +1208,18 @@ Result Engine::cycle() noexcept {
   r = E.kinematics();
   if (!r.ok()) return r;
   for (Impl::Task& t : E.tasks) {
-    if (!t.enabled) continue;
-    r = E.task_rows(t);
+    r = E.measure(t);
+    if (r.ok() && t.enabled) r = E.task_rows(t);
     if (!r.ok()) return {r.status, r.reason, static_cast<int>(&t - E.tasks.data())};
   }
   if (E.uses_bounds) {
     Eigen::Map<const Eigen::VectorXd> qv(E.q.data(), E.n);
     solver::set_joint_bounds(*E.problem, qv, E.limits, E.period);
+    E.problem->qdot_min.array() /= E.joint_scale.array();
+    E.problem->qdot_max.array() /= E.joint_scale.array();
   }
   const solver::Status s = E.solver->solve(*E.problem, E.qdot_cmd);
+  E.qdot_cmd.array() *= E.joint_scale.array();
   if (s.code == solver::StatusCode::InvalidInput || s.code == solver::StatusCode::NotSupported ||
       !E.qdot_cmd.allFinite()) {
     return fail(Status::SolverFailed, s.reason.data(), s.level);
@@ -1202,6 +1231,7 @@ Result Engine::cycle() noexcept {
     const double v = std::abs(E.qdot_cmd[i]);
     if (v * scale > E.vmax[i]) scale = E.vmax[i] / v;
   }
+  scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
   if (scale < 1.0) E.qdot_cmd *= scale;
   r = E.sim->write({E.qdot_cmd.data(), static_cast<std::size_t>(E.n)}, E.period);
   if (!r.ok()) return r;
@@ -1243,7 +1273,10 @@ bool Engine::finished() const noexcept {
   const fsm::Chart& c = *E.charts[E.app_chart].chart;
   const fsm::NodeId leaf = c.active_leaf();
   if (leaf == fsm::kNoNode) return false;
-  // Final: no transition leaves the active leaf or any of its ancestors below the root.
+  // The lifecycle's end states (paper fig. 3): stopped, or emergency.
+  const std::string& name = c.model().nodes[leaf].name;
+  if (c.model().nodes[leaf].parent == 0 && (name == "stopped" || name == "emergency")) return true;
+  // Else final: no transition leaves the active leaf or any of its ancestors below the root.
   for (fsm::NodeId n = leaf; n != fsm::kNoNode; n = c.model().nodes[n].parent) {
     if (c.model().nodes[n].parent == fsm::kNoNode) break;
     if (!c.model().nodes[n].out.empty()) return false;
@@ -1253,8 +1286,8 @@ bool Engine::finished() const noexcept {
 
 bool Engine::completed() const noexcept {
   if (!finished()) return false;
-  const std::string_view leaf = final_state();
-  return leaf.find("emergency") == std::string_view::npos;
+  const fsm::Chart& c = *impl_->charts[impl_->app_chart].chart;
+  return c.model().nodes[c.active_leaf()].name != "emergency";
 }
 
 std::span<const std::string> Engine::joint_names() const noexcept { return impl_->joint_names; }

@@ -64,6 +64,10 @@ std::vector<PropertySpec> entity_properties(bool robot) {
                     .sized(ArraySize::by("n_joints"))
                     .broadcasts()
                     .described("solver joint weights Wq (one value for all, or one per joint)"));
+    p.push_back(PropertySpec("joint_weights", V::RealMap)
+                    .no_default()
+                    .at_least(1e-9)
+                    .described("solver joint weights by joint name (override joint_weight)"));
   }
   return p;
 }

@@ -1,0 +1,366 @@
+// `itasc run app.lua`: verify, deploy, execute on the built-in simulation, report.
+// (Built once the solver and statechart layers are in the tree: the engine needs them.)
+#if __has_include("itasc/solver/solver.hpp") && __has_include("itasc/fsm/host.hpp")
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <ostream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "command.hpp"
+#include "itasc/core/diagnostic.hpp"
+#include "itasc/core/source.hpp"
+#include "itasc/model/model.hpp"
+#include "itasc/runtime/engine.hpp"
+
+namespace itasc::cli {
+namespace {
+
+constexpr std::string_view kUsageText =
+    "usage: itasc run <app.lua> [--duration S] [--period S] [--realtime] [--log FILE]\n"
+    "                 [--quiet]\n"
+    "\n"
+    "Verifies the model (and refuses to run it when there are errors, printing them), deploys\n"
+    "every component from the registry, and executes it on the built-in simulation. Prints each\n"
+    "statechart transition with its time, each task's error at the end, and whether the\n"
+    "application completed (its application-level statechart reached its final state).\n"
+    "\n"
+    "  --duration S   run S seconds of simulated time (default: until the application's final\n"
+    "                 state, at most 600 s)\n"
+    "  --period S     control period in seconds (default: the driver's period, else 0.001)\n"
+    "  --realtime     pace the loop to the wall clock (default: as fast as possible)\n"
+    "  --log FILE     write every cycle to FILE: .csv (a header row, then one row per cycle) or\n"
+    "                 .jsonl (one JSON object per cycle): time, q, qdot, object joints, each\n"
+    "                 task's outputs, desired values and errors, active states, events\n"
+    "  --quiet        print only the final summary line\n"
+    "\n"
+    "exit status: 0 completed (or --duration elapsed without a failure), 1 model errors,\n"
+    "             2 usage or unreadable file, 3 the run failed or did not complete\n";
+
+constexpr int kRunFailed = 3;
+constexpr double kDefaultLimit = 600.0;
+
+bool parse_seconds(const std::string& s, double& out) {
+  char* end = nullptr;
+  out = std::strtod(s.c_str(), &end);
+  return end == s.c_str() + s.size() && !s.empty() && std::isfinite(out) && out > 0.0;
+}
+
+// The per-cycle log: CSV or JSON lines, written through a buffer (the engine's cycle itself
+// does not allocate; formatting is the logger's business).
+class Logger {
+ public:
+  Logger(std::ostream& out, bool json, const runtime::Engine& e) : out_(out), json_(json) {
+    if (json_) return;
+    std::string h = "time";
+    for (const std::string& n : e.joint_names()) h += ",q[" + n + "]";
+    for (const std::string& n : e.joint_names()) h += ",qdot[" + n + "]";
+    for (const std::string& n : e.object_joint_names()) h += ",object[" + n + "]";
+    for (std::size_t i = 0; i < e.task_count(); ++i) {
+      const runtime::TaskView t = e.task(i);
+      const std::string p(t.name);
+      h += "," + p + ".enabled";
+      for (const char* what : {"y", "y_d", "ydot_d", "error"}) {
+        for (std::size_t k = 0; k < t.y.size(); ++k) {
+          h += "," + p + "." + what + "[" + std::to_string(k + 1) + "]";
+        }
+      }
+      h += "," + p + ".position_error," + p + ".orientation_error";
+      if (t.feature_space) h += "," + p + ".distance," + p + ".angle";
+    }
+    for (const std::string& c : e.chart_names()) h += ",state[" + c + "]";
+    h += ",events,clamps\n";
+    out_ << h;
+  }
+
+  void write(const runtime::Engine& e, std::size_t& event_cursor) {
+    line_.clear();
+    const auto& events = e.events();
+    std::string evs;
+    while (event_cursor < events.size()) {
+      if (!evs.empty()) evs += ' ';
+      evs += events[event_cursor++].name;
+    }
+    if (json_) {
+      line_ += "{\"time\":";
+      num(e.time());
+      array("q", e.q());
+      array("qdot", e.qdot());
+      array("objects", e.object_q());
+      line_ += ",\"tasks\":{";
+      for (std::size_t i = 0; i < e.task_count(); ++i) {
+        const runtime::TaskView t = e.task(i);
+        if (i) line_ += ',';
+        line_ += '"' + json_escape(t.name) + "\":{\"enabled\":";
+        line_ += t.enabled ? "true" : "false";
+        array("y", t.y);
+        array("y_d", t.y_d);
+        array("ydot_d", t.ydot_d);
+        array("error", t.error);
+        line_ += ",\"position_error\":";
+        num(t.position_error);
+        line_ += ",\"orientation_error\":";
+        num(t.orientation_error);
+        if (t.feature_space) {
+          line_ += ",\"distance\":";
+          num(t.distance);
+          line_ += ",\"angle\":";
+          num(t.angle);
+        }
+        line_ += '}';
+      }
+      line_ += "},\"states\":[";
+      const auto states = e.active_states();
+      for (std::size_t i = 0; i < states.size(); ++i) {
+        if (i) line_ += ',';
+        line_ += '"' + json_escape(states[i]) + '"';
+      }
+      line_ += "],\"events\":\"" + json_escape(evs) + "\",\"clamps\":";
+      line_ += std::to_string(e.limit_clamps());
+      line_ += "}\n";
+    } else {
+      num(e.time());
+      list(e.q());
+      list(e.qdot());
+      list(e.object_q());
+      for (std::size_t i = 0; i < e.task_count(); ++i) {
+        const runtime::TaskView t = e.task(i);
+        line_ += t.enabled ? ",1" : ",0";
+        list(t.y);
+        list(t.y_d);
+        list(t.ydot_d);
+        list(t.error);
+        line_ += ',';
+        num(t.position_error);
+        line_ += ',';
+        num(t.orientation_error);
+        if (t.feature_space) {
+          line_ += ',';
+          num(t.distance);
+          line_ += ',';
+          num(t.angle);
+        }
+      }
+      for (const std::string& s : e.active_states()) {
+        line_ += ',';
+        line_ += s.substr(s.find(": ") + 2);
+      }
+      line_ += ',' + evs + ',' + std::to_string(e.limit_clamps()) + '\n';
+    }
+    out_ << line_;
+  }
+
+ private:
+  void num(double v) {
+    char buf[32];
+    const int n = std::snprintf(buf, sizeof buf, "%.9g", v);
+    line_.append(buf, static_cast<std::size_t>(n));
+  }
+  void list(std::span<const double> v) {
+    for (double x : v) {
+      line_ += ',';
+      num(x);
+    }
+  }
+  void array(const char* key, std::span<const double> v) {
+    line_ += ",\"";
+    line_ += key;
+    line_ += "\":[";
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      if (i) line_ += ',';
+      num(v[i]);
+    }
+    line_ += ']';
+  }
+  std::ostream& out_;
+  bool json_;
+  std::string line_;
+};
+
+std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
+  std::string file, log_file;
+  double duration = 0.0, period = 0.0;
+  bool realtime = false, quiet = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    auto seconds = [&](double& v, const char* opt) {
+      if (i + 1 >= args.size() || !parse_seconds(args[i + 1], v)) {
+        err << "itasc run: " << opt << " takes a positive number of seconds\n" << kUsageText;
+        return false;
+      }
+      ++i;
+      return true;
+    };
+    if (a == "--duration") {
+      if (!seconds(duration, "--duration")) return kUsage;
+    } else if (a == "--period") {
+      if (!seconds(period, "--period")) return kUsage;
+    } else if (a == "--realtime") {
+      realtime = true;
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else if (a == "--log") {
+      if (i + 1 >= args.size()) {
+        err << "itasc run: --log takes a file name ending in .csv or .jsonl\n" << kUsageText;
+        return kUsage;
+      }
+      log_file = args[++i];
+      const bool csv = log_file.size() > 4 && log_file.ends_with(".csv");
+      const bool jsonl = log_file.size() > 6 && log_file.ends_with(".jsonl");
+      if (!csv && !jsonl) {
+        err << "itasc run: --log " << log_file << ": the name must end in .csv or .jsonl\n";
+        return kUsage;
+      }
+    } else if (!a.empty() && a[0] == '-') {
+      err << "itasc run: unknown option '" << a << "'\n" << kUsageText;
+      return kUsage;
+    } else if (file.empty()) {
+      file = a;
+    } else {
+      err << "itasc run: one model file at a time (got '" << file << "' and '" << a << "')\n";
+      return kUsage;
+    }
+  }
+  if (file.empty()) {
+    err << kUsageText;
+    return kUsage;
+  }
+  if (!read_file(file)) {
+    err << "itasc run: cannot read model file " << file << '\n';
+    return kUsage;
+  }
+
+  // Verify: the model, then deployment (every property, size and frame). Refuse on errors.
+  Diagnostics diags;
+  model::LoadOptions lo;
+  const model::Catalog catalog = runtime::runtime_catalog();
+  lo.catalog = &catalog;
+  std::optional<model::Model> m = model::load_and_check(file, lo, diags);
+  std::unique_ptr<runtime::Engine> engine;
+  if (m && !diags.has_errors()) {
+    runtime::DeployOptions dopt;
+    dopt.period = period;
+    engine = runtime::Engine::deploy(*m, dopt, diags);
+  }
+  if (!engine || diags.has_errors()) {
+    render_text(err, diags);
+    err << file << ": " << diags.count(Severity::Error)
+        << (diags.count(Severity::Error) == 1 ? " error" : " errors") << "; not running it\n";
+    return kModelErrors;
+  }
+  if (!quiet && !diags.empty()) render_text(out, diags);
+
+  std::ofstream log;
+  std::unique_ptr<Logger> logger;
+  if (!log_file.empty()) {
+    log.open(log_file);
+    if (!log) {
+      err << "itasc run: cannot write log file " << log_file << '\n';
+      return kUsage;
+    }
+    logger = std::make_unique<Logger>(log, log_file.ends_with(".jsonl"), *engine);
+  }
+
+  if (!quiet) {
+    out << "itasc run: " << file << " (" << m->application.name << "), period "
+        << fixed(engine->period() * 1e3, 3) << " ms, built-in simulation"
+        << (realtime ? ", real time" : "") << '\n';
+    engine->on_transition([&out](const runtime::TransitionRecord& r) {
+      out << "[" << fixed(r.time, 3) << " s] " << r.chart << ": "
+          << (r.from.empty() ? std::string("(start)") : r.from) << " -> " << r.to << '\n';
+    });
+  }
+
+  const auto wall0 = std::chrono::steady_clock::now();
+  runtime::Result r = engine->start();
+  std::size_t event_cursor = 0;
+  const double limit = duration > 0.0 ? duration : kDefaultLimit;
+  const long long cycles_max = std::llround(limit / engine->period());
+  long long cycles = 0;
+  if (logger) logger->write(*engine, event_cursor);
+  auto next = std::chrono::steady_clock::now();
+  const auto dt = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(engine->period()));
+  while (r.ok() && cycles < cycles_max && (duration > 0.0 || !engine->finished())) {
+    r = engine->cycle();
+    ++cycles;
+    if (logger) logger->write(*engine, event_cursor);
+    if (realtime) {
+      next += dt;
+      std::this_thread::sleep_until(next);
+    }
+  }
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+
+  if (!quiet) {
+    for (const Diagnostic& d : engine->runtime_diagnostics().items()) out << format_line(d) << '\n';
+    out << "task errors at t = " << fixed(engine->time(), 3) << " s:\n";
+    for (std::size_t i = 0; i < engine->task_count(); ++i) {
+      const runtime::TaskView t = engine->task(i);
+      std::string line = "  " + std::string(t.name);
+      line.resize(std::max<std::size_t>(line.size() + 1, 24), ' ');
+      if (t.feature_space) {
+        line += "position " + fixed(t.position_error, 5) + " m, orientation " +
+                fixed(t.orientation_error, 5) + " rad";
+      } else {
+        line += "largest joint error " + fixed(t.position_error, 5);
+      }
+      if (!t.enabled) line += " (disabled)";
+      out << line << '\n';
+    }
+    for (std::size_t i = 0; i < engine->object_joint_names().size(); ++i) {
+      out << "  " << engine->object_joint_names()[i] << " = " << fixed(engine->object_q()[i], 4)
+          << '\n';
+    }
+    if (engine->limit_clamps() > 0) {
+      out << "  the simulation clamped a joint at its limits " << engine->limit_clamps()
+          << " times\n";
+    }
+  }
+  const std::string timing = std::to_string(cycles) + " cycles, " +
+                             fixed(engine->time(), 3) + " s simulated in " + fixed(wall, 3) +
+                             " s";
+  if (!r.ok()) {
+    out << "failed at t = " << fixed(engine->time(), 3) << " s: "
+        << runtime::status_name(r.status) << ": " << r.reason << " (" << timing << ")\n";
+    return kRunFailed;
+  }
+  if (engine->completed()) {
+    out << "completed: " << m->application.name << " reached its final state "
+        << engine->final_state() << " at t = " << fixed(engine->time(), 3) << " s (" << timing
+        << ")\n";
+    return kOk;
+  }
+  if (engine->finished()) {
+    out << "not completed: " << m->application.name << " ended in " << engine->final_state()
+        << " at t = " << fixed(engine->time(), 3) << " s (" << timing << ")\n";
+    return kRunFailed;
+  }
+  if (duration > 0.0) {
+    out << "stopped after --duration " << fixed(duration, 3) << " s; final state not reached"
+        << (engine->final_state().empty() ? std::string()
+                                          : " (in " + std::string(engine->final_state()) + ")")
+        << " (" << timing << ")\n";
+    return kOk;
+  }
+  out << "not completed: no final state within " << fixed(limit, 0) << " s (" << timing << ")\n";
+  return kRunFailed;
+}
+
+const CommandRegistrar reg{{"run", "verify, deploy and execute a model on the built-in simulation",
+                            kUsageText, run_run}};
+
+}  // namespace
+}  // namespace itasc::cli
+#endif
