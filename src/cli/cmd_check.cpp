@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
+#include "itasc/fsm/model_check.hpp"
 #include "itasc/model/model.hpp"
 
 namespace itasc::cli {
@@ -18,14 +19,14 @@ constexpr std::string_view kUsageText =
     "The text form ends with a summary line \"N errors, M warnings\"; everything goes to stdout.\n"
     "\n"
     "  --format text|json      output form (default text)\n"
-    "  --max-instructions N    Lua instruction budget of the model (default 100000000)\n"
-    "  --max-memory MB         Lua memory limit in MiB (default 64)\n"
+    "  --max-instructions N    Lua instruction budget of the model (default 10000000)\n"
+    "  --max-memory MB         Lua memory limit in MiB (default 16)\n"
     "\n"
     "exit status: 0 no error (warnings allowed), 1 model errors, 2 usage or unreadable file\n";
 
 // The verifications of later layers on the compiled Model (kinematics: frames exist in the
 // URDFs, VKC chains span 6-D; fsm: statechart files are valid). Add yours here, in order.
-std::vector<model::VerificationPass> verification_passes() { return {}; }
+std::vector<model::VerificationPass> verification_passes() { return {fsm::verification_pass()}; }
 
 bool parse_count(const std::string& s, std::uint64_t& out) {
   const char* end = s.data() + s.size();

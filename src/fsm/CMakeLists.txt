@@ -1,0 +1,9 @@
+add_library(itasc_fsm
+  bus.cpp
+  chart.cpp
+  check.cpp
+  dot.cpp
+  host.cpp
+  model_check.cpp)
+# itasc_model only for the `itasc check` pass over a compiled Model (model_check.cpp).
+target_link_libraries(itasc_fsm PUBLIC itasc_core itasc_dsl itasc_model PkgConfig::LUA)
