@@ -3,7 +3,7 @@
 -- the engine raises e_<task>_converged, e_<generator>_finished, e_grasped and e_released.
 local lifecycle = rfsm.library("lifecycle.lua")
 
-return lifecycle.itasc{
+local fsm = lifecycle.itasc{
   entry = {
     -- Only the reaching task holds the gripper until running; the pull waits for the grasp.
     configured = function() itasc.disable_task("open_drawer") end,
@@ -39,3 +39,10 @@ return lifecycle.itasc{
     rfsm.transition{src = 'releasing', tgt = 'opened', events = {'e_released'}},
   },
 }
+
+-- Raised by the engine (itasc run), not by a statechart.
+for _, e in ipairs{'e_pull_drawer_handle_converged', 'e_grasped', 'e_grasp_failed',
+                   'e_open_drawer_converged', 'e_released'} do
+  fsm.external_events[#fsm.external_events + 1] = e
+end
+return fsm

@@ -66,6 +66,18 @@ Result SimulationDriver::write(std::span<const double> qdot, double dt) noexcept
   return {};
 }
 
+Result SimulationDriver::set_positions(std::span<const double> q) noexcept {
+  if (q.size() != q_.size()) {
+    return fail(Status::WrongSize, "SimulationDriver: joint vector has the wrong size");
+  }
+  for (std::size_t i = 0; i < q_.size(); ++i) {
+    if (!std::isfinite(q[i])) return fail(Status::NotFinite, "SimulationDriver: q not finite");
+    q_[i] = std::clamp(q[i], lower_[i], upper_[i]);
+    qdot_[i] = 0.0;
+  }
+  return {};
+}
+
 int SimulationDriver::add_object_joint(double q0, double lower, double upper) {
   q_obj_.push_back(std::clamp(q0, lower, upper));
   lower_obj_.push_back(lower);

@@ -1255,6 +1255,31 @@ Result Engine::cycle() noexcept {
   return {};
 }
 
+Result Engine::set_configuration(std::span<const double> q) {
+  Impl& E = *impl_;
+  Result r = E.sim->set_positions(q);
+  if (!r.ok()) return r;
+  r = E.sim->read(E.q, E.qdot);
+  if (!r.ok()) return r;
+  r = E.kinematics();
+  if (!r.ok()) return r;
+  for (Impl::Task& t : E.tasks) {
+    r = E.measure(t);
+    if (r.ok()) r = E.task_rows(t);
+    if (!r.ok()) return r;
+  }
+  return {};
+}
+
+Eigen::MatrixXd Engine::task_rows(std::size_t i) const {
+  const Impl::Task& t = impl_->tasks[i];
+  if (t.feature) return t.A;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(t.m, impl_->n);
+  const int offset = impl_->entities[t.robot].offset;
+  for (int k = 0; k < t.m; ++k) A(k, offset + k) = 1.0;
+  return A;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Introspection.
 

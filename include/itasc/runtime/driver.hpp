@@ -32,6 +32,9 @@ class SimulationDriver final : public Driver {
   Result read(std::span<double> q, std::span<double> qdot) noexcept override;
   Result write(std::span<const double> qdot, double dt) noexcept override;
 
+  // Puts the robot joints at q (clamped to the limits), at rest. Tools and tests.
+  Result set_positions(std::span<const double> q) noexcept;
+
   // Uncontrolled joints of the scene's objects (the drawer), with their limits. Setup only.
   int add_object_joint(double q0, double lower, double upper);
   std::span<const double> object_positions() const noexcept { return q_obj_; }

@@ -100,6 +100,13 @@ class Engine {
   // Raises an event to every statechart and to the engine's own handlers (e_grasp, e_release).
   void raise(std::string_view event);
 
+  // Tools and tests: put the robots at `q` (all joints, stacked) and evaluate kinematics,
+  // outputs and rows there without stepping time.
+  Result set_configuration(std::span<const double> q);
+  // The rows of task i as the tasks define them, A = C_q - C_f H J_q (outputs x joints, before
+  // joint weighting), at the last evaluation.
+  Eigen::MatrixXd task_rows(std::size_t i) const;
+
   // Introspection.
   std::span<const std::string> joint_names() const noexcept;         // robots' joints, stacked
   std::span<const double> q() const noexcept;

@@ -1,0 +1,256 @@
+// The engine on the shipped drawer example: deployment, the rows it builds, run-time changes,
+// allocation-free cycles, and deployment diagnostics for properties written wrong.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "alloc_counter.hpp"
+#include "itasc/core/source.hpp"
+#include "itasc/model/catalog.hpp"
+#include "itasc/model/model.hpp"
+#include "itasc/runtime/engine.hpp"
+#include "itasc/runtime/registry.hpp"
+
+namespace itasc::runtime {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kExample = "examples/open_drawer/app.lua";
+
+std::optional<model::Model> load(const std::string& file, Diagnostics& d) {
+  model::LoadOptions lo;
+  static const model::Catalog catalog = runtime_catalog();
+  lo.catalog = &catalog;
+  return model::load_and_check(file, lo, d);
+}
+
+int task_index(const Engine& e, std::string_view name) {
+  for (std::size_t i = 0; i < e.task_count(); ++i) {
+    if (e.task(i).name == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+TEST(Registry, AgreesWithTheVerifiersCatalog) {
+  // Every type `itasc check` accepts can be deployed, with the same kind, and the other way.
+  const model::Catalog& check = model::builtin_catalog();
+  const Registry& reg = builtin_registry();
+  for (const model::ComponentType& t : check.types) {
+    const ComponentType* r = reg.find(t.name);
+    ASSERT_NE(r, nullptr) << t.name << " is in the catalog but not in the runtime registry";
+    EXPECT_EQ(r->kind, t.kind) << t.name;
+  }
+  for (const ComponentType& r : reg.types()) {
+    const model::ComponentType* t = check.find(r.name);
+    ASSERT_NE(t, nullptr) << r.name << " is in the runtime registry but not in the catalog";
+    EXPECT_EQ(t->kind, r.kind) << r.name;
+    // Each kind that the registry builds itself has its factory.
+    if (r.kind == model::ComponentKind::ConstraintController) EXPECT_TRUE(r.make_controller);
+    if (r.kind == model::ComponentKind::SetpointGenerator) EXPECT_TRUE(r.make_generator);
+    if (r.kind == model::ComponentKind::Solver) EXPECT_TRUE(r.make_solver);
+  }
+}
+
+class Drawer : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    m = load(kExample, diags);
+    ASSERT_TRUE(m) << diags.size();
+    ASSERT_FALSE(diags.has_errors());
+  }
+  std::unique_ptr<Engine> deploy(bool charts) {
+    DeployOptions o;
+    o.load_statecharts = charts;
+    auto e = Engine::deploy(*m, o, diags);
+    std::ostringstream out;
+    render_text(out, diags);
+    EXPECT_TRUE(e) << out.str();
+    return e;
+  }
+  Diagnostics diags;
+  std::optional<model::Model> m;
+};
+
+TEST_F(Drawer, DeploysEveryEntity) {
+  auto e = deploy(true);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->joint_names().size(), 17u);  // torso, two 7-DOF arms, head
+  EXPECT_EQ(e->joint_names()[0], "pr2.torso_lift_joint");
+  ASSERT_EQ(e->object_joint_names().size(), 1u);
+  EXPECT_EQ(e->object_joint_names()[0], "upper_drawer.upper_drawer_joint");
+  ASSERT_EQ(e->task_count(), 4u);
+  EXPECT_TRUE(e->task(0).feature_space);
+  EXPECT_EQ(e->task(0).y.size(), 6u);
+  EXPECT_FALSE(e->task(3).feature_space);
+  EXPECT_EQ(e->task(3).y.size(), 17u);
+  EXPECT_EQ(e->period(), 0.001);
+  // The driver file's initial positions.
+  EXPECT_DOUBLE_EQ(e->q()[0], 0.25);
+  EXPECT_EQ(e->chart_names(),
+            (std::vector<std::string>{"application", "itasc", "pull_drawer_handle",
+                                      "keep_joint_config"}));
+}
+
+// A = C_q - C_f H J_q: the feature coordinates move as A predicts. Checked by finite
+// differences of the inverse position kinematics, which do not use any Jacobian: this catches
+// wrong twist reference points and frames.
+TEST_F(Drawer, TaskRowsPredictTheMotionOfTheFeatureCoordinates) {
+  auto e = deploy(false);
+  ASSERT_TRUE(e);
+  std::mt19937 rng(42);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const std::vector<double> q0(e->q().begin(), e->q().end());
+  for (const char* name : {"pull_drawer_handle", "open_drawer"}) {
+    const int ti = task_index(*e, name);
+    ASSERT_GE(ti, 0);
+    for (int trial = 0; trial < 20; ++trial) {
+      std::vector<double> q = q0, v(q0.size());
+      for (std::size_t i = 0; i < q.size(); ++i) {
+        q[i] += 0.05 * n01(rng);
+        v[i] = n01(rng);
+      }
+      q[0] = 0.25;  // the torso: keep it inside its short range
+      ASSERT_TRUE(e->set_configuration(q).ok());
+      const std::vector<double> y0(e->task(ti).y.begin(), e->task(ti).y.end());
+      const Eigen::MatrixXd A = e->task_rows(ti);
+      const double eps = 1e-6;
+      std::vector<double> q1 = q;
+      for (std::size_t i = 0; i < q.size(); ++i) q1[i] += eps * v[i];
+      ASSERT_TRUE(e->set_configuration(q1).ok());
+      const Eigen::VectorXd pred = A * Eigen::Map<const Eigen::VectorXd>(v.data(), v.size());
+      for (int k = 0; k < 6; ++k) {
+        const double fd = (e->task(ti).y[k] - y0[k]) / eps;
+        EXPECT_NEAR(fd, pred[k], 1e-4 * (1.0 + std::abs(pred[k])))
+            << name << " output " << k + 1 << " trial " << trial;
+      }
+    }
+  }
+}
+
+TEST_F(Drawer, CyclesAllocateNothing) {
+  auto e = deploy(false);
+  ASSERT_TRUE(e);
+  ASSERT_TRUE(e->start().ok());
+  ASSERT_FALSE(e->start_generator("approach_trajectory_generator"));
+  ASSERT_FALSE(e->start_generator("desired_joint_config_generator"));
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(e->cycle().ok());
+  const std::size_t events_before = e->events().size();
+  {
+    itasc::testing::AllocationCounter counter;
+    for (int i = 0; i < 2000; ++i) {
+      const Result r = e->cycle();
+      if (!r.ok()) {
+        ADD_FAILURE() << r.reason;
+        break;
+      }
+    }
+    EXPECT_EQ(counter.count(), 0u);
+  }
+  EXPECT_EQ(e->events().size(), events_before);  // steady motion: nothing raised meanwhile
+  double fastest = 0.0;
+  for (double v : e->qdot()) fastest = std::max(fastest, std::abs(v));
+  EXPECT_GT(fastest, 1e-3);  // the arm is moving
+}
+
+TEST_F(Drawer, RunTimeChangesAreCheckedAndNamed) {
+  auto e = deploy(false);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->set_task_priority("keep_joint_config", 7).value_or(""),
+            "priority 7 is not a level of this model (levels: 1, 2, 3)");
+  EXPECT_EQ(e->set_task_enabled("pull_drawer_handel", false).value_or(""),
+            "unknown task 'pull_drawer_handel'; did you mean 'pull_drawer_handle'?");
+  EXPECT_EQ(e->set_task_weight("open_drawer", -1.0).value_or(""),
+            "weight of task 'open_drawer' must be a finite number >= 0");
+  EXPECT_EQ(e->start_generator("approach").value_or(""), "unknown setpoint generator 'approach'");
+  EXPECT_FALSE(e->set_task_priority("keep_joint_config", 2));
+  EXPECT_EQ(e->task(3).priority, 2);
+  EXPECT_FALSE(e->set_task_enabled("open_drawer", false));
+  EXPECT_FALSE(e->task(1).enabled);
+}
+
+TEST_F(Drawer, StatechartsCommandTheTasks) {
+  auto e = deploy(true);
+  ASSERT_TRUE(e);
+  ASSERT_TRUE(e->start().ok());
+  // Entering the lifecycle: the iTaSC level switched the pull off and started reaching.
+  EXPECT_FALSE(e->task(1).enabled);
+  EXPECT_TRUE(e->task(0).enabled);
+  const auto states = e->active_states();
+  EXPECT_EQ(states[1], "itasc: root.running.reaching");
+  EXPECT_EQ(states[0], "application: root.running");
+}
+
+// A copy of the example, with one file changed, in a fresh folder.
+std::string copy_example(const std::string& name, const std::string& file,
+                         const std::string& from, const std::string& to) {
+  const fs::path dir = fs::temp_directory_path() / ("itasc_runtime_" + name);
+  fs::remove_all(dir);
+  fs::copy("examples/open_drawer", dir, fs::copy_options::recursive);
+  const fs::path p = dir / file;
+  std::string text = read_file(p.string()).value();
+  const auto at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  text.replace(at, from.size(), to);
+  std::ofstream(p) << text;
+  return (dir / "app.lua").string();
+}
+
+TEST(DeployDiagnostics, MisspelledPropertyInACpfFile) {
+  const std::string app = copy_example("misspelled", "approach_traj_gen.cpf",
+                                       "name=\"max_acc\"", "name=\"max_accel\"");
+  Diagnostics d;
+  auto m = load(app, d);
+  ASSERT_TRUE(m);
+  auto e = Engine::deploy(*m, {}, d);
+  EXPECT_FALSE(e);
+  std::vector<std::string> lines;
+  for (const Diagnostic& x : d.items()) lines.push_back(format_line(x) + " | " + x.help);
+  const std::string cpf = fs::path(app).parent_path().string() + "/approach_traj_gen.cpf";
+  const int line = [&] {
+    std::istringstream in(read_file(cpf).value());
+    std::string l;
+    for (int n = 1; std::getline(in, l); ++n) {
+      if (l.find("max_accel") != std::string::npos) return n;
+    }
+    return 0;
+  }();
+  ASSERT_EQ(lines.size(), 2u) << lines[0];
+  EXPECT_EQ(lines[0], cpf + ":" + std::to_string(line) +
+                          ": err@ app.setpoint_generators[1].config[1].max_accel: unknown property "
+                          "'max_accel' for trajectory_generators::nAxesGeneratorPos | did you "
+                          "mean 'max_acc'?");
+  // Written wrong, so also missing: never a silent default.
+  EXPECT_NE(lines[1].find("err@ app.setpoint_generators[1]: missing required property 'max_acc'"),
+            std::string::npos)
+      << lines[1];
+}
+
+TEST(DeployDiagnostics, IllTypedInlinePropertyAndUnknownJoint) {
+  std::string app = copy_example("inline", "tasks.lua", "{margin = 0.15, Kp = 2.0}",
+                                 "{margin = \"wide\", Kp = 2.0}");
+  {
+    std::string drv = read_file(fs::path(app).parent_path() / "pr2driver.lua").value();
+    drv.replace(drv.find("r_elbow_flex_joint ="), 20, "r_elbow_flx_joint =");
+    std::ofstream(fs::path(app).parent_path() / "pr2driver.lua") << drv;
+  }
+  Diagnostics d;
+  auto m = load(app, d);
+  ASSERT_TRUE(m);
+  EXPECT_FALSE(Engine::deploy(*m, {}, d));
+  std::string all;
+  for (const Diagnostic& x : d.items()) all += format_line(x) + " | " + x.help + "\n";
+  EXPECT_NE(all.find("err@ app.itasc.tasks[3].cc.config[1].margin: property 'margin': expected a "
+                     "double but got a string"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("no moving joint 'r_elbow_flx_joint' in pr2 | did you mean "
+                     "'r_elbow_flex_joint'?"),
+            std::string::npos)
+      << all;
+}
+
+}  // namespace
+}  // namespace itasc::runtime

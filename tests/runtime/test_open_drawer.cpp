@@ -1,0 +1,210 @@
+// Acceptance of the running example, measured from the log of `itasc run` (the user's command):
+// the gripper reaches the handle before the grasp, the drawer opens, the gripper stays on the
+// handle while pulling, no joint leaves its limits, and the application ends in its final state.
+// The same for the left-arm variant, which differs from the right-arm model by one word.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "itasc/core/diagnostic.hpp"
+#include "itasc/core/source.hpp"
+#include "itasc/kinematics/model.hpp"
+
+namespace itasc::runtime {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Log {
+  std::vector<std::string> header;
+  std::map<std::string, std::size_t> column;
+  std::vector<std::vector<std::string>> rows;
+
+  std::size_t col(const std::string& name) const {
+    const auto it = column.find(name);
+    if (it == column.end()) {
+      ADD_FAILURE() << "no column " << name;
+      return 0;
+    }
+    return it->second;
+  }
+  double num(std::size_t row, const std::string& name) const {
+    return std::strtod(rows[row][col(name)].c_str(), nullptr);
+  }
+  const std::string& text(std::size_t row, const std::string& name) const {
+    return rows[row][col(name)];
+  }
+};
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+Log read_log(const std::string& path) {
+  Log log;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  log.header = split(line);
+  for (std::size_t i = 0; i < log.header.size(); ++i) log.column[log.header[i]] = i;
+  while (std::getline(in, line)) log.rows.push_back(split(line));
+  return log;
+}
+
+struct Outcome {
+  int exit_code = -1;
+  std::string output;
+  Log log;
+};
+
+Outcome run(const std::string& app, const std::string& name) {
+  const char* bin = std::getenv("ITASC_BINARY");
+  EXPECT_NE(bin, nullptr) << "ITASC_BINARY not set";
+  const fs::path dir = fs::temp_directory_path();
+  const std::string log = (dir / ("itasc_" + name + ".csv")).string();
+  const std::string out = (dir / ("itasc_" + name + ".out")).string();
+  const std::string cmd =
+      std::string(bin ? bin : "itasc") + " run " + app + " --log " + log + " > " + out + " 2>&1";
+  Outcome o;
+  const int status = std::system(cmd.c_str());
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  o.output = read_file(out).value_or("");
+  o.log = read_log(log);
+  return o;
+}
+
+// The acceptance criteria of the running example (issue 6), with the numbers printed.
+void check_drawer_run(const std::string& app, const std::string& name, const std::string& arm) {
+  const Outcome o = run(app, name);
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const Log& log = o.log;
+  ASSERT_GT(log.rows.size(), 1000u) << o.output;
+
+  // The grasp: the cycle whose events hold e_grasp.
+  std::size_t grasp = 0;
+  for (std::size_t i = 0; i < log.rows.size() && grasp == 0; ++i) {
+    if (log.text(i, "events").find("e_grasp") != std::string::npos) grasp = i;
+  }
+  ASSERT_GT(grasp, 0u) << "no e_grasp in the log\n" << o.output;
+  // Reached before the grasp: the tool frame on the handle frame.
+  const double reach_pos = log.num(grasp, "pull_drawer_handle.distance");
+  const double reach_rot = log.num(grasp, "pull_drawer_handle.angle");
+  EXPECT_LT(reach_pos, 0.002) << arm;
+  EXPECT_LT(reach_rot, 0.02) << arm;
+  EXPECT_NE(log.text(grasp + 1, "events").find("e_grasped"), std::string::npos)
+      << "the simulation did not attach the drawer";
+
+  // Pulling: from the grasp to the release, the gripper stays on the handle.
+  double worst_on_handle = 0.0, opened = 0.0;
+  std::size_t release = 0;
+  for (std::size_t i = grasp; i < log.rows.size(); ++i) {
+    if (log.text(i, "events").find("e_release") != std::string::npos) {
+      release = i;
+      break;
+    }
+    worst_on_handle = std::max(worst_on_handle, log.num(i, "pull_drawer_handle.distance"));
+  }
+  ASSERT_GT(release, grasp) << "never released\n" << o.output;
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    opened = std::max(opened, log.num(i, "object[upper_drawer.upper_drawer_joint]"));
+  }
+  EXPECT_LT(worst_on_handle, 0.005) << arm;
+  EXPECT_GE(opened, 0.30) << arm;
+
+  // Joint limits: every joint inside the URDF's limits at every cycle, and the simulation never
+  // had to clamp one (the controller itself kept them inside).
+  Diagnostics d;
+  const auto pr2 = kinematics::load_urdf_file("robots/pr2.urdf", d);
+  ASSERT_TRUE(pr2);
+  const std::vector<std::string> names = pr2->q_names();
+  double worst_margin = INFINITY;
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const std::size_t c = log.col("q[pr2." + names[j] + "]");
+    const double lo = pr2->lower_limits()[j], hi = pr2->upper_limits()[j];
+    for (const auto& row : log.rows) {
+      const double q = std::strtod(row[c].c_str(), nullptr);
+      ASSERT_GE(q, lo) << names[j];
+      ASSERT_LE(q, hi) << names[j];
+      if (std::isfinite(lo)) worst_margin = std::min({worst_margin, q - lo, hi - q});
+    }
+  }
+  EXPECT_EQ(log.num(log.rows.size() - 1, "clamps"), 0.0);
+
+  // The application ends in its final state.
+  EXPECT_EQ(log.text(log.rows.size() - 1, "state[application]"), "root.stopped");
+  EXPECT_NE(o.output.find("completed: drawer_opening reached its final state root.stopped"),
+            std::string::npos)
+      << o.output;
+
+  std::printf(
+      "[ measured ] %s arm: reached the handle at t=%.3f s within %.4f mm and %.5f rad; pulled "
+      "the drawer open %.4f m, the gripper at most %.4f mm off the handle; closest joint to a "
+      "limit %.4f; ended in root.stopped at t=%.3f s\n",
+      arm.c_str(), log.num(grasp, "time"), reach_pos * 1e3, reach_rot, opened,
+      worst_on_handle * 1e3, worst_margin, log.num(log.rows.size() - 1, "time"));
+}
+
+TEST(OpenDrawer, RightArmReachesGraspsAndPullsTheDrawerOpen) {
+  check_drawer_run("examples/open_drawer/app.lua", "open_drawer", "right");
+}
+
+TEST(OpenDrawer, LeftArmDoesTheSameWithOneWordChanged) {
+  // The two models differ by exactly one word, r_gripper_tool_frame -> l_gripper_tool_frame.
+  int differing_lines = 0;
+  for (const auto& entry : fs::directory_iterator("examples/open_drawer")) {
+    const std::string name = entry.path().filename().string();
+    const std::string right = read_file(entry.path().string()).value();
+    const auto left = read_file("examples/open_drawer_left/" + name);
+    ASSERT_TRUE(left) << name << " missing from examples/open_drawer_left";
+    if (right == *left) continue;
+    std::istringstream a(right), b(*left);
+    std::string la, lb;
+    while (std::getline(a, la) && std::getline(b, lb)) {
+      if (la == lb) continue;
+      ++differing_lines;
+      std::string swapped = la;
+      const auto at = swapped.find("r_gripper_tool_frame");
+      ASSERT_NE(at, std::string::npos) << name << ": " << la;
+      swapped.replace(at, 1, "l");
+      EXPECT_EQ(swapped, lb) << name;
+    }
+  }
+  EXPECT_EQ(differing_lines, 1);
+  check_drawer_run("examples/open_drawer_left/app.lua", "open_drawer_left", "left");
+}
+
+TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
+  const char* bin = std::getenv("ITASC_BINARY");
+  ASSERT_NE(bin, nullptr);
+  const fs::path dir = fs::temp_directory_path() / "itasc_runtime_refuse";
+  fs::remove_all(dir);
+  fs::copy("examples/open_drawer", dir, fs::copy_options::recursive);
+  std::string tasks = read_file((dir / "tasks.lua").string()).value();
+  tasks.replace(tasks.find("name = \"pull_drawer_handle\""), 4, "ame");
+  std::ofstream(dir / "tasks.lua") << tasks;
+  const std::string out = (dir / "out.txt").string();
+  const int status =
+      std::system((std::string(bin) + " run " + (dir / "app.lua").string() + " > " + out +
+                   " 2>&1")
+                      .c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string text = read_file(out).value_or("");
+  EXPECT_NE(text.find("err@ app.itasc.tasks[1].ame: illegal field 'ame' in sealed dict (value: "
+                      "pull_drawer_handle)"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("not running it"), std::string::npos) << text;
+}
+
+}  // namespace
+}  // namespace itasc::runtime
