@@ -1,6 +1,4 @@
 // `itasc run app.lua`: verify, deploy, execute on the built-in simulation, report.
-// (Built once the solver and statechart layers are in the tree: the engine needs them.)
-#if __has_include("itasc/solver/solver.hpp") && __has_include("itasc/fsm/host.hpp")
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -363,4 +361,3 @@ const CommandRegistrar reg{{"run", "verify, deploy and execute a model on the bu
 
 }  // namespace
 }  // namespace itasc::cli
-#endif

@@ -48,9 +48,15 @@ TEST(Registry, AgreesWithTheVerifiersCatalog) {
     ASSERT_NE(t, nullptr) << r.name << " is in the runtime registry but not in the catalog";
     EXPECT_EQ(t->kind, r.kind) << r.name;
     // Each kind that the registry builds itself has its factory.
-    if (r.kind == model::ComponentKind::ConstraintController) EXPECT_TRUE(r.make_controller);
-    if (r.kind == model::ComponentKind::SetpointGenerator) EXPECT_TRUE(r.make_generator);
-    if (r.kind == model::ComponentKind::Solver) EXPECT_TRUE(r.make_solver);
+    if (r.kind == model::ComponentKind::ConstraintController) {
+      EXPECT_TRUE(r.make_controller) << r.name;
+    }
+    if (r.kind == model::ComponentKind::SetpointGenerator) {
+      EXPECT_TRUE(r.make_generator) << r.name;
+    }
+    if (r.kind == model::ComponentKind::Solver) {
+      EXPECT_TRUE(r.make_solver) << r.name;
+    }
   }
 }
 

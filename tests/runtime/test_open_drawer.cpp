@@ -100,8 +100,19 @@ void check_drawer_run(const std::string& app, const std::string& name, const std
   const double reach_rot = log.num(grasp, "pull_drawer_handle.angle");
   EXPECT_LT(reach_pos, 0.002) << arm;
   EXPECT_LT(reach_rot, 0.02) << arm;
-  EXPECT_NE(log.text(grasp + 1, "events").find("e_grasped"), std::string::npos)
+  EXPECT_NE((log.text(grasp, "events") + log.text(grasp + 1, "events")).find("e_grasped"),
+            std::string::npos)
       << "the simulation did not attach the drawer";
+  // The arm the model names is the one that moved.
+  for (const char* side : {"r", "l"}) {
+    const std::string c = std::string("q[pr2.") + side + "_elbow_flex_joint]";
+    const double travel = std::abs(log.num(log.rows.size() - 1, c) - log.num(0, c));
+    if (arm[0] == side[0]) {
+      EXPECT_GT(travel, 0.1) << c;
+    } else {
+      EXPECT_LT(travel, 0.01) << c;
+    }
+  }
 
   // Pulling: from the grasp to the release, the gripper stays on the handle.
   double worst_on_handle = 0.0, opened = 0.0;
