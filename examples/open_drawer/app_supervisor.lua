@@ -1,7 +1,4 @@
--- Application level statechart (rFSM). Coordinates the whole application in the lifecycle of
--- paper fig. 3, from the shipped library (fsm/lifecycle.lua): configuring -> configured ->
--- starting -> started -> running -> stopping -> stopped, and emergency on e_emergency.
--- It commands the iTaSC level (e_configITASC, e_startITASC, e_stopITASC) and waits for its
--- answers (e_ITASCConfigured, e_ITASCStarted, e_ITASCStopped); e_stop ends the run.
-local lifecycle = rfsm.library("lifecycle.lua")
-return lifecycle.application{}
+-- Application level statechart (rFSM, paper fig. 3): the lifecycle of the shipped library. It
+-- configures and starts the iTaSC level, runs until the iTaSC level reports the drawer open
+-- (e_stop), then stops it; `stopped` is the application's final state.
+return rfsm.library("lifecycle.lua").application()
