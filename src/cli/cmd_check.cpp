@@ -5,6 +5,7 @@
 #include "command.hpp"
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
+#include "itasc/kinematics/verify.hpp"
 #include "itasc/model/model.hpp"
 
 namespace itasc::cli {
@@ -25,7 +26,9 @@ constexpr std::string_view kUsageText =
 
 // The verifications of later layers on the compiled Model (kinematics: frames exist in the
 // URDFs, VKC chains span 6-D; fsm: statechart files are valid). Add yours here, in order.
-std::vector<model::VerificationPass> verification_passes() { return {}; }
+std::vector<model::VerificationPass> verification_passes() {
+  return {{"kinematics", kinematics::verify_model}};
+}
 
 bool parse_count(const std::string& s, std::uint64_t& out) {
   const char* end = s.data() + s.size();

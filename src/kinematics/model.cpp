@@ -120,14 +120,20 @@ inline void rotate_about(Eigen::Matrix3d& R, const Model::Motion& m, double angl
   }
 }
 
+inline Eigen::Vector3d world_axis(const Model::Motion& m, const Eigen::Matrix3d& R);
+
 // World pose of moving joint v's frame, given its parent's world pose.
 inline void joint_pose(const Model::Motion& m, const Eigen::Matrix3d& PR, const Eigen::Vector3d& Pp,
                        double q, Eigen::Matrix3d& R, Eigen::Vector3d& p) {
-  R.noalias() = PR * m.R;
+  if (m.pure_translation) {
+    R = PR;
+  } else {
+    R.noalias() = PR * m.R;
+  }
   p.noalias() = PR * m.p;
   p += Pp;
   if (m.prismatic) {
-    p.noalias() += (R * m.axis) * q;
+    p.noalias() += world_axis(m, R) * q;
   } else {
     rotate_about(R, m, q);
   }
@@ -143,10 +149,25 @@ inline bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& q, int& bad) {
   return true;
 }
 
+// The joint axis in world coordinates.
+inline Eigen::Vector3d world_axis(const Model::Motion& m, const Eigen::Matrix3d& R) {
+  using K = Model::AxisKind;
+  switch (m.kind) {
+    case K::PosX: return R.col(0);
+    case K::NegX: return -R.col(0);
+    case K::PosY: return R.col(1);
+    case K::NegY: return -R.col(1);
+    case K::PosZ: return R.col(2);
+    case K::NegZ: return -R.col(2);
+    case K::General: break;
+  }
+  return R * m.axis;
+}
+
 inline void fill_column(const Model::Motion& m, const Eigen::Matrix3d& R, const Eigen::Vector3d& p,
                         const Eigen::Vector3d& end,
                         Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>>& J, int col) {
-  const Eigen::Vector3d z = R * m.axis;
+  const Eigen::Vector3d z = world_axis(m, R);
   if (m.prismatic) {
     J.col(col).head<3>() = z;
     J.col(col).tail<3>().setZero();
@@ -182,9 +203,14 @@ Result forward_kinematics(const Model& model, Data& data,
     const Eigen::Matrix3d& PR = root ? RW : data.joint_R[static_cast<std::size_t>(t.motion)];
     const Eigen::Vector3d& Pp = root ? pW : data.joint_p[static_cast<std::size_t>(t.motion)];
     Eigen::Isometry3d& out = data.frame_pose[l];
-    out.linear().noalias() = PR * t.R;
-    out.translation().noalias() = PR * t.p;
-    out.translation() += Pp;
+    if (t.identity) {
+      out.linear() = PR;
+      out.translation() = Pp;
+    } else {
+      out.linear().noalias() = PR * t.R;
+      out.translation().noalias() = PR * t.p;
+      out.translation() += Pp;
+    }
   }
   return {};
 }
@@ -227,9 +253,14 @@ Result frame_pose_jacobian(const Model& model, Data& data,
     Pp = &data.joint_p[i];
   }
   const Model::Tail& t = model.tails()[static_cast<std::size_t>(frame)];
-  world_T_frame.linear().noalias() = *PR * t.R;
-  world_T_frame.translation().noalias() = *PR * t.p;
-  world_T_frame.translation() += *Pp;
+  if (t.identity) {
+    world_T_frame.linear() = *PR;
+    world_T_frame.translation() = *Pp;
+  } else {
+    world_T_frame.linear().noalias() = *PR * t.R;
+    world_T_frame.translation().noalias() = *PR * t.p;
+    world_T_frame.translation() += *Pp;
+  }
   world_T_frame.makeAffine();
   J.setZero();
   const Eigen::Vector3d end = world_T_frame.translation();

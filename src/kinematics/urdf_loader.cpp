@@ -489,7 +489,7 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
   m.tails_.resize(m.links_.size());
   m.support_begin_.assign(m.links_.size() + 1, 0);
   std::vector<std::vector<int>> support(m.links_.size());
-  m.tails_[0] = {Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), -1};
+  m.tails_[0] = {Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), -1, true};
   for (std::size_t li = 1; li < m.links_.size(); ++li) {
     const Link& l = m.links_[li];
     const Joint& j = m.joints_[l.parent_joint];
@@ -504,6 +504,7 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
       mo.axis = j.axis;
       mo.parent = up.motion;
       mo.prismatic = j.type == JointType::Prismatic;
+      mo.pure_translation = R == Eigen::Matrix3d::Identity();
       mo.kind = Model::AxisKind::General;
       const Eigen::Vector3d& a = j.axis;
       if (a == Eigen::Vector3d::UnitX()) mo.kind = Model::AxisKind::PosX;
@@ -512,10 +513,11 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
       if (a == -Eigen::Vector3d::UnitY()) mo.kind = Model::AxisKind::NegY;
       if (a == Eigen::Vector3d::UnitZ()) mo.kind = Model::AxisKind::PosZ;
       if (a == -Eigen::Vector3d::UnitZ()) mo.kind = Model::AxisKind::NegZ;
-      m.tails_[li] = {Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), j.q_index};
+      m.tails_[li] = {Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), j.q_index, true};
       support[li].push_back(j.q_index);
     } else {
-      m.tails_[li] = {R, p, up.motion};
+      m.tails_[li] = {R, p, up.motion,
+                      R == Eigen::Matrix3d::Identity() && p == Eigen::Vector3d::Zero()};
     }
   }
   for (std::size_t li = 0; li < m.links_.size(); ++li) {

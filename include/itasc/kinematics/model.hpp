@@ -116,11 +116,13 @@ class Model {
     int parent = -1;  // moving joint above, or -1 for the root
     AxisKind kind = AxisKind::General;
     bool prismatic = false;
+    bool pure_translation = false;  // R is the identity (most URDF origins): skip a product
   };
   struct Tail {  // a link relative to the nearest moving joint above it
     Eigen::Matrix3d R;
     Eigen::Vector3d p;
     int motion = -1;  // -1: relative to the root
+    bool identity = false;  // R = I and p = 0: the link is the moving joint's frame itself
   };
   const std::vector<Motion>& motions() const { return motions_; }
   const std::vector<Tail>& tails() const { return tails_; }
