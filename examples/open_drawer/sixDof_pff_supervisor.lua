@@ -1,3 +1,3 @@
--- Task level statechart (rFSM) of pull_drawer_handle (CC_sixDof_pff): the lifecycle of paper
--- fig. 3 (fsm/lifecycle.lua), commanded by the iTaSC level.
-return rfsm.library("lifecycle.lua").task{}
+-- Task level statechart of pull_drawer_handle (rFSM): the lifecycle of the shipped library. The
+-- iTaSC level decides when the task runs; this level only follows the lifecycle.
+return rfsm.library("lifecycle.lua").task()
