@@ -137,7 +137,7 @@ TEST(CheckCommand, ShippedExampleHasNoKinematicError) {
 TEST(CheckCommand, FrameTheUrdfLacksIsUnresolvedWithSuggestion) {
   ModelCopy m("frame");
   const int l1 = m.edit("itasc.lua", "o1 = \"upper_drawer.handle\"", "o1 = \"upper_drawer.handel\"");
-  const int l2 = m.edit("itasc.lua", "o2 = \"pr2.r_gripper_tool_frame\"", "o2 = \"pr2.r_gripper_toolframe\"");
+  const int l2 = m.edit("itasc.lua", "o2 = gripper},", "o2 = \"pr2.r_gripper_toolframe\"},");
   const CmdRun r = run("check " + m.path("app.lua"));
   EXPECT_EQ(r.status, 1) << r.out;
   const std::string f = m.path("itasc.lua");
