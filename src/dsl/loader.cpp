@@ -1,6 +1,7 @@
 #include "itasc/dsl/loader.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <climits>
 #include <map>
 #include <memory>
@@ -257,6 +258,26 @@ void inherit(Value& v, const SourceRegion& outer) {
   for (Value& e : v.array) inherit(e, v.where);
 }
 
+// The paper's own listings lose commas at line ends; Lua then complains about the next line.
+std::string syntax_hint(const Diagnostic& d) {
+  if (d.message.find("expected") == std::string::npos || d.message.find("near") == std::string::npos ||
+      d.where.line <= 1) {
+    return "";
+  }
+  for (int line = d.where.line - 1; line >= 1; --line) {
+    const auto text = source_line(d.where.file, line);
+    if (!text) return "";
+    std::string t = *text;
+    if (const auto comment = t.find("--"); comment != std::string::npos) t.erase(comment);
+    while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back()))) t.pop_back();
+    if (t.empty()) continue;
+    const char last = t.back();
+    if (last == ',' || last == ';' || last == '{' || last == '(' || last == '=') return "";
+    return "is a ',' missing at the end of line " + std::to_string(line) + "?";
+  }
+  return "";
+}
+
 void install_constructors(lua_State* L, Recorder* rec) {
   lua_newtable(L);  // the anchor list shared by all constructors
   const int anchors = lua_gettop(L);
@@ -301,7 +322,17 @@ std::optional<LoadResult> load_model(const std::string& path, const LoadOptions&
   if (sandbox.call_protected(1, 0, "app", diags) != RunStatus::Ok) return std::nullopt;
 
   const int base = lua_gettop(L);
-  if (sandbox.run_file(path, 1, diags, "app") != RunStatus::Ok) return std::nullopt;
+  {
+    Diagnostics run;
+    const RunStatus st = sandbox.run_file(path, 1, run, "app");
+    if (st != RunStatus::Ok) {
+      for (Diagnostic d : run.items()) {
+        if (st == RunStatus::SyntaxError && d.help.empty()) d.help = syntax_hint(d);
+        diags.add(std::move(d));
+      }
+      return std::nullopt;
+    }
+  }
   LoadResult result;
   result.files = sandbox.loaded_files();
   if (!lua_istable(L, -1)) {

@@ -532,11 +532,13 @@ class Compiler {
       const Value* ch = config[i].is_table() ? config[i].get("chain") : nullptr;
       if (ch == nullptr) continue;
       vkc.chain_origin = {ch->where, join(index(join(path, "config"), i), "chain")};
-      for (const Value& p : ch->array) {
+      for (std::size_t j = 0; j < ch->array.size(); ++j) {
+        const Value& p = ch->array[j];
         static const char* const prims[] = {"TransX", "TransY", "TransZ", "RotX", "RotY", "RotZ"};
         for (int k = 0; k < 6; ++k) {
           if (p.string == prims[k]) vkc.chain.push_back(static_cast<ChainPrimitive>(k));
         }
+        vkc.primitive_origins.push_back({p.where, index(vkc.chain_origin.path, j)});
       }
       return;
     }

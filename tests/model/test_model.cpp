@@ -1,7 +1,11 @@
 // The compiled Model of the shipped example, the catalog, and load_and_check's passes.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
+#include <random>
 #include <sstream>
 
 #include "itasc/core/source.hpp"
@@ -137,6 +141,9 @@ TEST_F(Example, TasksVkcAndCc) {
             (std::vector<P>{P::TransZ, P::RotZ, P::TransX, P::RotX, P::RotY, P::RotZ}));
   EXPECT_EQ(pull.vkc->chain_origin.path, "app.itasc.tasks[1].vkc.config[2].chain");
   EXPECT_EQ(pull.vkc->chain_origin.where.line, line_of(tasks_file, "{chain={"));
+  ASSERT_EQ(pull.vkc->primitive_origins.size(), 6u);
+  EXPECT_EQ(pull.vkc->primitive_origins[2].path, "app.itasc.tasks[1].vkc.config[2].chain[3]");
+  EXPECT_EQ(pull.vkc->primitive_origins[2].where.line, line_of(tasks_file, "{chain={"));
   ASSERT_EQ(pull.vkc->config.size(), 2u);
   EXPECT_EQ(pull.vkc->config[0].kind, ConfigSource::Kind::File);
   EXPECT_EQ(pull.vkc->config[1].kind, ConfigSource::Kind::Inline);
@@ -245,6 +252,59 @@ TEST(Check, StructureErrorsAreAllCollected) {
   ASSERT_EQ(diags.size(), 2u);
   EXPECT_EQ(diags.items()[0].message, "non-optional field 'type' missing");
   EXPECT_EQ(diags.items()[1].message, "non-optional field 'solver' missing");
+}
+
+}  // namespace
+}  // namespace itasc::model
+
+namespace itasc::model {
+namespace {
+
+// Seeded random damage to the example's three Lua files: whatever the text, loading ends with
+// either a model or diagnostics that point at real lines, never a crash or a hang.
+TEST(Robustness, RandomlyDamagedModelsEndInDiagnostics) {
+  namespace fs = std::filesystem;
+  fs::current_path(ITASC_SOURCE_DIR);
+  const fs::path dir = fs::temp_directory_path() / ("itasc_fuzz_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::copy("examples/open_drawer", dir, fs::copy_options::recursive);
+  const std::vector<std::string> files = {"app.lua", "itasc.lua", "tasks.lua"};
+  std::vector<std::string> originals;
+  for (const std::string& f : files) originals.push_back(*read_file("examples/open_drawer/" + f));
+  std::mt19937 rng(20131103);
+  const std::string alphabet = "{}[]()\",=.;-'x1 \nTaskRobot";
+  int with_errors = 0;
+  for (int iter = 0; iter < 150; ++iter) {
+    const std::size_t which = rng() % files.size();
+    std::string text = originals[which];
+    const int edits = 1 + static_cast<int>(rng() % 3);
+    for (int e = 0; e < edits && !text.empty(); ++e) {
+      const std::size_t at = rng() % text.size();
+      const std::size_t len = 1 + rng() % 12;
+      switch (rng() % 3) {
+        case 0: text.erase(at, len); break;
+        case 1: text.insert(at, text.substr(rng() % text.size(), len)); break;
+        default: text[at] = alphabet[rng() % alphabet.size()]; break;
+      }
+    }
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      std::ofstream((dir / files[i]).string(), std::ios::binary) << (i == which ? text : originals[i]);
+    }
+    Diagnostics diags;
+    const auto m = load_and_check((dir / "app.lua").string(), {}, diags);
+    EXPECT_EQ(m.has_value(), !diags.has_errors()) << "iteration " << iter;
+    with_errors += diags.has_errors() ? 1 : 0;
+    for (const Diagnostic& d : diags.items()) {
+      EXPECT_FALSE(d.message.empty()) << "iteration " << iter;
+      if (d.where.known() && d.where.line > 0) {
+        EXPECT_TRUE(source_line(d.where.file, d.where.line).has_value())
+            << "iteration " << iter << ": " << format_line(d);
+      }
+    }
+  }
+  // The damage is real: most variants are broken.
+  EXPECT_GT(with_errors, 75);
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -71,7 +71,7 @@ struct ConfigSource {
 struct FsmRef {
   std::string uri;   // "file://app_supervisor.lua"
   std::string file;  // resolved path
-  Origin origin;     // of the FSM{...}; path ends in ".fsm"
+  Origin origin;     // the `fsm = "file://..."` inside FSM{...}: path "app.fsm.fsm"
 };
 
 // The three levels share these (paper section III).
@@ -116,7 +116,8 @@ std::string_view to_string(ChainPrimitive p);
 
 struct Vkc : Component {
   std::vector<ChainPrimitive> chain;  // from o1 to o2; empty when the config gives none
-  Origin chain_origin;
+  Origin chain_origin;                // the `chain = {...}` table
+  std::vector<Origin> primitive_origins;  // one per chain entry ("...chain[3]")
 };
 
 struct ConstraintController : Component {};
