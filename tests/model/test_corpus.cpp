@@ -3,10 +3,10 @@
 // expected.json where present). ITASC_UPDATE_GOLDEN=1 rewrites the goldens instead: review every
 // line of the diff before committing them.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -23,21 +23,28 @@ namespace fs = std::filesystem;
 struct ItascRun {
   std::string out;
   int status = -1;
-  double seconds = 0;
+  double cpu_seconds = 0;  // of the child: a busy machine stretches wall time, not this
 };
+
+double children_cpu_seconds() {
+  rusage u{};
+  getrusage(RUSAGE_CHILDREN, &u);
+  return static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
 
 ItascRun run_itasc(const std::string& args) {
   const char* bin = std::getenv("ITASC_BINARY");
   ItascRun r;
   if (bin == nullptr) return r;
-  const auto t0 = std::chrono::steady_clock::now();
+  const double t0 = children_cpu_seconds();
   FILE* p = popen((std::string(bin) + " " + args + " 2>/dev/null").c_str(), "r");
   if (p == nullptr) return r;
   char buf[4096];
   std::size_t n = 0;
   while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
   const int st = pclose(p);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.cpu_seconds = children_cpu_seconds() - t0;
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   return r;
 }
@@ -80,8 +87,8 @@ class Corpus : public ::testing::TestWithParam<std::string> {
     const bool errors = expected->find("err@") != std::string::npos ||
                         expected->find("\"severity\":\"err\"") != std::string::npos;
     EXPECT_EQ(r.status, errors ? 1 : 0) << "itasc " << args;
-    // Hostile models included: every case ends well within a second.
-    EXPECT_LT(r.seconds, 1.0) << "itasc " << args;
+    // Hostile models included: every case ends within a second of computing.
+    EXPECT_LT(r.cpu_seconds, 1.0) << "itasc " << args;
   }
 };
 

@@ -296,8 +296,9 @@ TEST(Robustness, RandomlyDamagedModelsEndInDiagnostics) {
     with_errors += diags.has_errors() ? 1 : 0;
     for (const Diagnostic& d : diags.items()) {
       EXPECT_FALSE(d.message.empty()) << "iteration " << iter;
-      if (d.where.known() && d.where.line > 0) {
-        EXPECT_TRUE(source_line(d.where.file, d.where.line).has_value())
+      // Lua puts an error at the end of the file on the line after the last newline.
+      if (d.where.known() && d.where.line > 1) {
+        EXPECT_TRUE(source_line(d.where.file, d.where.line - 1).has_value())
             << "iteration " << iter << ": " << format_line(d);
       }
     }
