@@ -48,7 +48,8 @@ Result SimulationDriver::write(std::span<const double> qdot, double dt) noexcept
   last_clamps_ = 0;
   for (std::size_t i = 0; i < q_.size(); ++i) {
     double v = qdot[i];
-    if (v > vmax_[i] || v < -vmax_[i]) {
+    // A command at the limit up to rounding is not a clamp.
+    if (std::abs(v) > vmax_[i] * (1.0 + 1e-9)) {
       v = std::clamp(v, -vmax_[i], vmax_[i]);
       ++velocity_clamps_;
       ++last_clamps_;
@@ -61,6 +62,18 @@ Result SimulationDriver::write(std::span<const double> qdot, double dt) noexcept
     }
     qdot_[i] = (q - q_[i]) / dt;
     q_[i] = q;
+  }
+  return {};
+}
+
+Result SimulationDriver::set_positions(std::span<const double> q) noexcept {
+  if (q.size() != q_.size()) {
+    return fail(Status::WrongSize, "SimulationDriver: joint vector has the wrong size");
+  }
+  for (std::size_t i = 0; i < q_.size(); ++i) {
+    if (!std::isfinite(q[i])) return fail(Status::NotFinite, "SimulationDriver: q not finite");
+    q_[i] = std::clamp(q[i], lower_[i], upper_[i]);
+    qdot_[i] = 0.0;
   }
   return {};
 }
