@@ -1,7 +1,11 @@
 // The compiled Model of the shipped example, the catalog, and load_and_check's passes.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
+#include <fstream>
+#include <random>
 #include <sstream>
 
 #include "itasc/core/source.hpp"
@@ -10,7 +14,7 @@
 namespace itasc::model {
 namespace {
 
-const std::string kExample = "examples/open_drawer/app.lua";
+const std::string kExample = "examples/paper_listings/app.lua";
 
 // The 1-based line of the first line of `file` containing `needle` (0 when absent), so that
 // location assertions follow the file instead of hard-coding its layout.
@@ -37,10 +41,10 @@ class Example : public ::testing::Test {
 TEST_F(Example, LoadsWithoutAnyDiagnostic) {
   EXPECT_TRUE(diags.empty());
   EXPECT_EQ(m->file, kExample);
-  EXPECT_EQ(m->base_dir, "examples/open_drawer");
+  EXPECT_EQ(m->base_dir, "examples/paper_listings");
   EXPECT_EQ(m->source_files,
-            (std::vector<std::string>{kExample, "examples/open_drawer/itasc.lua",
-                                      "examples/open_drawer/tasks.lua"}));
+            (std::vector<std::string>{kExample, "examples/paper_listings/itasc.lua",
+                                      "examples/paper_listings/tasks.lua"}));
 }
 
 TEST_F(Example, ApplicationLevel) {
@@ -48,7 +52,7 @@ TEST_F(Example, ApplicationLevel) {
   EXPECT_EQ(m->application.uri, "be.kuleuven.mech.rob.app.drawer_simpr2");
   EXPECT_EQ(m->application.dsl_version, "0.1");
   ASSERT_TRUE(m->application.fsm.has_value());
-  EXPECT_EQ(m->application.fsm->file, "examples/open_drawer/app_supervisor.lua");
+  EXPECT_EQ(m->application.fsm->file, "examples/paper_listings/app_supervisor.lua");
   EXPECT_EQ(m->application.fsm->origin.path, "app.fsm.fsm");
 
   ASSERT_EQ(m->setpoint_generators.size(), 2u);
@@ -58,7 +62,7 @@ TEST_F(Example, ApplicationLevel) {
   EXPECT_EQ(g.package, "naxes_joint_generator");
   ASSERT_EQ(g.config.size(), 1u);
   EXPECT_EQ(g.config[0].kind, ConfigSource::Kind::File);
-  EXPECT_EQ(g.config[0].file, "examples/open_drawer/open_drawer_traj_gen.cpf");
+  EXPECT_EQ(g.config[0].file, "examples/paper_listings/open_drawer_traj_gen.cpf");
   EXPECT_EQ(m->tasks[g.task.index].name, "pull_drawer_handle");
   EXPECT_EQ(m->tasks[m->setpoint_generators[1].task.index].name, "keep_joint_config");
   EXPECT_EQ(g.task.origin.path, "app.setpoint_generators[1].task");
@@ -67,20 +71,20 @@ TEST_F(Example, ApplicationLevel) {
   ASSERT_EQ(m->drivers.size(), 1u);
   EXPECT_EQ(m->drivers[0].name, "pr2_driver");
   EXPECT_EQ(m->drivers[0].uri, "file://pr2driver.lua");
-  EXPECT_EQ(m->drivers[0].file, "examples/open_drawer/pr2driver.lua");
+  EXPECT_EQ(m->drivers[0].file, "examples/paper_listings/pr2driver.lua");
   EXPECT_TRUE(m->drivers[0].type.empty());
   EXPECT_EQ(m->robots[m->drivers[0].robot.index].name, "pr2");
 }
 
 TEST_F(Example, RobotsObjectsAndScene) {
-  const std::string itasc_file = "examples/open_drawer/itasc.lua";
+  const std::string itasc_file = "examples/paper_listings/itasc.lua";
   EXPECT_EQ(m->itasc.name, "simple_open_drawer_task");
   ASSERT_EQ(m->robots.size(), 1u);
   EXPECT_EQ(m->robots[0].name, "pr2");
   EXPECT_EQ(m->robots[0].type, "iTaSC::pr2Robot");
   EXPECT_EQ(m->robots[0].package, "itasc_pr2");
   ASSERT_EQ(m->robots[0].config.size(), 1u);
-  EXPECT_EQ(m->robots[0].config[0].file, "examples/open_drawer/pr2robot.cpf");
+  EXPECT_EQ(m->robots[0].config[0].file, "examples/paper_listings/pr2robot.cpf");
   EXPECT_EQ(m->robots[0].config[0].origin.path, "app.itasc.robots[1].config[1]");
   EXPECT_EQ(m->robots[0].origin.where.file, itasc_file);
   EXPECT_EQ(m->robots[0].origin.where.line, line_of(itasc_file, "robots = { Robot{"));
@@ -98,7 +102,7 @@ TEST_F(Example, RobotsObjectsAndScene) {
 }
 
 TEST_F(Example, TaskSettingsResolveToIndices) {
-  const std::string itasc_file = "examples/open_drawer/itasc.lua";
+  const std::string itasc_file = "examples/paper_listings/itasc.lua";
   ASSERT_EQ(m->task_settings.size(), 2u);
   const TaskSetting& pull = m->task_settings[0];
   EXPECT_EQ(m->tasks[pull.task.index].name, "pull_drawer_handle");
@@ -126,7 +130,7 @@ TEST_F(Example, TaskSettingsResolveToIndices) {
 }
 
 TEST_F(Example, TasksVkcAndCc) {
-  const std::string tasks_file = "examples/open_drawer/tasks.lua";
+  const std::string tasks_file = "examples/paper_listings/tasks.lua";
   ASSERT_EQ(m->tasks.size(), 2u);
   const Task& pull = m->tasks[0];
   EXPECT_EQ(pull.uri, "be.kuleuven.mech.rob.task.pull_handle");
@@ -137,15 +141,18 @@ TEST_F(Example, TasksVkcAndCc) {
             (std::vector<P>{P::TransZ, P::RotZ, P::TransX, P::RotX, P::RotY, P::RotZ}));
   EXPECT_EQ(pull.vkc->chain_origin.path, "app.itasc.tasks[1].vkc.config[2].chain");
   EXPECT_EQ(pull.vkc->chain_origin.where.line, line_of(tasks_file, "{chain={"));
+  ASSERT_EQ(pull.vkc->primitive_origins.size(), 6u);
+  EXPECT_EQ(pull.vkc->primitive_origins[2].path, "app.itasc.tasks[1].vkc.config[2].chain[3]");
+  EXPECT_EQ(pull.vkc->primitive_origins[2].where.line, line_of(tasks_file, "{chain={"));
   ASSERT_EQ(pull.vkc->config.size(), 2u);
   EXPECT_EQ(pull.vkc->config[0].kind, ConfigSource::Kind::File);
   EXPECT_EQ(pull.vkc->config[1].kind, ConfigSource::Kind::Inline);
   EXPECT_EQ(pull.vkc->config[1].properties.get("chain")->array.size(), 6u);
   EXPECT_EQ(pull.cc.type, "iTaSC::CC_sixDof_pff");
-  EXPECT_EQ(pull.cc.config[0].file, "examples/open_drawer/CC_sixDof_pff.cpf");
+  EXPECT_EQ(pull.cc.config[0].file, "examples/paper_listings/CC_sixDof_pff.cpf");
   EXPECT_EQ(pull.cc.type_origin.path, "app.itasc.tasks[1].cc.type");
   ASSERT_TRUE(pull.fsm.has_value());
-  EXPECT_EQ(pull.fsm->file, "examples/open_drawer/sixDof_pff_supervisor.lua");
+  EXPECT_EQ(pull.fsm->file, "examples/paper_listings/sixDof_pff_supervisor.lua");
 
   const Task& keep = m->tasks[1];
   EXPECT_FALSE(keep.vkc.has_value());
@@ -171,8 +178,8 @@ TEST(LoadAndCheck, RunsTheExtraPassesOnTheCompiledModel) {
   EXPECT_EQ(seen_tasks, 2u);
   ASSERT_EQ(diags.size(), 1u);
   EXPECT_EQ(format_line(diags.items()[0]),
-            "examples/open_drawer/itasc.lua:" +
-                std::to_string(line_of("examples/open_drawer/itasc.lua", "o1 = \"upper_drawer")) +
+            "examples/paper_listings/itasc.lua:" +
+                std::to_string(line_of("examples/paper_listings/itasc.lua", "o1 = \"upper_drawer")) +
                 ": err@ app.itasc.task_settings[1].o1: frame 'handle' not found");
 }
 
@@ -245,6 +252,60 @@ TEST(Check, StructureErrorsAreAllCollected) {
   ASSERT_EQ(diags.size(), 2u);
   EXPECT_EQ(diags.items()[0].message, "non-optional field 'type' missing");
   EXPECT_EQ(diags.items()[1].message, "non-optional field 'solver' missing");
+}
+
+}  // namespace
+}  // namespace itasc::model
+
+namespace itasc::model {
+namespace {
+
+// Seeded random damage to the example's three Lua files: whatever the text, loading ends with
+// either a model or diagnostics that point at real lines, never a crash or a hang.
+TEST(Robustness, RandomlyDamagedModelsEndInDiagnostics) {
+  namespace fs = std::filesystem;
+  fs::current_path(ITASC_SOURCE_DIR);
+  const fs::path dir = fs::temp_directory_path() / ("itasc_fuzz_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::copy("examples/open_drawer", dir, fs::copy_options::recursive);
+  const std::vector<std::string> files = {"app.lua", "itasc.lua", "tasks.lua"};
+  std::vector<std::string> originals;
+  for (const std::string& f : files) originals.push_back(*read_file("examples/open_drawer/" + f));
+  std::mt19937 rng(20131103);
+  const std::string alphabet = "{}[]()\",=.;-'x1 \nTaskRobot";
+  int with_errors = 0;
+  for (int iter = 0; iter < 150; ++iter) {
+    const std::size_t which = rng() % files.size();
+    std::string text = originals[which];
+    const int edits = 1 + static_cast<int>(rng() % 3);
+    for (int e = 0; e < edits && !text.empty(); ++e) {
+      const std::size_t at = rng() % text.size();
+      const std::size_t len = 1 + rng() % 12;
+      switch (rng() % 3) {
+        case 0: text.erase(at, len); break;
+        case 1: text.insert(at, text.substr(rng() % text.size(), len)); break;
+        default: text[at] = alphabet[rng() % alphabet.size()]; break;
+      }
+    }
+    for (std::size_t i = 0; i < files.size(); ++i) {
+      std::ofstream((dir / files[i]).string(), std::ios::binary) << (i == which ? text : originals[i]);
+    }
+    Diagnostics diags;
+    const auto m = load_and_check((dir / "app.lua").string(), {}, diags);
+    EXPECT_EQ(m.has_value(), !diags.has_errors()) << "iteration " << iter;
+    with_errors += diags.has_errors() ? 1 : 0;
+    for (const Diagnostic& d : diags.items()) {
+      EXPECT_FALSE(d.message.empty()) << "iteration " << iter;
+      // Lua puts an error at the end of the file on the line after the last newline.
+      if (d.where.known() && d.where.line > 1) {
+        EXPECT_TRUE(source_line(d.where.file, d.where.line - 1).has_value())
+            << "iteration " << iter << ": " << format_line(d);
+      }
+    }
+  }
+  // The damage is real: most variants are broken.
+  EXPECT_GT(with_errors, 75);
+  fs::remove_all(dir);
 }
 
 }  // namespace
