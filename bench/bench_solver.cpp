@@ -243,11 +243,12 @@ struct Humanoid35 {
     const MatrixXd A_cpl = rows(30, {{6, 35}});
     // A reference velocity meets every task and bound (each level feasible); the min-norm
     // solutions the levels prefer then press against part of the inequality rows.
+    VectorXd ref0(n), dref(n), post0(n);
+    for (int j = 0; j < n; ++j) ref0[j] = 0.4 * N(rng), dref[j] = 0.004 * N(rng), post0[j] = 0.3 * N(rng);
     for (int v = 0; v < kVariants; ++v) {
       Problem p(layout);
-      const double s = 1.0 + 0.01 * v;
-      VectorXd ref(n);
-      for (int j = 0; j < n; ++j) ref[j] = 0.4 * N(rng);
+      const double s = 1.0 + 0.001 * v;
+      const VectorXd ref = ref0 + v * dref;  // the state drifts from cycle to cycle
       p.A(feet) = s * A_feet;
       p.A(balance) = A_bal;
       p.A(hands) = s * A_hands;
@@ -258,16 +259,18 @@ struct Humanoid35 {
       p.ydot(feet) = p.A(feet) * ref;
       p.ydot(hands) = p.A(hands) * ref;
       p.ydot(gaze) = p.A(gaze) * ref;
-      for (int i = 0; i < n; ++i) p.ydot(post)[i] = 0.3 * N(rng);
+      p.ydot(post) = post0;
       p.weight(post).setConstant(0.01);
+      std::mt19937 brng(350);  // the same margins every cycle
+      auto N = [&] { return std::normal_distribution<double>(0.0, 1.0)(brng); };
       const VectorXd bal = A_bal * ref, col = A_col * ref, cpl = A_cpl * ref;
-      for (int i = 0; i < 20; ++i) p.lower(balance)[i] = bal[i] - 0.05 - 0.1 * std::abs(N(rng));
-      for (int i = 0; i < 20; ++i) p.upper(balance)[i] = bal[i] + 0.05 + 0.1 * std::abs(N(rng));
-      for (int i = 0; i < 20; ++i) p.lower(collide)[i] = col[i] - 0.05 * std::abs(N(rng));
-      for (int i = 0; i < 30; ++i) p.upper(couple)[i] = cpl[i] + 0.1 * std::abs(N(rng));
+      for (int i = 0; i < 20; ++i) p.lower(balance)[i] = bal[i] - 0.05 - 0.1 * std::abs(N());
+      for (int i = 0; i < 20; ++i) p.upper(balance)[i] = bal[i] + 0.05 + 0.1 * std::abs(N());
+      for (int i = 0; i < 20; ++i) p.lower(collide)[i] = col[i] - 0.05 * std::abs(N());
+      for (int i = 0; i < 30; ++i) p.upper(couple)[i] = cpl[i] + 0.1 * std::abs(N());
       for (int j = 6; j < n; ++j) {
-        p.qdot_min[j] = std::min(ref[j], 0.0) - 0.2 - 0.3 * std::abs(N(rng));
-        p.qdot_max[j] = std::max(ref[j], 0.0) + 0.2 + 0.3 * std::abs(N(rng));
+        p.qdot_min[j] = std::min(ref[j], 0.0) - 0.2 - 0.3 * std::abs(N());
+        p.qdot_max[j] = std::max(ref[j], 0.0) + 0.2 + 0.3 * std::abs(N());
       }
       problems.push_back(std::move(p));
     }
