@@ -127,6 +127,7 @@ struct Engine::Impl {
     std::string name, path;
     const ComponentType* cc_type = nullptr;
     bool feature = true;
+    bool sparse = false;  // rows switch on and off one by one (per-row blocks)
     bool enabled = true;
     double weight = 1.0;
     int priority = 1;
@@ -389,6 +390,27 @@ struct Engine::Impl {
       t.rot_err = 0.0;
     }
 
+    if (t.sparse) {
+      // One block per row, active only while the row has weight: an empty level costs the
+      // solver nothing (the joint-limit task is idle far from the limits).
+      for (int i = 0; i < t.m; ++i) {
+        const int b = t.blocks[t.level] + i;
+        const double wi = t.w[i] * t.weight;
+        problem->set_active(b, wi > 0.0);
+        if (wi == 0.0) continue;
+        problem->weight(b)[0] = wi;
+        problem->ydot(b)[0] = t.ydot_d[i];
+        auto A = problem->A(b);
+        if (t.feature) {
+          A.row(0) = t.A.row(i).cwiseProduct(joint_scale.transpose());
+        } else {
+          A.row(0).setZero();
+          const int col = entities[t.robot].offset + i;
+          A(0, col) = joint_scale[col];
+        }
+      }
+      return {};
+    }
     const int b = t.blocks[t.level];
     auto A = problem->A(b);
     auto ydot = problem->ydot(b);
@@ -410,6 +432,12 @@ struct Engine::Impl {
       }
     }
     return {};
+  }
+
+  // Switches the blocks of task t in `level` on or off.
+  void activate(Task& t, int level, bool on) noexcept {
+    const int nb = t.sparse ? t.m : 1;
+    for (int k = 0; k < nb; ++k) problem->set_active(t.blocks[level] + k, on);
   }
 
   void monitor(int ti) noexcept {
@@ -860,6 +888,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       }
     }
     t.cc = t.cc_type->make_controller(cfg, ctx);
+    t.sparse = t.cc->sparse_rows();
     if (cfg.find("position_tolerance")) t.tol_pos = cfg.real("position_tolerance");
     if (cfg.find("orientation_tolerance")) t.tol_rot = cfg.real("orientation_tolerance");
     if (cfg.find("tolerance")) t.tol_joint = cfg.real("tolerance");
@@ -931,16 +960,24 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
   E.layout = std::make_unique<solver::ProblemLayout>(E.n, static_cast<int>(E.priorities.size()));
   for (Impl::Task& t : E.tasks) {
     for (std::size_t l = 0; l < E.priorities.size(); ++l) {
-      t.blocks.push_back(E.layout->add_block(t.name + "@" + std::to_string(E.priorities[l]),
-                                             static_cast<int>(l), t.m,
-                                             solver::RowKind::Equality));
+      const std::string name = t.name + "@" + std::to_string(E.priorities[l]);
+      if (t.sparse) {
+        t.blocks.push_back(static_cast<int>(E.layout->blocks().size()));
+        for (int i = 0; i < t.m; ++i) {
+          E.layout->add_block(name + "#" + std::to_string(i + 1), static_cast<int>(l), 1,
+                              solver::RowKind::Equality);
+        }
+      } else {
+        t.blocks.push_back(
+            E.layout->add_block(name, static_cast<int>(l), t.m, solver::RowKind::Equality));
+      }
     }
   }
   E.problem = std::make_unique<solver::Problem>(*E.layout);
   for (Impl::Task& t : E.tasks) {
     for (std::size_t l = 0; l < E.priorities.size(); ++l) {
-      E.problem->set_active(t.blocks[l], static_cast<int>(l) == t.level && t.enabled &&
-                                             t.weight > 0.0);
+      E.activate(t, static_cast<int>(l),
+                 static_cast<int>(l) == t.level && t.enabled && t.weight > 0.0);
     }
   }
   E.joint_scale.resize(E.n);
@@ -1089,7 +1126,7 @@ std::optional<std::string> Engine::Impl::set_enabled(std::string_view task, bool
   Impl::Task& t = E.tasks[ti];
   t.enabled = on;
   t.converged = false;
-  E.problem->set_active(t.blocks[t.level], on && t.weight > 0.0);
+  E.activate(t, t.level, on && t.weight > 0.0);
   return std::nullopt;
 }
 
@@ -1102,7 +1139,7 @@ std::optional<std::string> Engine::Impl::set_weight(std::string_view task, doubl
   }
   Impl::Task& t = E.tasks[ti];
   t.weight = w;
-  E.problem->set_active(t.blocks[t.level], t.enabled && w > 0.0);
+  E.activate(t, t.level, t.enabled && w > 0.0);
   return std::nullopt;
 }
 
@@ -1118,10 +1155,10 @@ std::optional<std::string> Engine::Impl::set_priority(std::string_view task, int
            ")";
   }
   Impl::Task& t = E.tasks[ti];
-  E.problem->set_active(t.blocks[t.level], false);
+  E.activate(t, t.level, false);
   t.level = static_cast<int>(it - E.priorities.begin());
   t.priority = p;
-  E.problem->set_active(t.blocks[t.level], t.enabled && t.weight > 0.0);
+  E.activate(t, t.level, t.enabled && t.weight > 0.0);
   return std::nullopt;
 }
 

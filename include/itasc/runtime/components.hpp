@@ -121,6 +121,9 @@ class ConstraintController {
   virtual Result compute(const CcInput& in, const CcOutput& out) noexcept = 0;
   // Where the outputs should be when no setpoint generator feeds the task (its rest setpoint).
   virtual bool has_own_setpoint() const noexcept { return false; }
+  // Most rows are usually weightless (inactive); the engine then gives each row its own solver
+  // block so that idle rows cost nothing.
+  virtual bool sparse_rows() const noexcept { return false; }
 };
 
 // iTaSC::CC_sixDof_pff and iTaSC::CC_PDFJoints: ydot_d = ydot_ff + K_p (y_d - y) (+ K_d on the
@@ -150,6 +153,7 @@ class JointLimitAvoidance final : public ConstraintController {
   std::size_t outputs() const noexcept override { return lower_.size(); }
   Result compute(const CcInput& in, const CcOutput& out) noexcept override;
   bool has_own_setpoint() const noexcept override { return true; }
+  bool sparse_rows() const noexcept override { return true; }
 
   double margin() const noexcept { return margin_; }
 
