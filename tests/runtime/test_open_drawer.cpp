@@ -219,3 +219,55 @@ TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
 
 }  // namespace
 }  // namespace itasc::runtime
+
+namespace itasc::runtime {
+namespace {
+
+int run_cli(const std::string& args, std::string& output) {
+  const char* bin = std::getenv("ITASC_BINARY");
+  if (bin == nullptr) return -1;
+  const std::string out = (fs::temp_directory_path() / "itasc_runtime_cli.out").string();
+  const int status = std::system((std::string(bin) + " run " + args + " > " + out + " 2>&1").c_str());
+  output = read_file(out).value_or("");
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(ItascRun, DurationAndJsonLinesLog) {
+  const std::string log = (fs::temp_directory_path() / "itasc_runtime_short.jsonl").string();
+  std::string out;
+  ASSERT_EQ(run_cli("examples/open_drawer/app.lua --duration 0.05 --quiet --log " + log, out), 0)
+      << out;
+  EXPECT_NE(out.find("stopped after --duration 0.050 s; final state not reached (in "
+                     "root.running) (50 cycles"),
+            std::string::npos)
+      << out;
+  std::istringstream in(read_file(log).value_or(""));
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    ++lines;
+    EXPECT_EQ(line.front(), '{');
+    EXPECT_EQ(line.back(), '}');
+    for (const char* key : {"\"time\":", "\"q\":[", "\"qdot\":[", "\"objects\":[",
+                            "\"pull_drawer_handle\":{\"enabled\":true", "\"y_d\":[",
+                            "\"states\":[\"application: root.running\"", "\"events\":"}) {
+      EXPECT_NE(line.find(key), std::string::npos) << key << " in line " << lines;
+    }
+  }
+  EXPECT_EQ(lines, 51);  // the state after start, then one line per cycle
+}
+
+TEST(ItascRun, UsageErrors) {
+  std::string out;
+  EXPECT_EQ(run_cli("examples/open_drawer/app.lua --period -1", out), 2);
+  EXPECT_NE(out.find("--period takes a positive number of seconds"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("examples/open_drawer/app.lua --log run.txt", out), 2);
+  EXPECT_NE(out.find("the name must end in .csv or .jsonl"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("examples/does_not_exist/app.lua", out), 2);
+  EXPECT_NE(out.find("cannot read model file examples/does_not_exist/app.lua"),
+            std::string::npos)
+      << out;
+}
+
+}  // namespace
+}  // namespace itasc::runtime
