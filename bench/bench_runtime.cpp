@@ -26,6 +26,7 @@
 #include <memory>
 
 #include "itasc/core/diagnostic.hpp"
+#include "itasc/core/source.hpp"
 #include "itasc/kinematics/catalog.hpp"
 #include "itasc/kinematics/model.hpp"
 #include "itasc/model/model.hpp"
@@ -112,7 +113,7 @@ void DrawerCycleItasc(benchmark::State& state) {
   }
   report(state, ns);
 }
-BENCHMARK(DrawerCycleItasc)->Name("DrawerCycle/itasc")->MinTime(1.0);
+BENCHMARK(DrawerCycleItasc)->Name("DrawerCycle/itasc");
 
 // ---------------------------------------------------------------------------------------------
 // The baseline: the same cycle with KDL and dynamic Eigen, as the original iTaSC computed it.
@@ -137,8 +138,6 @@ Eigen::MatrixXd pinv(const Eigen::MatrixXd& M, double threshold) {
   }
   return out;
 }
-
-Eigen::Matrix<double, 6, Eigen::Dynamic> to_eigen(const KDL::Jacobian& J) { return J.data; }
 
 Eigen::Isometry3d to_eigen(const KDL::Frame& F) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -196,7 +195,7 @@ struct Baseline {
     b.cup_fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(b.cupboard_to_handle);
     for (Vkc* v : {&b.pull, &b.open}) {
       v->chain = v == &b.pull ? vkc_chain({2, 5, 0, 3, 4, 5}) : vkc_chain({0, 1, 2, 3, 4, 5});
-      v->ik = std::make_unique<KDL::ChainIkSolverPos_LMA>(v->chain, 1e-12, 500, 1e-15);
+      v->ik = std::make_unique<KDL::ChainIkSolverPos_LMA>(v->chain, 1e-10, 500, 1e-15);
       v->jac = std::make_unique<KDL::ChainJntToJacSolver>(v->chain);
       v->chi = KDL::JntArray(6);
     }
@@ -379,6 +378,6 @@ void DrawerCycleBaseline(benchmark::State& state) {
   }
   report(state, ns);
 }
-BENCHMARK(DrawerCycleBaseline)->Name("DrawerCycle/baseline")->MinTime(1.0);
+BENCHMARK(DrawerCycleBaseline)->Name("DrawerCycle/baseline");
 
 }  // namespace

@@ -30,7 +30,7 @@ my_tasks = tasks{
         {chain={"TransX", "TransY", "TransZ", "RotX", "RotY", "RotZ"}}}},
     cc = CC{type="iTaSC::CC_sixDof_pff",
       package="sixDof_pff",
-      config={"file://CC_sixDof_pff.cpf", {position_tolerance = 0.002}}}},
+      config={"file://CC_sixDof_pff.cpf", {Kp = 5.0, position_tolerance = 0.002}}}},
   Task{
     name = "avoid_joint_limits",
     dsl_version = '0.1',

@@ -234,8 +234,13 @@ struct Engine::Impl {
     event_names.emplace_back(e);
     return static_cast<int>(event_names.size()) - 1;
   }
+  std::size_t dropped = 0;  // events beyond the queue's capacity (reported, never silent)
   void queue(int ev) noexcept {
-    if (pending.size() < pending.capacity()) pending.push_back(ev);
+    if (pending.size() < pending.capacity()) {
+      pending.push_back(ev);
+    } else {
+      ++dropped;
+    }
   }
 
   int find_task(std::string_view name) const {
@@ -517,6 +522,12 @@ struct Engine::Impl {
 
   // Events of this cycle: the engine's own handlers, then every chart, until all are idle.
   void process_events() {
+    if (dropped > 0) {
+      runtime_diags.warning("", std::to_string(dropped) + " events raised in one cycle beyond the "
+                                    "event queue's capacity were dropped at t=" +
+                                    std::to_string(time) + " s");
+      dropped = 0;
+    }
     in_step = true;
     for (std::size_t k = 0; k < pending.size(); ++k) {
       const int ev = pending[k];

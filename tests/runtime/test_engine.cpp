@@ -1,6 +1,7 @@
 // The engine on the shipped drawer example: deployment, the rows it builds, run-time changes,
 // allocation-free cycles, and deployment diagnostics for properties written wrong.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -192,7 +193,7 @@ TEST_F(Drawer, StatechartsCommandTheTasks) {
 // A copy of the example, with one file changed, in a fresh folder.
 std::string copy_example(const std::string& name, const std::string& file,
                          const std::string& from, const std::string& to) {
-  const fs::path dir = fs::temp_directory_path() / ("itasc_runtime_" + name);
+  const fs::path dir = fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_" + name);
   fs::remove_all(dir);
   fs::copy("examples/open_drawer", dir, fs::copy_options::recursive);
   const fs::path p = dir / file;

@@ -3,6 +3,7 @@
 // handle while pulling, no joint leaves its limits, and the application ends in its final state.
 // The same for the left-arm variant, which differs from the right-arm model by one word.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -70,8 +71,9 @@ Outcome run(const std::string& app, const std::string& name) {
   const char* bin = std::getenv("ITASC_BINARY");
   EXPECT_NE(bin, nullptr) << "ITASC_BINARY not set";
   const fs::path dir = fs::temp_directory_path();
-  const std::string log = (dir / ("itasc_" + name + ".csv")).string();
-  const std::string out = (dir / ("itasc_" + name + ".out")).string();
+  const std::string tag = "itasc_" + std::to_string(getpid()) + "_" + name;
+  const std::string log = (dir / (tag + ".csv")).string();
+  const std::string out = (dir / (tag + ".out")).string();
   const std::string cmd =
       std::string(bin ? bin : "itasc") + " run " + app + " --log " + log + " > " + out + " 2>&1";
   Outcome o;
@@ -79,6 +81,8 @@ Outcome run(const std::string& app, const std::string& name) {
   o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   o.output = read_file(out).value_or("");
   o.log = read_log(log);
+  fs::remove(log);
+  fs::remove(out);
   return o;
 }
 
@@ -196,7 +200,7 @@ TEST(OpenDrawer, LeftArmDoesTheSameWithOneWordChanged) {
 TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
   const char* bin = std::getenv("ITASC_BINARY");
   ASSERT_NE(bin, nullptr);
-  const fs::path dir = fs::temp_directory_path() / "itasc_runtime_refuse";
+  const fs::path dir = fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_refuse");
   fs::remove_all(dir);
   fs::copy("examples/open_drawer", dir, fs::copy_options::recursive);
   std::string tasks = read_file((dir / "tasks.lua").string()).value();
@@ -226,14 +230,16 @@ namespace {
 int run_cli(const std::string& args, std::string& output) {
   const char* bin = std::getenv("ITASC_BINARY");
   if (bin == nullptr) return -1;
-  const std::string out = (fs::temp_directory_path() / "itasc_runtime_cli.out").string();
+  // One file per test: ctest runs the tests of this suite in parallel.
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string out = (fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_" + test + ".out")).string();
   const int status = std::system((std::string(bin) + " run " + args + " > " + out + " 2>&1").c_str());
   output = read_file(out).value_or("");
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 TEST(ItascRun, DurationAndJsonLinesLog) {
-  const std::string log = (fs::temp_directory_path() / "itasc_runtime_short.jsonl").string();
+  const std::string log = (fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_short.jsonl")).string();
   std::string out;
   ASSERT_EQ(run_cli("examples/open_drawer/app.lua --duration 0.05 --quiet --log " + log, out), 0)
       << out;
