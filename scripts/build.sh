@@ -5,7 +5,9 @@ cd "$(dirname "$0")/.."
 flavour="${1:-release}"
 case "$flavour" in
   release)  dir=build;          args=(-DCMAKE_BUILD_TYPE=Release) ;;
-  sanitize) dir=build-sanitize; args=(-DCMAKE_BUILD_TYPE=RelWithDebInfo -DITASC_SANITIZE=ON -DITASC_BUILD_BENCHMARKS=OFF) ;;
+  # -O1 -g1: the usual sanitizer optimisation and line tables only, to keep CI builds short;
+  # developer assertions (no NDEBUG) stay on.
+  sanitize) dir=build-sanitize; args=(-DCMAKE_BUILD_TYPE=Sanitize "-DCMAKE_CXX_FLAGS_SANITIZE=-O1 -g1" -DITASC_SANITIZE=ON -DITASC_BUILD_BENCHMARKS=OFF) ;;
   *) echo "usage: scripts/build.sh [release|sanitize]" >&2; exit 2 ;;
 esac
 jobs="$(nproc)"
