@@ -100,8 +100,10 @@ int run_fsm(std::span<const std::string> args, std::ostream& out, std::ostream& 
   }
   FsmHost host(parent_dir(file).empty() ? "." : parent_dir(file));
   // The runtime's host functions, as stand-ins that show the call.
+  // (A misspelled name stays unknown and fails, as it would in `itasc run`.)
   for (const char* name : {"itasc.enable_task", "itasc.disable_task", "itasc.set_weight",
-                           "itasc.set_priority", "itasc.start_generator", "itasc.stop_generator"}) {
+                           "itasc.set_priority", "itasc.start_generator", "itasc.stop_generator",
+                           "itasc.set_goal", "itasc.time", "itasc.task_error"}) {
     host.register_function(name, [&out, name](const HostCall& call) {
       std::string line = std::string("    host  ") + name + "(";
       for (std::size_t i = 0; i < call.args.size(); ++i) {
@@ -117,7 +119,9 @@ int run_fsm(std::span<const std::string> args, std::ostream& out, std::ostream& 
         if (std::holds_alternative<std::monostate>(v)) line += "nil";
       }
       out << line << ")\n";
-      return HostReply::ok();
+      // The queries answer 0 here: no robot moves in this tool.
+      const std::string_view n(name);
+      return n == "itasc.time" || n == "itasc.task_error" ? HostReply::ok(0.0) : HostReply::ok();
     });
   }
   Chart* self = nullptr;

@@ -97,17 +97,16 @@ StepStatus EventBus::start_all() {
 StepStatus EventBus::run_all(int max_rounds) {
   StepStatus worst = start_all();
   for (int round = 0; round < max_rounds; ++round) {
-    bool all_idle = true;
     for (const Member& m : members_) {
+      // After the first round only charts with events: a doo runs once per call.
+      if (round > 0 && m.chart->queued_events().empty()) continue;
       const StepResult r = m.chart->run();
       if (r.status != StepStatus::Idle && r.status != StepStatus::Busy) worst = r.status;
-      if (r.steps > 0) all_idle = false;
     }
-    if (all_idle) {
-      bool queued = false;
-      for (const Member& m : members_) queued = queued || !m.chart->idle();
-      if (!queued) return worst;
-    }
+    // Settled when no chart has events waiting (a doo that yielded idle waits for the next call).
+    bool queued = false;
+    for (const Member& m : members_) queued = queued || !m.chart->queued_events().empty();
+    if (!queued) return worst;
   }
   return worst == StepStatus::Idle ? StepStatus::StepLimit : worst;
 }

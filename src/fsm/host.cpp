@@ -243,6 +243,9 @@ struct RawTransition {
   std::vector<std::string> events;
 };
 
+// The engine walks the active path in fixed-size arrays: deeper charts are refused.
+constexpr int kMaxDepth = 48;
+
 struct Loader {
   lua_State* L;
   std::string file;
@@ -323,6 +326,12 @@ struct Loader {
 
   void walk_state(int idx, NodeId id) {
     idx = lua_absindex(L, idx);
+    // Each level keeps its table on the stack while walking the next: grow it as we go.
+    if (lua_checkstack(L, 16) == 0) {
+      diags.error(model.nodes[static_cast<std::size_t>(id)].fqn, "states nested too deeply",
+                  model.nodes[static_cast<std::size_t>(id)].where);
+      return;
+    }
     const std::string path = model.nodes[static_cast<std::size_t>(id)].fqn;
     const SourceRegion w = model.nodes[static_cast<std::size_t>(id)].where;
     refs->entry[static_cast<std::size_t>(id)] = function_field(idx, "entry", path, w);
@@ -400,7 +409,13 @@ struct Loader {
       }
       const NodeId child = add_node(-1, e.key, id,
                                     e.kind == ObjKind::State ? NodeKind::State : NodeKind::Connector);
-      if (e.kind == ObjKind::State) walk_state(-1, child);
+      if (e.kind == ObjKind::State && model.nodes[static_cast<std::size_t>(child)].depth < kMaxDepth) {
+        walk_state(-1, child);
+      } else if (e.kind == ObjKind::State) {
+        diags.error(model.nodes[static_cast<std::size_t>(child)].fqn,
+                    "states nested deeper than " + std::to_string(kMaxDepth) + " levels",
+                    model.nodes[static_cast<std::size_t>(child)].where);
+      }
       if (e.key == "initial" && e.kind == ObjKind::Conn) {
         model.nodes[static_cast<std::size_t>(id)].initial = child;
       } else if (e.key == "initial") {
@@ -1031,6 +1046,10 @@ bool call_state_action(Chart& chart, NodeId s, bool entry, Diagnostics& diags) {
   const int fn = entry ? r.entry[i] : r.exit[i];
   if (fn == LUA_NOREF) return true;
   lua_State* L = r.L;
+  if (lua_checkstack(L, 12) == 0) {
+    diags.error("root", "no Lua stack left to call an action");
+    return false;
+  }
   CurrentChart cc(chart.host(), &chart);
   push_ref(L, fn);
   push_ref(L, r.root_table);
@@ -1049,6 +1068,10 @@ bool call_effect(Chart& chart, TransitionId t, std::span<const EventId> events, 
   const auto i = static_cast<std::size_t>(t);
   if (r.effect[i] == LUA_NOREF) return true;
   lua_State* L = r.L;
+  if (lua_checkstack(L, 12) == 0) {
+    diags.error("root", "no Lua stack left to call an action");
+    return false;
+  }
   CurrentChart cc(chart.host(), &chart);
   lua_pushcfunction(L, call_with_events);
   push_ref(L, r.effect[i]);
@@ -1068,6 +1091,10 @@ CallResult call_guard(Chart& chart, TransitionId t, std::span<const EventId> eve
   const auto i = static_cast<std::size_t>(t);
   if (r.guard[i] == LUA_NOREF) return CallResult::True;
   lua_State* L = r.L;
+  if (lua_checkstack(L, 12) == 0) {
+    diags.error("root", "no Lua stack left to call an action");
+    return CallResult::Failed;
+  }
   CurrentChart cc(chart.host(), &chart);
   lua_pushcfunction(L, call_with_events);
   push_ref(L, r.guard[i]);
@@ -1087,6 +1114,10 @@ CallResult call_guard(Chart& chart, TransitionId t, std::span<const EventId> eve
 DooResult resume_doo(Chart& chart, NodeId s, Diagnostics& diags) {
   Chart::LuaRefs& r = ChartAccess::refs(chart);
   lua_State* L = r.L;
+  if (lua_checkstack(L, 12) == 0) {
+    diags.error("root", "no Lua stack left to call an action");
+    return DooResult::Failed;
+  }
   CurrentChart cc(chart.host(), &chart);
   ResumeCtx ctx{&r, s};
   lua_pushcfunction(L, resume_protected);

@@ -447,5 +447,42 @@ TEST_F(FsmTest, CheckFilesCountsEventsRaisedByOtherLevels) {
             "is no completion event, and the host does not declare it");
 }
 
+TEST_F(FsmTest, BusRunAllResumesAnIdleDooOncePerCall) {
+  EventBus bus;
+  bus.install(*host_);
+  auto worker = load("worker.lua", R"(return rfsm.state {
+  work = rfsm.state{ doo = function()
+    while true do trace('tick'); itasc.raise('e_tick', 'application'); rfsm.yield(true) end
+  end },
+  rfsm.transition{ src = 'initial', tgt = 'work' },
+}
+)");
+  auto counter = load("counter.lua", R"(n = 0
+return rfsm.state {
+  count = rfsm.state{ entry = function() n = n + 1; trace('count ' .. n) end },
+  rfsm.transition{ src = 'initial', tgt = 'count' },
+  rfsm.transition{ src = 'count', tgt = 'count', events = {'e_tick'} },
+}
+)");
+  ASSERT_TRUE(worker && counter) << diag_lines();
+  bus.attach(*counter, Level::Application, "application");
+  bus.attach(*worker, Level::Itasc, "itasc");
+  EXPECT_EQ(bus.run_all(), StepStatus::Idle);
+  EXPECT_EQ(trace, (Strings{"count 1", "tick", "count 2"}));
+  trace.clear();
+  EXPECT_EQ(bus.run_all(), StepStatus::Idle);
+  EXPECT_EQ(trace, (Strings{"tick", "count 3"}));
+}
+
+TEST_F(FsmTest, AbsurdlyDeepNestingIsRefused) {
+  auto c = load("deep.lua", R"(local s = rfsm.state{}
+for i = 1, 200 do s = rfsm.state{ c = s, rfsm.transition{ src = 'initial', tgt = 'c' } } end
+return rfsm.state{ top = s, rfsm.transition{ src = 'initial', tgt = 'top' } }
+)");
+  EXPECT_EQ(c, nullptr);
+  ASSERT_FALSE(diags.empty());
+  EXPECT_EQ(diags.items()[0].message, "states nested deeper than 48 levels");
+}
+
 }  // namespace
 }  // namespace itasc::fsm

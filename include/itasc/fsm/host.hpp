@@ -119,8 +119,9 @@ class EventBus {
   // sent an event before it runs: rFSM's first step consumes all queued events while entering.
   StepStatus start_all();
 
-  // Starts the charts, then steps every attached chart until all are idle (Application first, then iTaSC, then tasks),
-  // at most `max_rounds` rounds. Returns the worst status seen.
+  // Starts the charts, then runs every chart once (Application first, then iTaSC, then tasks)
+  // and, while events are waiting, the charts that have them, at most `max_rounds` rounds; a
+  // doo that yields idle thus runs once per call. Returns the worst status seen.
   StepStatus run_all(int max_rounds = 100);
 
   // Every delivered event, for traces: (event, target chart name).
