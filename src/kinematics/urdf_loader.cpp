@@ -43,6 +43,10 @@ ParseNum parse_double(std::string_view text, double& out) {
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.remove_suffix(1);
   if (!text.empty() && text.front() == '+') text.remove_prefix(1);
   const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), out);
+  if (ec == std::errc::result_out_of_range && ptr == text.data() + text.size()) {
+    out = std::numeric_limits<double>::infinity();  // 1e400: a number, but not a finite one
+    return ParseNum::NotFinite;
+  }
   if (ec != std::errc() || ptr != text.data() + text.size() || text.empty()) return ParseNum::Malformed;
   return std::isfinite(out) ? ParseNum::Ok : ParseNum::NotFinite;
 }
@@ -291,6 +295,21 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
           } else {
             present[k] = true;
           }
+        }
+        for (int k : {2, 3}) {
+          if (limit->Attribute(attrs[k]) == nullptr) {
+            error(path + ".limit",
+                  std::string("<limit> has no ") + attrs[k] + " attribute (a URDF limit needs "
+                  "effort and velocity)",
+                  limit->GetLineNum());
+            ok = false;
+          }
+        }
+        if (j.type != "continuous" && values[0] == 0.0 && values[1] == 0.0) {
+          local.warning(path + ".limit",
+                        "limits [0, 0]: joint '" + name + "' cannot move" +
+                            (present[0] || present[1] ? "" : " (lower and upper default to 0)"),
+                        SourceRegion{source, limit->GetLineNum(), 0});
         }
         if (j.type != "continuous" && present[0] && present[1] && values[0] > values[1]) {
           error(path + ".limit",

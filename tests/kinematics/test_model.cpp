@@ -462,6 +462,32 @@ TEST(BadUrdf, LimitsOutOfOrderAndMissing) {
             "effort=\"...\" velocity=\"...\"/>\n");
 }
 
+TEST(BadUrdf, LimitWithoutVelocityOrEffort) {
+  EXPECT_EQ(load_error(std::string(kHead) +
+                       joint(std::string(kParentChild) + "    <limit lower=\"0\" upper=\"1\" effort=\"1\"/>\n") +
+                       "</robot>\n"),
+            "bad.urdf:8: err@ joint[j1].limit: <limit> has no velocity attribute (a URDF limit needs "
+            "effort and velocity)\n");
+  EXPECT_EQ(load_error(std::string(kHead) +
+                       joint(std::string(kParentChild) + "    <origin xyz=\"1e400 0 0\"/>\n" + kLimit) +
+                       "</robot>\n"),
+            "bad.urdf:8: err@ joint[j1].origin: xyz is not finite: '1e400 0 0'\n");
+}
+
+TEST(BadUrdf, RevoluteWithoutRangeIsAWarning) {
+  Diagnostics diags;
+  const auto m = load_urdf_string(std::string(kHead) +
+                                      joint(std::string(kParentChild) +
+                                            "    <limit effort=\"1\" velocity=\"1\"/>\n") +
+                                      "</robot>\n",
+                                  diags, {}, "locked.urdf");
+  ASSERT_TRUE(m.has_value());
+  ASSERT_EQ(diags.size(), 1u);
+  EXPECT_EQ(format_line(diags.items()[0]),
+            "locked.urdf:8: warn@ joint[j1].limit: limits [0, 0]: joint 'j1' cannot move (lower and "
+            "upper default to 0)");
+}
+
 TEST(BadUrdf, ZeroAxis) {
   EXPECT_EQ(load_error(std::string(kHead) +
                        joint(std::string(kParentChild) + "    <axis xyz=\"0 0 0\"/>\n" + kLimit) + "</robot>\n"),
