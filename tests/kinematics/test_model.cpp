@@ -4,6 +4,8 @@
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
 #include <kdl/tree.hpp>
+#include <kdl/treefksolverpos_recursive.hpp>
+#include <kdl/treejnttojacsolver.hpp>
 #include <kdl_parser/kdl_parser.hpp>
 
 #include <cstdio>
@@ -165,6 +167,90 @@ INSTANTIATE_TEST_SUITE_P(
         if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
       return n;
     });
+
+// Every frame of a model against KDL's tree solvers (TreeFkSolverPos_recursive,
+// TreeJntToJacSolver): all links of the shipped robots, and seeded random trees with rotated
+// origins, arbitrary unit axes (the general rotation path) and every joint type.
+void compare_every_frame_with_kdl(const Model& m, const std::string& xml, int configs, unsigned seed) {
+  KDL::Tree tree;
+  ASSERT_TRUE(kdl_parser::treeFromString(xml, tree));
+  ASSERT_EQ(static_cast<int>(tree.getNrOfJoints()), m.nq());
+  std::vector<int> q_of_kdl(tree.getNrOfJoints(), -1);
+  for (const auto& [name, element] : tree.getSegments()) {
+    const KDL::Joint& j = GetTreeElementSegment(element).getJoint();
+    if (j.getType() == KDL::Joint::None) continue;
+    q_of_kdl[GetTreeElementQNr(element)] = m.joints()[*m.joint_index(j.getName())].q_index;
+  }
+  for (std::size_t k = 0; k < q_of_kdl.size(); ++k) ASSERT_GE(q_of_kdl[k], 0) << m.name() << " KDL q" << k;
+  KDL::TreeFkSolverPos_recursive fk(tree);
+  KDL::TreeJntToJacSolver jac(tree);
+  Data data(m);
+  Matrix6X J(6, m.nq());
+  std::mt19937 rng(seed);
+  double worst = 0.0;
+  for (int trial = 0; trial < configs; ++trial) {
+    const Eigen::VectorXd q = random_q(m, rng);
+    KDL::JntArray kq(tree.getNrOfJoints());
+    for (std::size_t k = 0; k < q_of_kdl.size(); ++k) kq(static_cast<unsigned>(k)) = q[q_of_kdl[k]];
+    ASSERT_TRUE(forward_kinematics(m, data, q).ok());
+    for (int f = 0; f < m.num_frames(); ++f) {
+      const std::string& name = m.links()[f].name;
+      KDL::Frame kf;
+      ASSERT_GE(fk.JntToCart(kq, kf, name), 0) << name;
+      worst = std::max(worst, (frame_pose(data, f).matrix() - to_eigen(kf).matrix()).cwiseAbs().maxCoeff());
+      if (f == 0) continue;  // KDL has no Jacobian for the root segment
+      KDL::Jacobian kj(tree.getNrOfJoints());
+      ASSERT_GE(jac.JntToJac(kq, kj, name), 0) << name;
+      ASSERT_TRUE(frame_jacobian(m, data, f, J).ok());
+      for (std::size_t k = 0; k < q_of_kdl.size(); ++k)
+        for (int r = 0; r < 6; ++r)
+          worst = std::max(worst, std::abs(J(r, q_of_kdl[k]) - kj(static_cast<unsigned>(r), static_cast<unsigned>(k))));
+    }
+  }
+  EXPECT_LT(worst, 1e-12) << m.name();
+}
+
+TEST(KdlTree, EveryFrameOfEveryShippedRobot) {
+  for (const ShippedModel& s : shipped_models()) {
+    const Model m = load_shipped(s.type);
+    if (m.nq() == 0) continue;  // KDL's tree solvers index q even for joint-less trees
+    compare_every_frame_with_kdl(m, *read_file(*shipped_urdf_for_type(s.type)), 300, 21);
+  }
+}
+
+std::string random_tree_urdf(std::mt19937& rng, int links) {
+  std::uniform_real_distribution<double> u(-1, 1), angle(-M_PI, M_PI);
+  std::ostringstream x;
+  x.precision(17);
+  x << "<robot name=\"random\">\n";
+  for (int l = 0; l < links; ++l) x << "  <link name=\"l" << l << "\"/>\n";
+  const char* types[] = {"revolute", "continuous", "prismatic", "fixed"};
+  for (int l = 1; l < links; ++l) {
+    const int parent = std::uniform_int_distribution<int>(0, l - 1)(rng);
+    const char* type = types[std::uniform_int_distribution<int>(0, 3)(rng)];
+    Eigen::Vector3d axis(u(rng), u(rng), u(rng));
+    axis.normalize();
+    if (l % 5 == 0) axis = -Eigen::Vector3d::Unit(l % 3);  // negative coordinate axes too
+    x << "  <joint name=\"j" << l << "\" type=\"" << type << "\">\n    <parent link=\"l" << parent
+      << "\"/>\n    <child link=\"l" << l << "\"/>\n    <origin xyz=\"" << u(rng) << " " << u(rng) << " "
+      << u(rng) << "\" rpy=\"" << angle(rng) << " " << angle(rng) / 2 << " " << angle(rng) << "\"/>\n"
+      << "    <axis xyz=\"" << axis.x() << " " << axis.y() << " " << axis.z() << "\"/>\n"
+      << "    <limit lower=\"-2\" upper=\"2\" effort=\"1\" velocity=\"1\"/>\n  </joint>\n";
+  }
+  x << "</robot>\n";
+  return x.str();
+}
+
+TEST(KdlTree, RandomTreesWithArbitraryAxesAndOrigins) {
+  std::mt19937 rng(2013);
+  for (int t = 0; t < 8; ++t) {
+    const std::string xml = random_tree_urdf(rng, 16);
+    Diagnostics diags;
+    const auto m = load_urdf_string(xml, diags, {}, "random.urdf");
+    ASSERT_TRUE(m.has_value());
+    compare_every_frame_with_kdl(*m, xml, 100, 100 + static_cast<unsigned>(t));
+  }
+}
 
 // The base placement moves every frame and rotates the Jacobian (KDL: base change of the chain).
 TEST(Kinematics, BasePlacementMatchesKdlWithTheBaseFrame) {
