@@ -6,6 +6,8 @@ function(itasc_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} itasc_testing GTest::gtest GTest::gmock GTest::gtest_main)
+  # malloc/calloc/realloc go through tests/support/alloc_counter.cpp, so allocation tests see them.
+  target_link_options(${name} PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
     WORKING_DIRECTORY ${ITASC_SOURCE_DIR}
     PROPERTIES ENVIRONMENT "ITASC_BINARY=$<TARGET_FILE:itasc>")

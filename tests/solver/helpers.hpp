@@ -1,4 +1,4 @@
-// Shared by the solver tests: seeded random problems, the malloc counter.
+// Shared by the solver tests: seeded random problems, the allocation count.
 #pragma once
 
 #include <Eigen/Dense>
@@ -12,24 +12,12 @@
 
 namespace itasc::solver::test {
 
-// malloc/calloc/realloc calls by this thread while a MallocCounter lives (test_wdls.cpp wraps them).
-class MallocCounter {
- public:
-  MallocCounter();
-  ~MallocCounter();
-  std::size_t count() const;
-
- private:
-  std::size_t start_;
-};
-
-// Both kinds of allocation during f().
+// Allocations of any kind (operator new, malloc, calloc, realloc) during f().
 template <class F>
 std::size_t allocations_during(F&& f) {
-  itasc::testing::AllocationCounter news;
-  MallocCounter mallocs;
+  itasc::testing::AllocationCounter counter;
   f();
-  return news.count() + mallocs.count();
+  return counter.count();
 }
 
 // One random level: m rows of rank <= rank (rank < m makes it rank-deficient).

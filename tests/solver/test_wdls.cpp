@@ -9,34 +9,6 @@
 
 #include "helpers.hpp"
 
-// The malloc wrapper (linked with -Wl,--wrap=malloc,...): counts calls while a counter is active.
-namespace {
-thread_local std::size_t g_mallocs = 0;
-thread_local int g_malloc_counting = 0;
-}  // namespace
-extern "C" {
-void* __real_malloc(std::size_t);
-void* __real_calloc(std::size_t, std::size_t);
-void* __real_realloc(void*, std::size_t);
-void* __wrap_malloc(std::size_t s) {
-  if (g_malloc_counting > 0) ++g_mallocs;
-  return __real_malloc(s);
-}
-void* __wrap_calloc(std::size_t a, std::size_t b) {
-  if (g_malloc_counting > 0) ++g_mallocs;
-  return __real_calloc(a, b);
-}
-void* __wrap_realloc(void* p, std::size_t s) {
-  if (g_malloc_counting > 0) ++g_mallocs;
-  return __real_realloc(p, s);
-}
-}
-
-namespace itasc::solver::test {
-MallocCounter::MallocCounter() : start_(g_mallocs) { ++g_malloc_counting; }
-MallocCounter::~MallocCounter() { --g_malloc_counting; }
-std::size_t MallocCounter::count() const { return g_mallocs - start_; }
-}  // namespace itasc::solver::test
 
 namespace {
 

@@ -8,8 +8,8 @@
 
 namespace itasc::testing {
 
-// Allocations through any form of operator new made by this thread since construction. Lua's
-// allocator is the project's own and is checked separately; plain malloc is not counted.
+// Allocations made by this thread since construction: any form of operator new, and malloc,
+// calloc and realloc called from the code linked into the test (Eigen's allocations among them).
 class AllocationCounter {
  public:
   AllocationCounter();
