@@ -8,8 +8,8 @@
 //   DrawerCycle/baseline  KDL ChainFkSolverPos_recursive + ChainJntToJacSolver for the robot,
 //                         KDL chains for the cupboard and both VKCs (ChainIkSolverPos_LMA from
 //                         the previous chi_f, ChainJntToJacSolver for J_f), dynamic Eigen
-//                         matrices, JacobiSVD pseudo-inverses, and the WDLS formulas of
-//                         DESIGN.md section 6 with dynamic SVDs; the same generator, controller
+//                         matrices, pseudo-inverses and the WDLS formulas of DESIGN.md
+//                         section 6 with KDL's svd_eigen_HH (as the original solver); the same generator, controller
 //                         and integration.
 // Each also reports the median and 99th percentile of single cycles and cycles per second.
 #include <benchmark/benchmark.h>
@@ -21,6 +21,7 @@
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
+#include <kdl/utilities/svd_eigen_HH.hpp>
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
 #include <memory>
@@ -129,12 +130,25 @@ KDL::Chain vkc_chain(const std::vector<int>& prims) {
   return c;
 }
 
+// The original's SVD: KDL's Householder SVD, as ChainIkSolverVel_wdls and the original
+// WDLSPriorVelSolver use it (singular values in decreasing order), on dynamic matrices.
+struct KdlSvd {
+  Eigen::MatrixXd U, V;
+  Eigen::VectorXd S;
+  explicit KdlSvd(const Eigen::MatrixXd& M)
+      : U(Eigen::MatrixXd::Zero(M.rows(), M.cols())),
+        V(Eigen::MatrixXd::Zero(M.cols(), M.cols())),
+        S(Eigen::VectorXd::Zero(M.cols())) {
+    Eigen::VectorXd tmp = Eigen::VectorXd::Zero(M.cols());
+    KDL::svd_eigen_HH(M, U, S, V, tmp);
+  }
+};
+
 Eigen::MatrixXd pinv(const Eigen::MatrixXd& M, double threshold) {
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::VectorXd& s = svd.singularValues();
+  const KdlSvd svd(M);
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(M.cols(), M.rows());
-  for (int k = 0; k < s.size(); ++k) {
-    if (s[k] > threshold) out += svd.matrixV().col(k) * (1.0 / s[k]) * svd.matrixU().col(k).transpose();
+  for (int k = 0; k < svd.S.size(); ++k) {
+    if (svd.S[k] > threshold) out += svd.V.col(k) * (1.0 / svd.S[k]) * svd.U.col(k).transpose();
   }
   return out;
 }
@@ -316,9 +330,8 @@ struct Baseline {
       const Eigen::MatrixXd Ap = l.A * P;
       const Eigen::VectorXd Ly = l.w.cwiseSqrt();
       const Eigen::VectorXd ydc = l.ydot - l.A * z;
-      Eigen::JacobiSVD<Eigen::MatrixXd> svd(Ly.asDiagonal() * Ap,
-                                            Eigen::ComputeFullU | Eigen::ComputeFullV);
-      const Eigen::VectorXd& sv = svd.singularValues();
+      const KdlSvd svd(Ly.asDiagonal() * Ap);
+      const Eigen::VectorXd& sv = svd.S;
       const double smin = sv[std::min(l.A.rows(), l.A.cols()) - 1];
       double lambda = 0.0;
       if (smin <= d / 2) {
@@ -326,10 +339,9 @@ struct Baseline {
       } else if (smin < d) {
         lambda = std::sqrt(smin * (d - smin));
       }
-      Eigen::VectorXd gain = Eigen::VectorXd::Zero(svd.matrixV().cols());
+      Eigen::VectorXd gain = Eigen::VectorXd::Zero(svd.V.cols());
       for (int k = 0; k < sv.size(); ++k) gain[k] = sv[k] / (sv[k] * sv[k] + lambda * lambda);
-      z += svd.matrixV() * gain.asDiagonal() *
-           svd.matrixU().leftCols(gain.size()).transpose() * Ly.asDiagonal() * ydc;
+      z += svd.V * gain.asDiagonal() * svd.U.transpose() * Ly.asDiagonal() * ydc;
       P -= pinv(Ap, 1e-9) * Ap;
     }
     Eigen::VectorXd qdot = s.cwiseProduct(z);

@@ -139,6 +139,8 @@ void PR2Drawer_WDLS_itasc(benchmark::State& state) {
     solver.solve(c.problems[static_cast<std::size_t>(i++ % kVariants)], qdot);
     benchmark::DoNotOptimize(qdot.data());
   }
+  // Whether the case is in the damped region (σ_min < 1 / bound_max) or not.
+  state.counters["sigma_min"] = solver.report().levels[0].sigma_min;
 }
 void PR2Drawer_WDLS_baseline(benchmark::State& state) {
   Pr2Drawer c;

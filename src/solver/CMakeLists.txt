@@ -4,3 +4,4 @@ add_library(itasc_solver
   wdls.cpp
   hqp.cpp)
 target_link_libraries(itasc_solver PUBLIC itasc_core Eigen3::Eigen)
+target_compile_options(itasc_solver PRIVATE -fno-math-errno)  # sqrt inline, no errno branch

@@ -47,12 +47,15 @@ Status check_problem(const ProblemLayout& layout, const Problem& problem,
         l.lower.size() != m || l.upper.size() != m)
       return {StatusCode::InvalidInput, k,
               "a level's A, ydot, weight, lower or upper was resized after setup"};
+    // One pass over the stored matrix; rows only if it holds a non-finite value (switched-off
+    // rows may hold anything).
+    const bool a_finite = l.A.allFinite();
     for (int i = 0; i < m; ++i) {
       if (!row_on(l, i)) continue;
       const double w = l.weight[i];
       if (!(w >= 0.0) || !std::isfinite(w))
         return {StatusCode::InvalidInput, k, "a row weight is negative, infinite or NaN"};
-      if (!l.A.row(i).allFinite())
+      if (!a_finite && !l.A.row(i).allFinite())
         return {StatusCode::InvalidInput, k, "a row of A is not finite"};
       if (is_ineq(l, i)) {
         if (std::isnan(l.lower[i]) || std::isnan(l.upper[i]) || l.lower[i] > l.upper[i])
@@ -82,6 +85,7 @@ void final_report(const Problem& problem, const Eigen::Ref<const Eigen::VectorXd
     const Level& l = problem.level(k);
     LevelReport& r = report.levels[static_cast<std::size_t>(k)];
     double s = 0.0;
+    r.residual.noalias() = l.A * qdot;  // A q̇ first, one column-major product
     for (Eigen::Index i = 0; i < l.A.rows(); ++i) {
       const auto ii = static_cast<std::size_t>(i);
       if (!row_on(l, static_cast<int>(i))) {
@@ -89,7 +93,7 @@ void final_report(const Problem& problem, const Eigen::Ref<const Eigen::VectorXd
         r.state[ii] = RowState::Inactive;
         continue;
       }
-      const double v = l.A.row(i).dot(qdot);
+      const double v = r.residual[i];
       if (is_ineq(l, static_cast<int>(i))) {
         r.residual[i] = outside(v, l.lower[i], l.upper[i]);
         r.state[ii] = classify(v, l.lower[i], l.upper[i]);

@@ -12,56 +12,206 @@
 
 namespace itasc::solver {
 
+namespace {
+
+// SVD of an m x r matrix B by a pivoted Householder QR of its tall orientation and one-sided
+// Jacobi sweeps on a k x k triangular factor, k = min(m, r): a rotation then costs O(k), not
+// O(max(m, r)), and the sweeps converge sooner on a graded factor (Drmač and Veselić's
+// preconditioning). Written B = Lo X̃ᵀ Roᵀ with Lo, Ro orthogonal:
+//   wide (m <= r): Bᵀ Π = Q R, then Rᵀ P₂ = Q₂ R₂: B = Π Q₂ R₂ P₂ᵀ Qᵀ, X = R₂ᵀ;
+//   tall: B Π = Q R: B = Q R Πᵀ, X = Rᵀ.
+// The sweeps turn X into X W = U_X Σ, so B's right singular vectors are Ro U_X (free: the
+// columns of X) and its left ones Lo W. What a WDLS level needs (the damped solve with one
+// right-hand side and, at full rank, the null space) then follows without forming W: Loᵀ y
+// rides along as an extra row of X and becomes Wᵀ Loᵀ y. Only a rank-deficient level that is
+// not the last one needs accurate null directions, from a second, accumulating run.
+struct QrSvd {
+  Eigen::MatrixXd T, T2, F, W;
+  Eigen::VectorXd tau, tau2, sv, x, tc;
+  std::vector<int> perm, perm2;
+  int m = 0, r = 0, k = 0;
+  bool wide = true;
+  double frob = 0.0;
+
+  QrSvd(int max_m, int n) {
+    const int s = std::max(max_m, n);
+    T.resize(s, s);
+    T2.resize(s, s);
+    tau2.resize(s);
+    perm2.resize(static_cast<std::size_t>(s));
+    F.resize(s + 1, s);
+    W.resize(s, s);
+    tau.resize(s);
+    sv.resize(s);
+    x.resize(s);
+    tc.resize(s);
+    perm.resize(static_cast<std::size_t>(s));
+  }
+
+  int rows() const noexcept { return wide ? r : m; }
+
+  // The QR of B's tall orientation, the first step of both paths.
+  void qr(const Eigen::Ref<const Eigen::MatrixXd>& B) noexcept {
+    m = static_cast<int>(B.rows());
+    r = static_cast<int>(B.cols());
+    wide = m <= r;
+    k = std::min(m, r);
+    auto Tm = T.topLeftCorner(rows(), k);
+    if (wide)
+      Tm = B.transpose();
+    else
+      Tm = B;
+    dense::householder_qr(Tm, tau.head(k), perm.data());
+  }
+
+  // B = qr() then the sweeps; y (m entries, or null) is the right-hand side damped_solve() will
+  // use. Returns the Jacobi sweeps, or a negative number without convergence.
+  int compute(const Eigen::Ref<const Eigen::MatrixXd>& B, const double* y) noexcept {
+    qr(B);
+    return sweeps(y);
+  }
+  int sweeps(const double* y) noexcept {
+    auto Tm = T.topLeftCorner(rows(), k);
+    auto Fm = F.topLeftCorner(k + 1, k);
+    if (wide) {
+      auto R2 = T2.topLeftCorner(k, k);
+      for (int j = 0; j < k; ++j)
+        for (int i = 0; i < k; ++i) R2(i, j) = i >= j ? Tm(j, i) : 0.0;
+      dense::householder_qr(R2, tau2.head(k), perm2.data());
+      for (int j = 0; j < k; ++j)
+        for (int i = 0; i < k; ++i) Fm(i, j) = i >= j ? R2(j, i) : 0.0;
+    } else {
+      for (int j = 0; j < k; ++j)
+        for (int i = 0; i < k; ++i) Fm(i, j) = i >= j ? Tm(j, i) : 0.0;
+    }
+    if (y != nullptr) {
+      auto xs = x.head(m);
+      if (wide) {
+        for (int i = 0; i < k; ++i) xs[i] = y[perm[static_cast<std::size_t>(i)]];
+        dense::apply_qt(T2.topLeftCorner(k, k), tau2.head(k), xs.data());
+      } else {
+        for (int i = 0; i < m; ++i) xs[i] = y[i];
+        dense::apply_qt(Tm, tau.head(k), xs.data());
+      }
+      for (int i = 0; i < k; ++i) Fm(k, i) = xs[i];
+    } else {
+      Fm.row(k).setZero();
+    }
+    const int sweeps = dense::jacobi_svd_carry(Fm, k);
+    frob = Fm.topRows(k).norm();
+    for (int j = 0; j < k; ++j) sv[j] = Fm.col(j).head(k).norm();
+    return sweeps;
+  }
+
+  // t (r entries) = V diag(σ / (σ² + λ²)) Uᵀ y: the damped pseudo-inverse of B applied to the y
+  // given to compute(). Columns at rounding level are zero singular values whose direction is
+  // noise (Jacobi does not rotate them): σ/(σ² + λ²) ≈ 0 for them in the exact formula.
+  void damped_solve(double lambda, Eigen::Ref<Eigen::VectorXd> t) noexcept {
+    auto c = tc.head(k);
+    c.setZero();
+    for (int j = 0; j < k; ++j) {
+      if (sv[j] <= 1e-14 * frob) continue;
+      c += (F(k, j) / (sv[j] * sv[j] + lambda * lambda)) * F.col(j).head(k);
+    }
+    if (wide) {
+      auto xs = x.head(r);
+      for (int i = 0; i < k; ++i) xs[perm2[static_cast<std::size_t>(i)]] = c[i];
+      xs.tail(r - k).setZero();
+      dense::apply_q(T.topLeftCorner(r, k), tau.head(k), xs.data());
+      t.head(r) = xs;
+    } else {
+      for (int i = 0; i < k; ++i) t[perm[static_cast<std::size_t>(i)]] = c[i];
+    }
+  }
+
+  // Orthonormal basis of the null space of B within span(Z) (Z: n x r, the identity when
+  // z_identity), as the right singular vectors whose singular value times `scale` is <= thr,
+  // into Znew; returns the number of columns, or -1 if the accumulating sweeps did not converge.
+  int null_space(bool full_rank, double scale, double thr, bool z_identity,
+                 const Eigen::MatrixXd& Z, Eigen::MatrixXd& Znew, int& sweeps) noexcept {
+    auto put = [&](int col, const Eigen::Ref<const Eigen::VectorXd>& v) {
+      if (z_identity)
+        Znew.col(col) = v;
+      else
+        Znew.col(col).noalias() = Z.leftCols(r) * v;
+    };
+    sweeps = 0;
+    auto xs = x.head(r);
+    int rn = 0;
+    if (full_rank) {  // wide: the directions Q e_i beyond the k rows; tall: none
+      for (int i = k; i < r; ++i) {
+        xs.setZero();
+        xs[i] = 1.0;
+        dense::apply_q(T.topLeftCorner(r, k), tau.head(k), xs.data());
+        put(rn++, xs);
+      }
+      return rn;
+    }
+    // Accurate directions for the small singular values: sweeps on Fᵀ, whose accumulated
+    // rotations are F's left singular vectors (wide: V_B = Q [W; 0]; tall: V_B = Π W).
+    auto Tm = T.topLeftCorner(rows(), k);
+    auto G = F.topLeftCorner(k, k);
+    for (int j = 0; j < k; ++j)
+      for (int i = 0; i < k; ++i) G(i, j) = wide ? (i >= j ? Tm(j, i) : 0.0) : (i <= j ? Tm(i, j) : 0.0);
+    auto Wm = W.topLeftCorner(k, k);
+    sweeps = dense::jacobi_svd_small(G, Wm);
+    if (sweeps < 0) return -1;
+    for (int j = 0; j < k; ++j) {
+      if (G.col(j).norm() * scale > thr) continue;
+      if (wide) {
+        xs.head(k) = Wm.col(j);
+        xs.tail(r - k).setZero();
+        dense::apply_q(Tm, tau.head(k), xs.data());
+      } else {
+        for (int i = 0; i < k; ++i) xs[perm[static_cast<std::size_t>(i)]] = Wm(i, j);
+      }
+      put(rn++, xs);
+    }
+    if (wide) {
+      for (int i = k; i < r; ++i) {
+        xs.setZero();
+        xs[i] = 1.0;
+        dense::apply_q(Tm, tau.head(k), xs.data());
+        put(rn++, xs);
+      }
+    }
+    return rn;
+  }
+};
+
+}  // namespace
+
 struct WdlsSolver::Impl {
   ProblemLayout layout;
   WdlsOptions options;
   Report report;
   int n;
-  Eigen::MatrixXd Z, Znew, B, AZ, V, V2, Q, R;
-  Eigen::VectorXd lq, ly, ydc, sv, sva, coef, t, delta;
-  std::vector<int> rows, order;
+  Eigen::MatrixXd Z, Znew, B, AZ, Q, R;
+  Eigen::VectorXd lq, ly, ydc, t, delta;
+  std::vector<int> rows;
+  QrSvd svd, svd2;
 
-  Impl(const ProblemLayout& l, WdlsOptions o) : layout(l), options(o), n(l.joints()) {
+  Impl(const ProblemLayout& l, WdlsOptions o)
+      : layout(l), options(o), n(l.joints()), svd(std::max(1, l.max_rows()), l.joints()),
+        svd2(std::max(1, l.max_rows()), l.joints()) {
     const int m = std::max(1, l.max_rows());
     Z.resize(n, n);
     Znew.resize(n, n);
     B.resize(m, n);
     AZ.resize(m, n);
-    V.resize(n, n);
-    V2.resize(n, n);
     Q.resize(n, n);
     R.resize(n, n);
     lq.resize(n);
     ly.resize(m);
     ydc.resize(m);
-    sv.resize(n);
-    sva.resize(n);
-    coef.resize(n);
     t.resize(n);
     delta.resize(n);
     rows.resize(static_cast<std::size_t>(m));
-    order.resize(static_cast<std::size_t>(n));
     detail::size_report(l, report);
   }
 
   Status solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd> qdot) noexcept;
 };
-
-namespace {
-
-// Indices 0..c-1 ordered by decreasing value (insertion sort: c is a joint count).
-void order_decreasing(const Eigen::VectorXd& v, int c, std::vector<int>& order) {
-  for (int i = 0; i < c; ++i) {
-    int j = i;
-    while (j > 0 && v[order[static_cast<std::size_t>(j - 1)]] < v[i]) {
-      order[static_cast<std::size_t>(j)] = order[static_cast<std::size_t>(j - 1)];
-      --j;
-    }
-    order[static_cast<std::size_t>(j)] = i;
-  }
-}
-
-}  // namespace
 
 Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd> qdot) noexcept {
   if (Status s = detail::check_problem(layout, problem, qdot); !s.ok()) {
@@ -108,17 +258,35 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
       rep.qdot = qdot;
       continue;
     }
-    // ẏc = ẏ − A q̇, Ly, and A Z for the active rows.
+    // ẏc = ẏ − A q̇, Ly, and A Z for the active rows (whole-matrix products when all are on).
+    const bool all_on = m == static_cast<int>(l.A.rows());
+    if (all_on && z_identity) {
+      AZ.topRows(m) = l.A;
+    } else if (all_on) {
+      AZ.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
+    } else {
+      for (int a = 0; a < m; ++a) {
+        const int i = rows[static_cast<std::size_t>(a)];
+        if (z_identity)
+          AZ.row(a) = l.A.row(i);
+        else
+          AZ.row(a).head(r).noalias() = l.A.row(i) * Z.leftCols(r);
+      }
+    }
+    if (z_identity) {  // no level has moved q̇ yet: it is still 0
+      for (int a = 0; a < m; ++a) ydc[a] = l.ydot[rows[static_cast<std::size_t>(a)]];
+    } else if (all_on) {
+      ydc.head(m).noalias() = l.ydot - l.A * qdot;
+    } else {
+      for (int a = 0; a < m; ++a) {
+        const int i = rows[static_cast<std::size_t>(a)];
+        ydc[a] = l.ydot[i] - l.A.row(i).dot(qdot);
+      }
+    }
     bool uniform_ly = true;
     for (int a = 0; a < m; ++a) {
-      const int i = rows[static_cast<std::size_t>(a)];
-      ydc[a] = l.ydot[i] - l.A.row(i).dot(qdot);
-      ly[a] = std::sqrt(l.weight[i]);
+      ly[a] = std::sqrt(l.weight[rows[static_cast<std::size_t>(a)]]);
       if (ly[a] != ly[0] || ly[a] == 0.0) uniform_ly = false;
-      if (z_identity)
-        AZ.row(a) = l.A.row(i);
-      else
-        AZ.row(a).head(r).noalias() = l.A.row(i) * Z.leftCols(r);
     }
     double s = 0.0;
     for (int a = 0; a < m; ++a) s += ly[a] * ly[a] * ydc[a] * ydc[a];
@@ -150,40 +318,35 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
         }
       }
     }
-    auto Vm = V.topLeftCorner(r, r);
-    const int sweeps = dense::jacobi_svd(Bm, Vm);
+    for (int a = 0; a < m; ++a) ydc[a] *= ly[a];
+    // σ(A Z) = σ(B) lq / ly when B is a multiple of A Z (then it also gives the null space).
+    const bool b_is_az = uniform_lq && uniform_ly;
+    const double scale = b_is_az ? lq[0] / ly[0] : 1.0;
+    const double thr = options.pinv_threshold;
+    double sigma_min = 0.0, lambda = 0.0;
+    const int sweeps = svd.compute(Bm, ydc.data());
     if (sweeps < 0) {
       rep.qdot = qdot;
       return {StatusCode::Singular, k, "the SVD of Ly A P Lq⁻¹ did not converge"};
     }
     report.iterations += sweeps;
-    const double frob = Bm.norm();
-    for (int c = 0; c < r; ++c) sv[c] = Bm.col(c).norm();
-    order_decreasing(sv, r, order);
     // The reference SVD is of the m x n matrix: min(m, n) singular values, of which the ones
     // beyond min(m, r) are exactly zero here.
-    const int p = std::min(m, r);
-    const double sigma_min = p < std::min(m, n) ? 0.0 : sv[order[static_cast<std::size_t>(p - 1)]];
-    double lambda = 0.0;
+    const int p = svd.k;
+    if (p >= std::min(m, n)) {
+      sigma_min = svd.sv[0];
+      for (int c = 1; c < p; ++c) sigma_min = std::min(sigma_min, svd.sv[c]);
+    }
     if (sigma_min <= d / 2)
       lambda = d / 2;
     else if (sigma_min < d)
       lambda = std::sqrt(sigma_min * (d - sigma_min));
+    bool full_rank = true;
+    for (int j = 0; j < p; ++j) full_rank = full_rank && svd.sv[j] * scale > thr;
+    // q̇ += Lq⁻¹ Q Vb diag(σ / (σ² + λ²)) Ubᵀ Ly ẏc.
+    svd.damped_solve(lambda, t);
     rep.sigma_min = sigma_min;
     rep.damping = lambda;
-
-    // q̇ += Lq⁻¹ Q Vb diag(1 / (σ² + λ²)) (U Σ)ᵀ Ly ẏc.
-    for (int a = 0; a < m; ++a) ydc[a] *= ly[a];
-    t.head(r).setZero();
-    for (int c = 0; c < p; ++c) {
-      const int j = order[static_cast<std::size_t>(c)];
-      // Columns at rounding level are zero singular values whose direction is noise (Jacobi does
-      // not rotate them): σ/(σ² + λ²) ≈ 0 for them in the exact formula.
-      if (sv[j] <= 1e-14 * frob) continue;
-      const double den = sv[j] * sv[j] + lambda * lambda;
-      const double cj = Bm.col(j).dot(ydc.head(m)) / den;
-      t.head(r) += cj * Vm.col(j);
-    }
     switch (qkind) {
       case QKind::Identity: delta = t; break;
       case QKind::Z: delta.noalias() = Z.leftCols(r) * t.head(r); break;
@@ -194,29 +357,20 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
 
     if (k == last_level) continue;
     // P −= (A P)⁺ (A P): keep the directions of Z whose singular value in A Z is <= threshold.
-    const double thr = options.pinv_threshold;
-    const Eigen::MatrixXd* vn = &V;
-    if (uniform_lq && uniform_ly) {
-      // B is a multiple of A Z: same right singular vectors, σ(A Z) = σ(B) lq / ly.
-      for (int c = 0; c < r; ++c) sva[c] = sv[c] * lq[0] / ly[0];
+    int rn = 0, sw = 0;
+    if (b_is_az) {
+      rn = svd.null_space(full_rank, scale, thr, z_identity, Z, Znew, sw);
     } else {
-      auto AZm = AZ.topLeftCorner(m, r);
-      auto V2m = V2.topLeftCorner(r, r);
-      const int sw = dense::jacobi_svd(AZm, V2m);
-      if (sw < 0) return {StatusCode::Singular, k, "the SVD of A P did not converge"};
-      report.iterations += sw;
-      for (int c = 0; c < r; ++c) sva[c] = AZm.col(c).norm();
-      vn = &V2;
+      sw = svd2.compute(AZ.topLeftCorner(m, r), nullptr);
+      if (sw >= 0) {
+        report.iterations += sw;
+        bool fr = true;
+        for (int j = 0; j < svd2.k; ++j) fr = fr && svd2.sv[j] > thr;
+        rn = svd2.null_space(fr, 1.0, thr, z_identity, Z, Znew, sw);
+      }
     }
-    int rn = 0;
-    for (int c = 0; c < r; ++c) {
-      if (sva[c] > thr) continue;
-      if (z_identity)
-        Znew.col(rn) = vn->col(c).head(n);
-      else
-        Znew.col(rn).noalias() = Z.leftCols(r) * vn->col(c).head(r);
-      ++rn;
-    }
+    if (sw < 0 || rn < 0) return {StatusCode::Singular, k, "the SVD of A P did not converge"};
+    report.iterations += sw;
     Z.leftCols(rn) = Znew.leftCols(rn);
     r = rn;
     z_identity = false;
