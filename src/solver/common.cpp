@@ -47,9 +47,9 @@ Status check_problem(const ProblemLayout& layout, const Problem& problem,
         l.lower.size() != m || l.upper.size() != m)
       return {StatusCode::InvalidInput, k,
               "a level's A, ydot, weight, lower or upper was resized after setup"};
-    // One pass over the stored matrix; rows only if it holds a non-finite value (switched-off
-    // rows may hold anything).
-    const bool a_finite = l.A.allFinite();
+    // One vectorised pass over the stored matrix (a non-finite entry makes the sum non-finite);
+    // rows only if it fails (switched-off rows may hold anything, finite values may overflow).
+    const bool a_finite = std::isfinite(l.A.sum());
     for (int i = 0; i < m; ++i) {
       if (!row_on(l, i)) continue;
       const double w = l.weight[i];
