@@ -5,9 +5,9 @@
 #include "command.hpp"
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
-#include "itasc/fsm/model_check.hpp"
-#include "itasc/kinematics/verify.hpp"
 #include "itasc/model/model.hpp"
+#include "itasc/runtime/engine.hpp"
+#include "verify.hpp"
 
 namespace itasc::cli {
 namespace {
@@ -16,7 +16,9 @@ constexpr std::string_view kUsageText =
     "usage: itasc check <app.lua> [--format text|json] [--max-instructions N] [--max-memory MB]\n"
     "\n"
     "Loads the model in the sandbox, verifies it against the iTaSC metamodel and its references,\n"
-    "and prints every diagnostic (text: file:line, the source line, help; json: one document).\n"
+    "then makes the checks `itasc run` makes before it executes (URDF frames, statecharts, every\n"
+    "component's type and properties from .cpf files and inline config), and prints every\n"
+    "diagnostic (text: file:line, the source line, help; json: one document).\n"
     "The text form ends with a summary line \"N errors, M warnings\"; everything goes to stdout.\n"
     "\n"
     "  --format text|json      output form (default text)\n"
@@ -24,12 +26,6 @@ constexpr std::string_view kUsageText =
     "  --max-memory MB         Lua memory limit in MiB (default 16)\n"
     "\n"
     "exit status: 0 no error (warnings allowed), 1 model errors, 2 usage or unreadable file\n";
-
-// The verifications of later layers on the compiled Model (kinematics: frames exist in the
-// URDFs, VKC chains span 6-D; fsm: statechart files are valid). Add yours here, in order.
-std::vector<model::VerificationPass> verification_passes() {
-  return {{"kinematics", kinematics::verify_model}, fsm::verification_pass()};
-}
 
 bool parse_count(const std::string& s, std::uint64_t& out) {
   const char* end = s.data() + s.size();
@@ -94,7 +90,9 @@ int run_check(std::span<const std::string> args, std::ostream& out, std::ostream
     diags.error("", "cannot read model file " + file);
     status = kUsage;
   } else {
+    options.catalog = &registry_catalog();
     options.passes = verification_passes();
+    options.passes.push_back(runtime::deployment_pass());
     model::load_and_check(file, options, diags);
     status = diags.has_errors() ? kModelErrors : kOk;
   }

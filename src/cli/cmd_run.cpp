@@ -14,6 +14,7 @@
 #include "itasc/core/source.hpp"
 #include "itasc/model/model.hpp"
 #include "itasc/runtime/engine.hpp"
+#include "verify.hpp"
 
 namespace itasc::cli {
 namespace {
@@ -241,8 +242,8 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   // Verify: the model, then deployment (every property, size and frame). Refuse on errors.
   Diagnostics diags;
   model::LoadOptions lo;
-  const model::Catalog catalog = runtime::runtime_catalog();
-  lo.catalog = &catalog;
+  lo.catalog = &registry_catalog();
+  lo.passes = verification_passes();
   std::optional<model::Model> m = model::load_and_check(file, lo, diags);
   std::unique_ptr<runtime::Engine> engine;
   if (m && !diags.has_errors()) {

@@ -106,6 +106,15 @@ PropertySource inline_properties(const dsl::Value& table, std::string model_path
 
 model::Catalog runtime_catalog() { return builtin_registry().catalog(); }
 
+model::VerificationPass deployment_pass() {
+  return {"deployment", [](const model::Model& m, Diagnostics& diags) {
+            if (diags.has_errors()) return;
+            DeployOptions o;
+            o.load_statecharts = false;
+            (void)Engine::deploy(m, o, diags);
+          }};
+}
+
 // ---------------------------------------------------------------------------------------------
 
 struct Engine::Impl {
@@ -657,7 +666,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     const kin::Model* km = kin::cached_model(*urdf, diags, robot);
     if (!km) return;
     sizes.set("n_joints", km->nq());
-    Config cfg = t ? check_config(t->properties, src, sizes, c.type, path, diags) : Config{};
+    Config cfg = t ? check_config(t->properties, src, sizes, c.type, path, diags, c.origin.where) : Config{};
     Impl::Entity e;
     e.name = name;
     e.robot = robot;
@@ -762,7 +771,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     const ComponentType* t = reg.find("itasc::SimulationDriver");
     const std::string type_name =
         !d.type.empty() ? d.type : "itasc::SimulationDriver";
-    Config cfg = check_config(t->properties, src, {}, type_name, path, diags);
+    Config cfg = check_config(t->properties, src, {}, type_name, path, diags, d.origin.where);
     const std::string written = cfg.text("type");
     const std::string effective = !d.type.empty() ? d.type : written;
     if (!effective.empty() && effective != "itasc::SimulationDriver") {
@@ -829,7 +838,8 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       const ComponentType* vt = dep.type(mt.vkc->type, model::ComponentKind::Vkc, path + ".vkc",
                                          mt.vkc->origin.where);
       std::vector<PropertySource> vsrc = dep.sources(*mt.vkc, path + ".vkc");
-      Config vcfg = vt ? check_config(vt->properties, vsrc, {}, mt.vkc->type, path + ".vkc", diags)
+      Config vcfg = vt ? check_config(vt->properties, vsrc, {}, mt.vkc->type, path + ".vkc",
+                                     diags, mt.vkc->origin.where)
                        : Config{};
       std::vector<kin::Primitive> chain;
       for (model::ChainPrimitive p : mt.vkc->chain) {
@@ -885,7 +895,8 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     SizeContext sizes;
     sizes.set("n_outputs", t.m);
     std::vector<PropertySource> src = dep.sources(mt.cc, path + ".cc");
-    Config cfg = check_config(t.cc_type->properties, src, sizes, mt.cc.type, path + ".cc", diags);
+    Config cfg = check_config(t.cc_type->properties, src, sizes, mt.cc.type, path + ".cc", diags,
+                              mt.cc.origin.where);
     DeployContext ctx;
     ctx.name = mt.name;
     ctx.path = path + ".cc";
@@ -912,7 +923,8 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     t.ydot.assign(t.m, 0.0);
     E.tasks.push_back(std::move(t));
   }
-  if (diags.count(Severity::Error) > errors_before) return nullptr;
+  // Tasks with errors were left out; their generators are skipped below, the others still
+  // checked, so that one run reports every property written wrong.
 
   // Setpoint generators.
   for (std::size_t gi = 0; gi < m.setpoint_generators.size(); ++gi) {
@@ -927,7 +939,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     SizeContext sizes;
     sizes.set("n_outputs", task.m);
     std::vector<PropertySource> src = dep.sources(mg, path);
-    Config cfg = check_config(t->properties, src, sizes, mg.type, path, diags);
+    Config cfg = check_config(t->properties, src, sizes, mg.type, path, diags, mg.origin.where);
     for (const char* count : {"num_axes", "num_outputs"}) {
       if (const ConfigValue* v = cfg.find(count); v && v->integer != task.m) {
         diags.error(v->model_path,

@@ -543,7 +543,8 @@ struct Checker {
 
 Config check_config(std::span<const PropertySpec> specs, std::span<const PropertySource> sources,
                     const SizeContext& sizes, std::string_view type_name,
-                    std::string_view component_path, Diagnostics& diags) {
+                    std::string_view component_path, Diagnostics& diags,
+                    const SourceRegion& component_where) {
   Checker ck{type_name, component_path, diags};
   Config cfg;
   std::vector<std::string> names;
@@ -625,7 +626,7 @@ Config check_config(std::span<const PropertySpec> specs, std::span<const Propert
       diags.error(std::string(component_path),
                   "missing required property '" + s.name + "' (" +
                       std::string(value_type_name(s.type)) + ") of " + std::string(type_name),
-                  last ? last->where : SourceRegion{},
+                  last ? last->where : component_where,
                   where_written.empty() ? "add a config entry with '" + s.name + "'"
                                         : "add '" + s.name + "' to " + where_written);
       continue;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -273,6 +274,115 @@ TEST(ItascRun, UsageErrors) {
   EXPECT_NE(out.find("cannot read model file examples/does_not_exist/app.lua"),
             std::string::npos)
       << out;
+}
+
+}  // namespace
+}  // namespace itasc::runtime
+
+namespace itasc::runtime {
+namespace {
+
+struct Cli {
+  int code = -1;
+  std::string out;  // stdout and stderr
+};
+
+Cli itasc_cli(const std::string& args) {
+  const char* bin = std::getenv("ITASC_BINARY");
+  if (bin == nullptr) return {};
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string out = (fs::temp_directory_path() /
+                           ("itasc_" + std::to_string(getpid()) + "_" + test + "_cli.out"))
+                              .string();
+  const int status =
+      std::system((std::string(bin) + " " + args + " > " + out + " 2>&1").c_str());
+  Cli c;
+  c.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  c.out = read_file(out).value_or("");
+  fs::remove(out);
+  return c;
+}
+
+// A copy of the drawer example in a fresh temporary folder, edited by the test.
+struct ExampleCopy {
+  explicit ExampleCopy(const std::string& tag, const std::string& from = "examples/open_drawer") {
+    dir = fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_" + tag);
+    fs::remove_all(dir);
+    fs::copy(from, dir, fs::copy_options::recursive);
+  }
+  ~ExampleCopy() { fs::remove_all(dir); }
+  std::string path(const std::string& file) const { return (dir / file).string(); }
+  // Replaces the first `from` in `file` by `to`; returns the 1-based line of the change.
+  int edit(const std::string& file, const std::string& from, const std::string& to) {
+    std::string text = read_file(path(file)).value();
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from << " in " << file;
+    if (at == std::string::npos) return 0;
+    text.replace(at, from.size(), to);
+    std::ofstream(path(file)) << text;
+    return 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+  }
+  fs::path dir;
+};
+
+TEST(ItascCheck, ReportsDeploymentErrorsExactlyAsItascRunDoes) {
+  ExampleCopy m("check_deploy");
+  // A property file with a misspelled property, and an inline config with an ill-typed value.
+  const int cpf_line =
+      m.edit("approach_traj_gen.cpf", "name=\"max_acc\"", "name=\"max_accel\"");
+  const int lua_line =
+      m.edit("tasks.lua", "{margin = 0.15, Kp = 2.0}", "{margin = \"wide\", Kp = 2.0}");
+  const std::string cpf = m.path("approach_traj_gen.cpf"), tasks = m.path("tasks.lua");
+  const std::string expected =
+      tasks + ":" + std::to_string(lua_line) +
+      ": err@ app.itasc.tasks[3].cc.config[1].margin: property 'margin': expected a double but "
+      "got a string\n" +
+      "  " + std::to_string(lua_line) + " |       config = {{margin = \"wide\", Kp = 2.0}}}},\n" +
+      "     |                  ^\n" +
+      cpf + ":" + std::to_string(cpf_line) +
+      ": err@ app.setpoint_generators[1].config[1].max_accel: unknown property 'max_accel' for "
+      "trajectory_generators::nAxesGeneratorPos\n" +
+      "  " + std::to_string(cpf_line) + " |   <struct name=\"max_accel\" type=\"array\">\n" +
+      "  help: did you mean 'max_acc'?\n" +
+      cpf + ":3: err@ app.setpoint_generators[1]: missing required property 'max_acc' (array of "
+      "double) of trajectory_generators::nAxesGeneratorPos\n" +
+      "  3 | <properties>\n" +
+      "  help: add 'max_acc' to " + cpf + "\n";
+  const Cli check = itasc_cli("check " + m.path("app.lua"));
+  EXPECT_EQ(check.code, 1);
+  EXPECT_EQ(check.out, expected + m.path("app.lua") + ": 3 errors, 0 warnings\n");
+  const Cli run = itasc_cli("run " + m.path("app.lua"));
+  EXPECT_EQ(run.code, 1);
+  EXPECT_EQ(run.out, expected + m.path("app.lua") + ": 3 errors; not running it\n");
+
+  // Repaired, both accept it: check with no diagnostic at all.
+  m.edit("approach_traj_gen.cpf", "name=\"max_accel\"", "name=\"max_acc\"");
+  m.edit("tasks.lua", "{margin = \"wide\", Kp = 2.0}", "{margin = 0.15, Kp = 2.0}");
+  const Cli ok = itasc_cli("check " + m.path("app.lua"));
+  EXPECT_EQ(ok.code, 0);
+  EXPECT_EQ(ok.out, m.path("app.lua") + ": 0 errors, 0 warnings\n");
+}
+
+TEST(ItascCheck, MissingPropertyOfAComponentWithoutConfigPointsAtTheEntity) {
+  // No config at all for a generator that needs max_vel and max_acc: located at the
+  // SetpointGenerator in the model, with the help to add a config entry.
+  ExampleCopy m("check_missing");
+  m.edit("app.lua", "      config={\"file://approach_traj_gen.cpf\"},\n", "");
+  const int line = m.edit("app.lua", "SetpointGenerator{", "SetpointGenerator{");
+  const std::string app = m.path("app.lua"), l = std::to_string(line);
+  std::string expected;
+  for (const char* p : {"max_vel", "max_acc"}) {
+    expected += app + ":" + l + ": err@ app.setpoint_generators[1]: missing required property '" +
+                p + "' (array of double) of trajectory_generators::nAxesGeneratorPos\n  " + l +
+                " |     SetpointGenerator{\n     |     ^\n  help: add a config entry with '" + p +
+                "'\n";
+  }
+  const Cli check = itasc_cli("check " + app);
+  EXPECT_EQ(check.code, 1);
+  EXPECT_EQ(check.out, expected + app + ": 2 errors, 0 warnings\n");
+  const Cli run = itasc_cli("run " + app);
+  EXPECT_EQ(run.code, 1);
+  EXPECT_EQ(run.out, expected + app + ": 2 errors; not running it\n");
 }
 
 }  // namespace

@@ -141,6 +141,13 @@ class Engine {
 // passes the runtime adds: every component's properties checked against its type's specs.
 model::Catalog runtime_catalog();
 
+// The checks deploy() makes, as a verification pass for `itasc check`: every component's type in
+// the registry, its properties (.cpf files and inline tables: unknown, ill-typed, missing, out of
+// range, wrong sizes), frames, joint names, driver files. Deploys without statecharts (the fsm
+// pass checks those) and discards the engine. Skipped when earlier passes found errors, as
+// `itasc run` never deploys such a model.
+model::VerificationPass deployment_pass();
+
 // Converts an inline config table of the model into a property source.
 PropertySource inline_properties(const dsl::Value& table, std::string model_path,
                                  Diagnostics& diags);

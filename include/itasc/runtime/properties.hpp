@@ -156,9 +156,11 @@ class Config {
 // against `specs`: unknown property (with did-you-mean), ill-typed value, value out of range,
 // text not among the choices, wrong array size, missing required property, and a property set
 // twice in one source are errors located at the property, with `<component_path>` and the
-// property name as model path. `type_name` names the component type in messages.
+// property name as model path. `type_name` names the component type in messages; a missing
+// property is located at the last source, else at `component_where` (the entity in the model).
 Config check_config(std::span<const PropertySpec> specs, std::span<const PropertySource> sources,
                     const SizeContext& sizes, std::string_view type_name,
-                    std::string_view component_path, Diagnostics& diags);
+                    std::string_view component_path, Diagnostics& diags,
+                    const SourceRegion& component_where = {});
 
 }  // namespace itasc::runtime

@@ -10,6 +10,7 @@ return Application {
     SetpointGenerator{
       name = "trajectory",
       type = "trajectory_generators::nAxesGeneratorPos",
+      config = {{max_vel = 0.1, max_acc = 0.2}},
       task = "pull_drawer_handle"}},
   itasc = iTASC {
     dsl_version = '0.1',
