@@ -452,10 +452,7 @@ class Compiler {
     }
     const Value& solver = *itasc.get("solver");
     m.solver.name = str(solver, "name");
-    m.solver.type = str(solver, "type");
-    m.solver.package = str(solver, "package");
-    m.solver.origin = {solver.where, "app.itasc.solver"};
-    m.solver.type_origin = {where_of(solver, "type"), "app.itasc.solver.type"};
+    component(solver, "app.itasc.solver", m.solver);
 
     const auto& gens = entries(app_.get("setpoint_generators"));
     for (std::size_t i = 0; i < gens.size(); ++i) {

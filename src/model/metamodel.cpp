@@ -193,11 +193,9 @@ SpecPtr build() {
                         }
                       }});
   const SpecPtr solver = meta::Object(
-      "Solver", {.dict = {{"name", meta::String()},
-                          {"package", meta::String()},
-                          {"type", meta::String()}},
+      "Solver", {.dict = concat({{"name", meta::String()}}, component),
                  .sealed = Sealed::Both,
-                 .optional = {"package"}});
+                 .optional = component_optional});
 
   const SpecPtr primitive =
       meta::Enum({"TransX", "TransY", "TransZ", "RotX", "RotY", "RotZ"});

@@ -966,6 +966,16 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     task.generator = static_cast<int>(E.generators.size());
     E.generators.push_back(std::move(g));
   }
+  // The solver's type and parameters (its config), checked with the rest; built below.
+  const model::Solver& ms = m.solver;
+  const ComponentType* solver_type =
+      dep.type(ms.type, model::ComponentKind::Solver, "app.itasc.solver",
+               ms.type_origin.where.known() ? ms.type_origin.where : ms.origin.where);
+  Config solver_cfg;
+  if (solver_type) {
+    solver_cfg = check_config(solver_type->properties, dep.sources(ms, "app.itasc.solver"), {},
+                              ms.type, "app.itasc.solver", diags, ms.origin.where);
+  }
   if (diags.count(Severity::Error) > errors_before) return nullptr;
 
   // Events.
@@ -1008,21 +1018,15 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     E.problem->joint_weight[i] = 1.0;
     E.joint_scale[i] = 1.0 / std::sqrt(joint_weight[i]);
   }
-  {
-    const model::Solver& ms = m.solver;
-    const ComponentType* t = dep.type(ms.type, model::ComponentKind::Solver, "app.itasc.solver",
-                                      ms.type_origin.where.known() ? ms.type_origin.where
-                                                                   : ms.origin.where);
-    if (!t) return nullptr;
-    Config cfg = check_config(t->properties, {}, {}, ms.type, "app.itasc.solver", diags);
-    E.solver = t->make_solver(cfg, *E.layout);
-    E.uses_bounds = ms.type == solver::HqpSolver::kType;
-  }
+  E.solver = solver_type->make_solver(solver_cfg, *E.layout);
+  E.uses_bounds = ms.type == solver::HqpSolver::kType;
   E.limits.q_min = Eigen::Map<const Eigen::VectorXd>(E.lower.data(), E.n);
   E.limits.q_max = Eigen::Map<const Eigen::VectorXd>(E.upper.data(), E.n);
   E.limits.qdot_max = Eigen::Map<const Eigen::VectorXd>(E.vmax.data(), E.n);
-  E.limits.margin = 0.01;
-  E.limits.gain = 0.5;
+  E.limits.margin = solver_cfg.find("joint_limit_margin") ? solver_cfg.real("joint_limit_margin")
+                                                          : kJointLimitMargin;
+  E.limits.gain =
+      solver_cfg.find("joint_limit_gain") ? solver_cfg.real("joint_limit_gain") : kJointLimitGain;
 
   // Statecharts.
   if (options.load_statecharts) {
@@ -1421,6 +1425,7 @@ std::vector<std::string> Engine::chart_names() const {
   return out;
 }
 
+const solver::Solver& Engine::solver() const noexcept { return *impl_->solver; }
 std::size_t Engine::limit_clamps() const noexcept {
   return impl_->sim->position_clamps() + impl_->sim->velocity_clamps();
 }

@@ -190,37 +190,80 @@ Registry make_builtin() {
     r.add(std::move(t));
   }
 
-  // Solvers.
+  // Solvers. Their parameters come from the Solver entity's config, like any component's.
   {
+    const solver::WdlsOptions d;
     ComponentType t{"iTaSC::WDLSPriorVelSolver",
                     K::Solver,
                     "weighted damped least-squares prioritized velocity solver (the original "
                     "iTaSC's)",
                     {PropertySpec("bound_max", V::Real)
-                         .default_to(5.75)
+                         .default_to(d.bound_max)
                          .at_least(1e-9)
-                         .described("damping starts when the smallest singular value falls "
-                                    "below 1/bound_max")}};
+                         .described("damping starts when the smallest singular value of a level "
+                                    "falls below 1/bound_max; larger: less damping, faster near "
+                                    "singularities"),
+                     PropertySpec("pinv_threshold", V::Real)
+                         .default_to(d.pinv_threshold)
+                         .at_least(0.0)
+                         .described("singular values below it are not projected out of the "
+                                    "lower levels")}};
     t.make_solver = [](const Config& c, const solver::ProblemLayout& layout) {
       solver::WdlsOptions o;
       o.bound_max = c.real("bound_max");
+      o.pinv_threshold = c.real("pinv_threshold");
       return std::unique_ptr<solver::Solver>(std::make_unique<solver::WdlsSolver>(layout, o));
     };
     r.add(std::move(t));
   }
   {
-    ComponentType t{"itasc::HQPVelSolver",
-                    K::Solver,
-                    "hierarchical QP velocity solver with joint position and velocity limits as "
-                    "hard bounds",
-                    {PropertySpec("damping", V::Real)
-                         .default_to(1e-3)
-                         .at_least(0.0)
-                         .described("regularisation of each level (bounded velocities at "
-                                    "singularities)")}};
+    const solver::HqpOptions d;
+    ComponentType t{
+        "itasc::HQPVelSolver",
+        K::Solver,
+        "hierarchical QP velocity solver with joint position and velocity limits as hard bounds",
+        {PropertySpec("damping", V::Real)
+             .default_to(d.damping)
+             .at_least(0.0)
+             .described("regularisation of each level (bounded velocities at singularities)"),
+         PropertySpec("feasibility_tolerance", V::Real)
+             .default_to(d.feasibility_tolerance)
+             .at_least(0.0)
+             .described("inequality rows left outside their bounds by more make the level "
+                        "infeasible"),
+         PropertySpec("rank_threshold", V::Real)
+             .default_to(d.rank_threshold)
+             .at_least(0.0)
+             .described("rows a level fixes count as independent above it"),
+         PropertySpec("tolerance", V::Real)
+             .default_to(d.tolerance)
+             .at_least(0.0)
+             .described("primal and dual feasibility of the active set"),
+         PropertySpec("max_iterations", V::Count)
+             .default_to(d.max_iterations)
+             .at_most(1e6)
+             .described("active-set iterations per level; 0: 4 (joints + rows) + 20"),
+         PropertySpec("warm_start", V::Boolean)
+             .default_to(d.warm_start ? 1.0 : 0.0)
+             .described("start from the previous cycle's active sets"),
+         PropertySpec("joint_limit_margin", V::Real)
+             .default_to(kJointLimitMargin)
+             .at_least(0.0)
+             .described("keep this far inside the joint position limits (rad or m)"),
+         PropertySpec("joint_limit_gain", V::Real)
+             .default_to(kJointLimitGain)
+             .at_least(1e-9)
+             .at_most(1.0)
+             .described("fraction of the distance to a position limit a joint may cover per "
+                        "cycle")}};
     t.make_solver = [](const Config& c, const solver::ProblemLayout& layout) {
       solver::HqpOptions o;
       o.damping = c.real("damping");
+      o.feasibility_tolerance = c.real("feasibility_tolerance");
+      o.rank_threshold = c.real("rank_threshold");
+      o.tolerance = c.real("tolerance");
+      o.max_iterations = static_cast<int>(c.integer("max_iterations"));
+      o.warm_start = c.boolean("warm_start");
       return std::unique_ptr<solver::Solver>(std::make_unique<solver::HqpSolver>(layout, o));
     };
     r.add(std::move(t));

@@ -14,6 +14,7 @@
 #include "itasc/model/model.hpp"
 #include "itasc/runtime/engine.hpp"
 #include "itasc/runtime/registry.hpp"
+#include "itasc/solver/solver.hpp"
 
 namespace itasc::runtime {
 namespace {
@@ -257,6 +258,124 @@ TEST(DeployDiagnostics, IllTypedInlinePropertyAndUnknownJoint) {
                      "'r_elbow_flex_joint'?"),
             std::string::npos)
       << all;
+}
+
+}  // namespace
+}  // namespace itasc::runtime
+
+namespace itasc::runtime {
+namespace {
+
+const char* const kSolverLine = "type=\"iTaSC::WDLSPriorVelSolver\"}";
+
+// The example with its Solver entity given `config` (and optionally another type).
+std::unique_ptr<Engine> deploy_with_solver(const std::string& tag, const std::string& solver,
+                                           Diagnostics& d) {
+  const std::string app = copy_example(tag, "itasc.lua", kSolverLine, solver);
+  auto m = load(app, d);
+  if (!m) return nullptr;
+  DeployOptions o;
+  o.load_statecharts = false;
+  return Engine::deploy(*m, o, d);
+}
+
+// Runs the reaching motion a few cycles so every level has rows.
+void reach(Engine& e) {
+  ASSERT_TRUE(e.start().ok());
+  ASSERT_FALSE(e.start_generator("approach_trajectory_generator"));
+  ASSERT_FALSE(e.start_generator("desired_joint_config_generator"));
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(e.cycle().ok());
+}
+
+// DESIGN.md section 6: lambda from sigma_min and d = 1 / bound_max.
+double wdls_lambda(double sigma_min, double bound_max) {
+  const double d = 1.0 / bound_max;
+  if (sigma_min <= d / 2) return d / 2;
+  if (sigma_min >= d) return 0.0;
+  return std::sqrt(sigma_min * (d - sigma_min));
+}
+
+TEST(SolverConfig, BoundMaxFromTheModelReachesTheSolver) {
+  // Default 5.75: d = 0.17; bound_max = 0.8 from the model: d = 1.25, every level with a
+  // smallest singular value below 1.25 is damped by the rule.
+  for (const double bound_max : {5.75, 0.8}) {
+    Diagnostics d;
+    const std::string solver =
+        bound_max == 5.75 ? std::string(kSolverLine)
+                          : "type=\"iTaSC::WDLSPriorVelSolver\", config = {{bound_max = 0.8}}}";
+    auto e = deploy_with_solver(bound_max == 5.75 ? "solver_default" : "solver_bound", solver, d);
+    ASSERT_TRUE(e) << d.size();
+    EXPECT_EQ(e->solver().type(), "iTaSC::WDLSPriorVelSolver");
+    reach(*e);
+    const solver::Report& rep = e->solver().report();
+    ASSERT_EQ(rep.levels.size(), 3u);
+    int at_floor = 0;
+    for (std::size_t l = 0; l < rep.levels.size(); ++l) {
+      const solver::LevelReport& lv = rep.levels[l];
+      EXPECT_NEAR(lv.damping, wdls_lambda(lv.sigma_min, bound_max), 1e-12)
+          << "level " << l + 1 << " sigma_min " << lv.sigma_min << " bound_max " << bound_max;
+      if (lv.damping == 0.5 / bound_max) ++at_floor;
+    }
+    // Levels with a (near) rank-deficient projection are damped with d / 2 = 1 / (2 bound_max):
+    // 0.087 by default, 0.625 with the model's value.
+    EXPECT_GT(at_floor, 0) << bound_max;
+  }
+}
+
+TEST(SolverConfig, HqpOptionsFromAPropertyFile) {
+  const std::string dir =
+      fs::path(copy_example("solver_cpf", "itasc.lua", kSolverLine,
+                            "type=\"itasc::HQPVelSolver\", config = {\"file://solver.cpf\"}}"))
+          .parent_path()
+          .string();
+  std::ofstream(dir + "/solver.cpf")
+      << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<properties>\n"
+         "  <simple name=\"damping\" type=\"double\"><value>0.05</value></simple>\n"
+         "  <simple name=\"max_iterations\" type=\"uint\"><value>200</value></simple>\n"
+         "</properties>\n";
+  Diagnostics d;
+  auto m = load(dir + "/app.lua", d);
+  ASSERT_TRUE(m);
+  DeployOptions o;
+  o.load_statecharts = false;
+  auto e = Engine::deploy(*m, o, d);
+  ASSERT_TRUE(e);
+  EXPECT_EQ(e->solver().type(), "itasc::HQPVelSolver");
+  reach(*e);
+  for (const solver::LevelReport& lv : e->solver().report().levels) {
+    EXPECT_DOUBLE_EQ(lv.damping, 0.05);
+  }
+}
+
+TEST(SolverConfig, UnknownAndIllTypedParametersAreLocatedDiagnostics) {
+  Diagnostics d;
+  auto e = deploy_with_solver(
+      "solver_bad", "type=\"iTaSC::WDLSPriorVelSolver\",\n    config = {{bound_mx = 10, "
+                    "pinv_threshold = \"small\"}, {bound_max = -1}}}",
+      d);
+  EXPECT_FALSE(e);
+  std::vector<std::string> lines;
+  for (const Diagnostic& x : d.items()) lines.push_back(format_line(x) + " | " + x.help);
+  const std::string file =
+      (fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_solver_bad") /
+       "itasc.lua")
+          .string();
+  const int line = [&] {
+    std::istringstream in(read_file(file).value());
+    std::string l;
+    for (int n = 1; std::getline(in, l); ++n) {
+      if (l.find("bound_mx") != std::string::npos) return n;
+    }
+    return 0;
+  }();
+  const std::string at = file + ":" + std::to_string(line) + ": err@ app.itasc.solver.config[";
+  ASSERT_EQ(lines.size(), 3u) << lines[0];
+  EXPECT_EQ(lines[0], at + "1].bound_mx: unknown property 'bound_mx' for "
+                           "iTaSC::WDLSPriorVelSolver | did you mean 'bound_max'?");
+  EXPECT_EQ(lines[1], at + "2].bound_max: property 'bound_max': number value=-1 beneath "
+                           "min=1e-09 | ");
+  EXPECT_EQ(lines[2], at + "1].pinv_threshold: property 'pinv_threshold': expected a double but "
+                           "got a string | ");
 }
 
 }  // namespace

@@ -138,12 +138,9 @@ struct TaskSetting {
   Origin weight_origin, priority_origin;
 };
 
-struct Solver {
+// Its config holds the solver's parameters (bound_max, damping, ...), as for any component.
+struct Solver : Component {
   std::string name;
-  std::string type;
-  std::string package;
-  Origin origin;
-  Origin type_origin;
 };
 
 struct SetpointGenerator : Component {

@@ -120,6 +120,8 @@ class Engine {
   std::vector<std::string> active_states() const;  // per chart: "itasc: root.running.reaching"
   std::vector<std::string> chart_names() const;
   std::size_t limit_clamps() const noexcept;       // times the simulation had to clamp a joint
+  // The deployed solver (its type() and the report() of the last cycle).
+  const solver::Solver& solver() const noexcept;
   bool grasping() const noexcept;
 
   // Statechart transitions and events since deploy (appended only when charts step).

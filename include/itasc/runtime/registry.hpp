@@ -76,6 +76,11 @@ class Registry {
   std::vector<ComponentType> types_;
 };
 
+// The q̇ bounds from the joint position limits (solver::JointLimits) a solver with hard bounds
+// gets unless its config says otherwise (`joint_limit_margin`, `joint_limit_gain`).
+inline constexpr double kJointLimitMargin = 0.01;
+inline constexpr double kJointLimitGain = 0.5;
+
 // The built-in types: the paper's and ours.
 const Registry& builtin_registry();
 
