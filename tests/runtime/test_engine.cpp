@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -376,6 +377,78 @@ TEST(SolverConfig, UnknownAndIllTypedParametersAreLocatedDiagnostics) {
                            "min=1e-09 | ");
   EXPECT_EQ(lines[2], at + "1].pinv_threshold: property 'pinv_threshold': expected a double but "
                            "got a string | ");
+}
+
+}  // namespace
+}  // namespace itasc::runtime
+
+namespace itasc::runtime {
+namespace {
+
+// The drawer application with the hierarchical QP solver (examples/open_drawer_hqp differs from
+// examples/open_drawer by the solver's type only).
+const std::string kHqpExample = "examples/open_drawer_hqp/app.lua";
+
+TEST(HqpDrawer, CyclesAllocateNothingAndEveryLevelIsSolved) {
+  Diagnostics d;
+  auto m = load(kHqpExample, d);
+  ASSERT_TRUE(m);
+  DeployOptions o;
+  o.load_statecharts = false;
+  auto e = Engine::deploy(*m, o, d);
+  ASSERT_TRUE(e);
+  ASSERT_EQ(e->solver().type(), "itasc::HQPVelSolver");
+  ASSERT_TRUE(e->start().ok());
+  ASSERT_FALSE(e->start_generator("approach_trajectory_generator"));
+  ASSERT_FALSE(e->start_generator("desired_joint_config_generator"));
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(e->cycle().ok());
+  const int cycles = 2000;
+  std::vector<std::uint8_t> level_ok(cycles, 1);
+  {
+    itasc::testing::AllocationCounter counter;
+    for (int i = 0; i < cycles; ++i) {
+      const Result r = e->cycle();
+      if (!r.ok()) {
+        ADD_FAILURE() << r.reason;
+        break;
+      }
+      for (const solver::LevelReport& lv : e->solver().report().levels) {
+        if (lv.code != solver::StatusCode::Ok) level_ok[i] = 0;
+      }
+    }
+    EXPECT_EQ(counter.count(), 0u);
+  }
+  EXPECT_EQ(std::count(level_ok.begin(), level_ok.end(), 0), 0)
+      << "cycles with a level the HQP solver did not solve";
+  double fastest = 0.0;
+  for (double v : e->qdot()) fastest = std::max(fastest, std::abs(v));
+  EXPECT_GT(fastest, 1e-3);  // the arm is moving
+}
+
+TEST(HqpDrawer, TheWholeApplicationSolvesEveryLevelOfEveryCycle) {
+  Diagnostics d;
+  auto m = load(kHqpExample, d);
+  ASSERT_TRUE(m);
+  auto e = Engine::deploy(*m, {}, d);
+  ASSERT_TRUE(e);
+  ASSERT_TRUE(e->start().ok());
+  long long cycles = 0, unsolved = 0;
+  std::string first;
+  while (!e->finished() && cycles < 30000) {
+    const Result r = e->cycle();
+    ASSERT_TRUE(r.ok()) << r.reason;
+    ++cycles;
+    const auto& levels = e->solver().report().levels;
+    for (std::size_t l = 0; l < levels.size(); ++l) {
+      if (levels[l].code == solver::StatusCode::Ok) continue;
+      if (unsolved++ == 0) {
+        first = "t=" + std::to_string(e->time()) + " level " + std::to_string(l + 1) + " code " +
+                std::to_string(static_cast<int>(levels[l].code));
+      }
+    }
+  }
+  EXPECT_TRUE(e->completed()) << e->final_state();
+  EXPECT_EQ(unsolved, 0) << "first: " << first << " of " << cycles << " cycles";
 }
 
 }  // namespace

@@ -198,6 +198,31 @@ TEST(OpenDrawer, LeftArmDoesTheSameWithOneWordChanged) {
   check_drawer_run("examples/open_drawer_left/app.lua", "open_drawer_left", "left");
 }
 
+TEST(OpenDrawer, HqpSolverDoesTheSameWithTheSolverTypeChanged) {
+  // examples/open_drawer_hqp is the right-arm model with one line changed: the Solver's type.
+  int differing_lines = 0;
+  for (const auto& entry : fs::directory_iterator("examples/open_drawer")) {
+    const std::string name = entry.path().filename().string();
+    const std::string wdls = read_file(entry.path().string()).value();
+    const auto hqp = read_file("examples/open_drawer_hqp/" + name);
+    ASSERT_TRUE(hqp) << name << " missing from examples/open_drawer_hqp";
+    if (wdls == *hqp) continue;
+    std::istringstream a(wdls), b(*hqp);
+    std::string la, lb;
+    while (std::getline(a, la) && std::getline(b, lb)) {
+      if (la == lb) continue;
+      ++differing_lines;
+      EXPECT_EQ(la, "    type=\"iTaSC::WDLSPriorVelSolver\"},") << name;
+      EXPECT_EQ(lb, "    type=\"itasc::HQPVelSolver\"},") << name;
+    }
+  }
+  EXPECT_EQ(differing_lines, 1);
+  EXPECT_EQ(std::distance(fs::directory_iterator("examples/open_drawer_hqp"),
+                          fs::directory_iterator{}),
+            std::distance(fs::directory_iterator("examples/open_drawer"), fs::directory_iterator{}));
+  check_drawer_run("examples/open_drawer_hqp/app.lua", "open_drawer_hqp", "right (HQP)");
+}
+
 TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
   const char* bin = std::getenv("ITASC_BINARY");
   ASSERT_NE(bin, nullptr);
