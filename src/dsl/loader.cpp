@@ -65,8 +65,9 @@ int construct(lua_State* L) {
     Origin o;
     o.cls = lua_tostring(L, lua_upvalueindex(2));
     o.global = lua_tostring(L, lua_upvalueindex(3));
-    if (have_caller && ar.source != nullptr && ar.source[0] == '@') {
-      o.file = ar.source + 1;
+    if (const std::string_view file = have_caller ? chunk_file(L, ar.source) : std::string_view();
+        !file.empty()) {
+      o.file = file;
       o.line = ar.currentline;
       o.occurrence = rec->calls_per_line[{o.file, o.line, o.global}]++;
     }

@@ -41,6 +41,10 @@ struct Sandbox::Impl {
   std::string current_file;  // the file run_file is running, for errors without a position
   // Set by `include` before it raises, so the run knows the failure was not the script's.
   RunStatus include_status = RunStatus::Ok;
+  // Files are loaded as chunks named "=@<n>" (chunks[n - 1] is the file): Lua cuts chunk names
+  // longer than LUA_IDSIZE in messages and tracebacks, a short alias never is, and is mapped
+  // back to the full path wherever Lua's positions become diagnostics.
+  std::vector<std::string> chunks;
 };
 
 namespace {
@@ -53,6 +57,62 @@ Sandbox::Impl* impl_of(lua_State* L) {
   auto* impl = static_cast<Sandbox::Impl*>(lua_touserdata(L, -1));
   lua_pop(L, 1);
   return impl;
+}
+
+// The 1-based index of a chunk alias at `p` ("@<digits>"), with its length; 0 if none.
+std::size_t alias_at(std::string_view text, std::size_t p, std::size_t* len) {
+  if (p >= text.size() || text[p] != '@') return 0;
+  std::size_t i = p + 1, n = 0;
+  while (i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])) && i - p < 10) {
+    n = 10 * n + static_cast<std::size_t>(text[i] - '0');
+    ++i;
+  }
+  if (i == p + 1) return 0;
+  *len = i - p;
+  return n;
+}
+
+// The file of a chunk from lua_Debug::source, or nullptr (no heap use: called from the hook).
+const std::string* file_of_source(const Sandbox::Impl* impl, const char* source) {
+  if (source == nullptr || impl == nullptr || source[0] != '=') return nullptr;
+  const std::string_view name(source + 1);
+  std::size_t len = 0;
+  const std::size_t n = alias_at(name, 0, &len);
+  if (n == 0 || len != name.size() || n > impl->chunks.size()) return nullptr;
+  return &impl->chunks[n - 1];
+}
+
+// Loads a file as a text chunk under its alias, as luaL_loadfilex would (a UTF-8 BOM and a
+// first line starting with '#' are skipped, the line count kept). LUA_ERRFILE when unreadable:
+// then nothing is pushed.
+int load_file_chunk(lua_State* L, Sandbox::Impl* impl, const std::string& path) {
+  std::string text;
+  {
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (f == nullptr) return LUA_ERRFILE;
+    char buf[4096];
+    std::size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
+    const bool failed = std::ferror(f) != 0;
+    std::fclose(f);
+    if (failed) return LUA_ERRFILE;
+  }
+  std::size_t start = 0;
+  if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) start = 3;
+  if (start < text.size() && text[start] == '#') {
+    while (start < text.size() && text[start] != '\n') ++start;  // keep the newline
+  }
+  std::size_t index = 0;
+  for (std::size_t i = 0; i < impl->chunks.size() && index == 0; ++i) {
+    if (impl->chunks[i] == path) index = i + 1;
+  }
+  if (index == 0) {
+    impl->chunks.push_back(path);
+    index = impl->chunks.size();
+  }
+  char name[24];
+  std::snprintf(name, sizeof name, "=@%zu", index);
+  return luaL_loadbufferx(L, text.data() + start, text.size() - start, name, "t");
 }
 
 void* limited_alloc(void* ud, void* ptr, std::size_t osize, std::size_t nsize) {
@@ -79,9 +139,11 @@ void* limited_alloc(void* ud, void* ptr, std::size_t osize, std::size_t nsize) {
 void count_hook(lua_State* L, lua_Debug* ar) {
   Sandbox::Impl* impl = impl_of(L);
   impl->instructions += kHookEvery;
-  if (lua_getinfo(L, "Sl", ar) != 0 && ar->source != nullptr && ar->source[0] == '@') {
-    std::snprintf(impl->last_source, sizeof impl->last_source, "%s", ar->source + 1);
-    impl->last_line = ar->currentline;
+  if (lua_getinfo(L, "Sl", ar) != 0) {
+    if (const std::string* file = file_of_source(impl, ar->source)) {
+      std::snprintf(impl->last_source, sizeof impl->last_source, "%s", file->c_str());
+      impl->last_line = ar->currentline;
+    }
   }
   if (impl->instructions > impl->instruction_limit) {
     impl->instruction_hit = true;
@@ -126,6 +188,8 @@ int safe_load(lua_State* L) {
   std::size_t len = 0;
   const char* chunk = luaL_checklstring(L, 1, &len);
   const char* name = luaL_optstring(L, 2, "=(load)");
+  // A name of its own choosing may not pose as one of the model's files (or their aliases).
+  if (name[0] == '@' || (name[0] == '=' && name[1] == '@')) name = "=(load)";
   const char* mode = luaL_optstring(L, 3, "t");
   if (std::string_view(mode).find('b') != std::string_view::npos ||
       (len > 0 && chunk[0] == LUA_SIGNATURE[0])) {
@@ -180,7 +244,9 @@ std::string caller_dir(lua_State* L) {
   lua_Debug ar;
   for (int level = 1; lua_getstack(L, level, &ar) != 0; ++level) {
     lua_getinfo(L, "S", &ar);
-    if (ar.source != nullptr && ar.source[0] == '@') return fs::path(ar.source + 1).parent_path().string();
+    if (const std::string* file = file_of_source(impl_of(L), ar.source)) {
+      return fs::path(*file).parent_path().string();
+    }
   }
   return "";
 }
@@ -231,7 +297,7 @@ struct SandboxAccess {
         std::snprintf(error, sizeof error, "includes nested deeper than %d (does '%s' include itself?)",
                       sb->limits_.max_include_depth, rel);
       } else {
-        st = luaL_loadfilex(L, shown.c_str(), "t");
+        st = load_file_chunk(L, impl, shown);
         if (st == LUA_ERRFILE) {
           impl->include_status = RunStatus::FileNotFound;
           std::snprintf(error, sizeof error, "cannot include '%s': no such file", shown.c_str());
@@ -363,7 +429,7 @@ int message_handler(lua_State* L) {
   lua_Debug ar;
   for (int level = 1; lua_getstack(L, level, &ar) != 0; ++level) {
     lua_getinfo(L, "Sl", &ar);
-    if (ar.currentline > 0 && ar.source != nullptr && ar.source[0] == '@') {
+    if (ar.currentline > 0 && file_of_source(impl_of(L), ar.source) != nullptr) {
       lua_pushfstring(L, "%s:%d: %s", ar.source + 1, ar.currentline, lua_tostring(L, 1));
       return 1;
     }
@@ -376,6 +442,7 @@ int message_handler(lua_State* L) {
 RunStatus Sandbox::report_error(int status, const std::string& what, Diagnostics& diags) {
   std::string message = lua_type(L_, -1) == LUA_TSTRING ? lua_tostring(L_, -1) : "(error object is not a string)";
   lua_pop(L_, 1);
+  message = map_chunk_names(L_, message);
   SourceRegion where = split_location(message);
   RunStatus rs = RunStatus::RuntimeError;
   std::string help;
@@ -415,9 +482,8 @@ RunStatus Sandbox::run_file(const std::string& path, int nresults, Diagnostics& 
     diags.error(what, "file '" + path + "' is outside the sandbox's folders", {path, 0, 0});
     return RunStatus::IncludeOutsideRoot;
   }
-  const int st = luaL_loadfilex(L_, path.c_str(), "t");
+  const int st = load_file_chunk(L_, impl_, path);
   if (st == LUA_ERRFILE) {
-    lua_pop(L_, 1);
     diags.error(what, "cannot read file '" + path + "'", {path, 0, 0});
     return RunStatus::FileNotFound;
   }
@@ -439,6 +505,31 @@ RunStatus Sandbox::call_protected(int nargs, int nresults, const std::string& wh
   lua_remove(L_, base);
   if (st == LUA_OK) return RunStatus::Ok;
   return report_error(st, what, diags);
+}
+
+std::string_view chunk_file(lua_State* L, const char* source) {
+  if (const std::string* file = file_of_source(impl_of(L), source)) return *file;
+  return {};
+}
+
+std::string map_chunk_names(lua_State* L, std::string_view text) {
+  const Sandbox::Impl* impl = impl_of(L);
+  std::string out;
+  out.reserve(text.size());
+  for (std::size_t i = 0; i < text.size();) {
+    std::size_t len = 0;
+    const std::size_t n = alias_at(text, i, &len);
+    // "@3:12:" and "<@3:12>" as Lua writes positions; never part of a word ("a@3:").
+    const bool starts = i == 0 || !std::isalnum(static_cast<unsigned char>(text[i - 1]));
+    if (n > 0 && n <= impl->chunks.size() && starts && i + len < text.size() &&
+        text[i + len] == ':') {
+      out += impl->chunks[n - 1];
+      i += len;
+      continue;
+    }
+    out += text[i++];
+  }
+  return out;
 }
 
 }  // namespace itasc::dsl

@@ -80,10 +80,14 @@ int make_object(lua_State* L) {
   lua_setmetatable(L, 1);
   lua_Debug ar;
   if (lua_getstack(L, 1, &ar) != 0 && lua_getinfo(L, "Sl", &ar) != 0) {
-    const char* src = ar.source != nullptr && ar.source[0] == '@' ? ar.source + 1 : ar.short_src;
+    const std::string_view file = dsl::chunk_file(L, ar.source);
     lua_getfield(L, LUA_REGISTRYINDEX, kSrcFile);
     lua_pushvalue(L, 1);
-    lua_pushstring(L, src);
+    if (file.empty()) {
+      lua_pushstring(L, ar.short_src);
+    } else {
+      lua_pushlstring(L, file.data(), file.size());
+    }
     lua_rawset(L, -3);
     lua_pop(L, 1);
     lua_getfield(L, LUA_REGISTRYINDEX, kSrcLine);

@@ -2,8 +2,11 @@
 
 #include <lua.hpp>
 
+#include <unistd.h>
+
 #include <ctime>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -210,6 +213,113 @@ TEST(Sandbox, EveryCallGetsAFreshBudget) {
     lua_pop(sb.state(), 1);
   }
   EXPECT_TRUE(diags.empty());
+}
+
+}  // namespace
+}  // namespace itasc::dsl
+
+namespace itasc::dsl {
+namespace {
+
+// A model folder far longer than LUA_IDSIZE (60): Lua would cut "@<path>" chunk names to
+// "...<end of path>" in every message; the sandbox's chunk aliases keep the whole path.
+struct LongFolder {
+  LongFolder() {
+    dir = std::filesystem::temp_directory_path() /
+          ("itasc_" + std::to_string(getpid()) + "_a_deliberately_long_folder_name_for_models") /
+          "another_level_of_folders_that_makes_the_path_long" / "model";
+    std::filesystem::create_directories(dir / "parts");
+  }
+  ~LongFolder() { std::filesystem::remove_all(dir.parent_path().parent_path()); }
+  std::string write(const std::string& name, const std::string& text) const {
+    const std::string p = (dir / name).string();
+    std::ofstream(p) << text;
+    return p;
+  }
+  std::filesystem::path dir;
+};
+
+Outcome run_in(const LongFolder& f, const std::string& file, SandboxLimits limits = {}) {
+  Sandbox sb(f.dir.string(), limits);
+  Outcome o{};
+  const double t0 = thread_cpu_seconds();
+  o.status = sb.run_file(file, 1, o.diags, "app");
+  o.seconds = thread_cpu_seconds() - t0;
+  return o;
+}
+
+TEST(SandboxLongPath, RuntimeErrorKeepsTheWholePathAndLine) {
+  LongFolder f;
+  const std::string app = f.write("app.lua", "-- a model\nlocal n = #my_robots\nreturn n\n");
+  ASSERT_GT(app.size(), 100u);
+  expect_one(run_in(f, app), RunStatus::RuntimeError,
+             app + ":2: err@ app: attempt to get length of a nil value (global 'my_robots')");
+}
+
+TEST(SandboxLongPath, ErrorInAnIncludedFileAndIncludesRelativeToIt) {
+  LongFolder f;
+  // parts/a.lua includes b.lua next to itself (caller_dir must see the real folder), which fails.
+  f.write("parts/b.lua", "local t = {}\n\nreturn t.x.y\n");
+  f.write("parts/a.lua", "return include 'b.lua'\n");
+  const std::string app = f.write("app.lua", "return include 'parts/a.lua'\n");
+  const std::string b = (f.dir / "parts" / "b.lua").string();
+  expect_one(run_in(f, app), RunStatus::RuntimeError,
+             b + ":3: err@ app: attempt to index a nil value (field 'x')");
+}
+
+TEST(SandboxLongPath, ErrorRaisedFromCAndSyntaxError) {
+  LongFolder f;
+  const std::string os = f.write("os.lua", "\nos.execute('ls')\n");
+  expect_one(run_in(f, os), RunStatus::RuntimeError,
+             os + ":2: err@ app: os.execute is not available in a model: models run in a sandbox "
+                  "without os, io, debug and package");
+  const std::string syntax = f.write("syntax.lua", "return {\n  a = 1\n  b = 2 }\n");
+  expect_one(run_in(f, syntax), RunStatus::SyntaxError,
+             syntax + ":3: err@ app: syntax error: '}' expected (to close '{' at line 1) near 'b'");
+}
+
+TEST(SandboxLongPath, LimitsNameTheWholePath) {
+  LongFolder f;
+  const std::string loop = f.write("loop.lua", "local i = 0\nwhile true do i = i + 1 end\n");
+  SandboxLimits small;
+  small.max_instructions = 100'000;
+  expect_one(run_in(f, loop, small), RunStatus::InstructionLimit,
+             loop + ":2: err@ app: instruction limit of 100000 exceeded (an endless loop?)");
+  const std::string bomb = f.write(
+      "bomb.lua", "local t = {}\nfor i = 1, 1e9 do\n  t[i] = string.rep('x', 4096) .. i\nend\n");
+  SandboxLimits tight;
+  tight.max_memory_bytes = 8u << 20;
+  expect_one(run_in(f, bomb, tight), RunStatus::MemoryLimit,
+             bomb + ":3: err@ app: memory limit of 8 MiB exceeded");
+}
+
+TEST(SandboxLongPath, ActionsCalledLaterAndTracebacks) {
+  LongFolder f;
+  const std::string fsm =
+      f.write("fsm.lua", "return function()\n  error('bad value ' .. 3)\nend\n");
+  Sandbox sb(f.dir.string());
+  Diagnostics diags;
+  ASSERT_EQ(sb.run_file(fsm, 1, diags, "fsm"), RunStatus::Ok);
+  lua_State* L = sb.state();
+  // What Lua's own debug functions see, mapped back to the file.
+  lua_Debug ar;
+  lua_pushvalue(L, -1);
+  ASSERT_NE(lua_getinfo(L, ">S", &ar), 0);
+  EXPECT_EQ(chunk_file(L, ar.source), fsm);
+  EXPECT_EQ(chunk_file(L, "=(load)"), "");
+  const std::string alias = ar.source + 1;  // "@1": what Lua writes in positions
+  EXPECT_EQ(sb.call_protected(0, 0, "root.reach.entry", diags), RunStatus::RuntimeError);
+  ASSERT_EQ(diags.size(), 1u);
+  EXPECT_EQ(format_line(diags.items()[0]), fsm + ":2: err@ root.reach.entry: bad value 3");
+  // A traceback names every frame by its file.
+  const std::string tb = alias + ":2: in function <" + alias + ":1>\n\t(...tail calls...)";
+  EXPECT_EQ(map_chunk_names(L, tb), fsm + ":2: in function <" + fsm + ":1>\n\t(...tail calls...)");
+  EXPECT_EQ(map_chunk_names(L, "mail me@1: or @99:"), "mail me@1: or @99:");
+  // A chunk loaded by the model cannot pose as one of its files.
+  ASSERT_EQ(luaL_loadstring(L, "return load('error(1)', '=@1')"), LUA_OK);
+  ASSERT_EQ(lua_pcall(L, 0, 1, 0), LUA_OK);
+  ASSERT_EQ(lua_getinfo(L, ">S", &ar), 1);
+  EXPECT_EQ(chunk_file(L, ar.source), "");
 }
 
 }  // namespace

@@ -410,5 +410,57 @@ TEST(ItascCheck, MissingPropertyOfAComponentWithoutConfigPointsAtTheEntity) {
   EXPECT_EQ(run.out, expected + app + ": 2 errors; not running it\n");
 }
 
+// Lua cuts chunk names longer than LUA_IDSIZE (60) in its messages; a model in a long folder
+// still gets its whole file path and line in every diagnostic, from the model files as from the
+// statecharts, at check time as at run time.
+TEST(LongModelPath, DiagnosticsKeepTheWholeFilePath) {
+  ExampleCopy m("a_model_folder_with_a_deliberately_long_name_" + std::string(80, 'x'));
+  ASSERT_GT(m.path("itasc_supervisor.lua").size(), 150u);
+  {
+    // A Lua run-time error in a statechart action, while running.
+    const int line = m.edit("itasc_supervisor.lua", "entry = function() itasc.raise(\"e_grasp\") end}",
+                            "entry = function() local grip = nil; grip.close = true end}");
+    const Cli run = itasc_cli("run " + m.path("app.lua") + " --duration 8");
+    EXPECT_NE(run.out.find("\n" + m.path("itasc_supervisor.lua") + ":" + std::to_string(line) +
+                           ": err@ root.running.grasping.entry: attempt to index a nil value "
+                           "(local 'grip')\n"),
+              std::string::npos)
+        << run.out;
+    m.edit("itasc_supervisor.lua", "entry = function() local grip = nil; grip.close = true end}",
+           "entry = function() itasc.raise(\"e_grasp\") end}");
+  }
+  {
+    // A statechart verification error (positions recorded by the fsm loader).
+    const int line = m.edit("itasc_supervisor.lua", "tgt = 'opening'", "tgt = 'openin'");
+    const Cli check = itasc_cli("check " + m.path("app.lua"));
+    EXPECT_EQ(check.code, 1);
+    EXPECT_NE(check.out.find(m.path("itasc_supervisor.lua") + ":" + std::to_string(line) +
+                             ": err@ root.running[3].tgt: unknown target state 'openin': no state "
+                             "'openin' in root.running\n"),
+              std::string::npos)
+        << check.out;
+    m.edit("itasc_supervisor.lua", "tgt = 'openin'", "tgt = 'opening'");
+  }
+  {
+    // A Lua run-time error in a model file, and a metamodel error located by the DSL's records.
+    const int line = m.edit("tasks.lua", "my_tasks = tasks{", "local n = #my_robots\nmy_tasks = tasks{");
+    Cli check = itasc_cli("check " + m.path("app.lua"));
+    EXPECT_EQ(check.code, 1);
+    EXPECT_NE(check.out.find(m.path("tasks.lua") + ":" + std::to_string(line) +
+                             ": err@ app: attempt to get length of a nil value (global "
+                             "'my_robots')\n"),
+              std::string::npos)
+        << check.out;
+    m.edit("tasks.lua", "local n = #my_robots\n", "");
+    const int field = m.edit("tasks.lua", "name = \"pull_drawer_handle\"", "ame = \"pull_drawer_handle\"");
+    check = itasc_cli("check " + m.path("app.lua"));
+    EXPECT_EQ(check.code, 1);
+    EXPECT_NE(check.out.find(m.path("tasks.lua") + ":" + std::to_string(field) +
+                             ": err@ app.itasc.tasks[1].ame: illegal field 'ame' in sealed dict"),
+              std::string::npos)
+        << check.out;
+  }
+}
+
 }  // namespace
 }  // namespace itasc::runtime

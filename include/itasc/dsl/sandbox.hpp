@@ -81,4 +81,14 @@ class Sandbox {
   friend struct SandboxAccess;
 };
 
+// The sandbox loads files as chunks named by short aliases ("=@1", "=@2", ...): Lua cuts longer
+// chunk names (LUA_IDSIZE, ~60 characters) in its messages and tracebacks, which would lose the
+// file of a model in a long path. These map Lua's names back, for code that turns Lua positions
+// into diagnostics (lua_State of a Sandbox only).
+//
+// The file of a chunk, from lua_Debug::source; empty for chunks that are no file.
+std::string_view chunk_file(lua_State* L, const char* source);
+// `text` (a Lua message, a traceback) with every alias position ("@1:12:") naming its file.
+std::string map_chunk_names(lua_State* L, std::string_view text);
+
 }  // namespace itasc::dsl
