@@ -453,3 +453,34 @@ TEST(HqpDrawer, TheWholeApplicationSolvesEveryLevelOfEveryCycle) {
 
 }  // namespace
 }  // namespace itasc::runtime
+
+namespace itasc::runtime {
+namespace {
+
+// joint_limit_margin from the HQP solver's config reaches the q̇ bounds: a joint 0.05 rad above
+// its lower limit is inside a 0.1 margin and is driven out at its velocity limit; with the
+// default 0.01 margin the tasks move it as they need.
+TEST(SolverConfig, JointLimitMarginReachesTheBounds) {
+  std::vector<double> qdot_of_joint;
+  for (const char* config : {"", ", config = {{joint_limit_margin = 0.1}}"}) {
+    Diagnostics d;
+    auto e = deploy_with_solver(std::string("margin") + (config[0] ? "_wide" : "_default"),
+                                std::string("type=\"itasc::HQPVelSolver\"") + config + "}", d);
+    ASSERT_TRUE(e);
+    const auto names = e->joint_names();
+    const auto j = static_cast<std::size_t>(
+        std::find(names.begin(), names.end(), "pr2.r_elbow_flex_joint") - names.begin());
+    ASSERT_LT(j, names.size());
+    std::vector<double> q(e->q().begin(), e->q().end());
+    q[j] = e->lower_limits()[j] + 0.05;
+    ASSERT_TRUE(e->set_configuration(q).ok());
+    ASSERT_TRUE(e->cycle().ok());
+    qdot_of_joint.push_back(e->qdot()[j]);
+  }
+  const double vmax = 3.3;  // r_elbow_flex_joint velocity limit in robots/pr2.urdf
+  EXPECT_LT(qdot_of_joint[0], 0.5 * vmax) << "default margin";
+  EXPECT_GT(qdot_of_joint[1], 0.5 * vmax) << "margin 0.1";
+}
+
+}  // namespace
+}  // namespace itasc::runtime
