@@ -192,10 +192,10 @@ SpecPtr build() {
                                   pr->where, "priority 1 is the most important level");
                         }
                       }});
-  const SpecPtr solver = meta::Object(
-      "Solver", {.dict = concat({{"name", meta::String()}}, component),
-                 .sealed = Sealed::Both,
-                 .optional = component_optional});
+  const SpecPtr solver =
+      meta::Object("Solver", {.dict = concat({{"name", meta::String()}}, component),
+                              .sealed = Sealed::Both,
+                              .optional = component_optional});
 
   const SpecPtr primitive =
       meta::Enum({"TransX", "TransY", "TransZ", "RotX", "RotY", "RotZ"});

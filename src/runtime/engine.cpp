@@ -666,7 +666,8 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     const kin::Model* km = kin::cached_model(*urdf, diags, robot);
     if (!km) return;
     sizes.set("n_joints", km->nq());
-    Config cfg = t ? check_config(t->properties, src, sizes, c.type, path, diags, c.origin.where) : Config{};
+    Config cfg =
+        t ? check_config(t->properties, src, sizes, c.type, path, diags, c.origin.where) : Config{};
     Impl::Entity e;
     e.name = name;
     e.robot = robot;
@@ -838,8 +839,8 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       const ComponentType* vt = dep.type(mt.vkc->type, model::ComponentKind::Vkc, path + ".vkc",
                                          mt.vkc->origin.where);
       std::vector<PropertySource> vsrc = dep.sources(*mt.vkc, path + ".vkc");
-      Config vcfg = vt ? check_config(vt->properties, vsrc, {}, mt.vkc->type, path + ".vkc",
-                                     diags, mt.vkc->origin.where)
+      Config vcfg = vt ? check_config(vt->properties, vsrc, {}, mt.vkc->type, path + ".vkc", diags,
+                                      mt.vkc->origin.where)
                        : Config{};
       std::vector<kin::Primitive> chain;
       for (model::ChainPrimitive p : mt.vkc->chain) {
