@@ -35,7 +35,7 @@ constexpr std::string_view kUsageText =
     "  --log FILE     write every cycle to FILE: .csv (a header row, then one row per cycle) or\n"
     "                 .jsonl (one JSON object per cycle): time, q, qdot, object joints, each\n"
     "                 task's outputs, desired values and errors, active states, events\n"
-    "  --quiet        print only the final summary line\n"
+    "  --quiet        print only the final summary line (and errors of statechart actions)\n"
     "\n"
     "exit status: 0 completed (or --duration elapsed without a failure), 1 model errors,\n"
     "             2 usage or unreadable file, 3 the run failed or did not complete\n";
@@ -302,8 +302,11 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
 
+  // Failed statechart actions are errors: printed even in quiet mode (to stderr there).
+  for (const Diagnostic& d : engine->runtime_diagnostics().items()) {
+    (quiet ? err : out) << format_line(d) << '\n';
+  }
   if (!quiet) {
-    for (const Diagnostic& d : engine->runtime_diagnostics().items()) out << format_line(d) << '\n';
     out << "task errors at t = " << fixed(engine->time(), 3) << " s:\n";
     for (std::size_t i = 0; i < engine->task_count(); ++i) {
       const runtime::TaskView t = engine->task(i);

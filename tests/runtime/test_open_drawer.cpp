@@ -420,12 +420,14 @@ TEST(LongModelPath, DiagnosticsKeepTheWholeFilePath) {
     // A Lua run-time error in a statechart action, while running.
     const int line = m.edit("itasc_supervisor.lua", "entry = function() itasc.raise(\"e_grasp\") end}",
                             "entry = function() local grip = nil; grip.close = true end}");
+    const std::string expected = m.path("itasc_supervisor.lua") + ":" + std::to_string(line) +
+                                 ": err@ root.running.grasping.entry: attempt to index a nil "
+                                 "value (local 'grip')\n";
     const Cli run = itasc_cli("run " + m.path("app.lua") + " --duration 8");
-    EXPECT_NE(run.out.find("\n" + m.path("itasc_supervisor.lua") + ":" + std::to_string(line) +
-                           ": err@ root.running.grasping.entry: attempt to index a nil value "
-                           "(local 'grip')\n"),
-              std::string::npos)
-        << run.out;
+    EXPECT_NE(run.out.find("\n" + expected), std::string::npos) << run.out;
+    // Quiet mode prints it too: it is an error, not progress.
+    const Cli quiet = itasc_cli("run " + m.path("app.lua") + " --duration 8 --quiet");
+    EXPECT_EQ(quiet.out.find(expected), 0u) << quiet.out;
     m.edit("itasc_supervisor.lua", "entry = function() local grip = nil; grip.close = true end}",
            "entry = function() itasc.raise(\"e_grasp\") end}");
   }
