@@ -11,53 +11,6 @@ namespace itasc::solver::dense {
 using MatRef = Eigen::Ref<Eigen::MatrixXd>;
 using VecRef = Eigen::Ref<Eigen::VectorXd>;
 
-// One-sided (Hestenes) Jacobi SVD of the m x c matrix M, in place: afterwards M holds U Σ
-// (column j = σ_j u_j, in no particular order) and V (c x c) the accumulated rotations, so that
-// M_in = M_out Vᵀ. Accurate for small singular values, which the damping rule and the
-// thresholded null space depend on. Returns the number of sweeps, or -1 without convergence.
-inline int jacobi_svd(MatRef M, MatRef V, int max_sweeps = 80) noexcept {
-  const Eigen::Index m = M.rows(), c = M.cols();
-  V.setIdentity();
-  constexpr double tol = 4.0 * 2.220446049250313e-16;
-  // Columns at rounding-noise level (null directions) are not rotated: their angle is noise.
-  const double noise = tol * tol * M.squaredNorm();
-  for (int sweep = 1; sweep <= max_sweeps; ++sweep) {
-    bool rotated = false;
-    for (Eigen::Index i = 0; i + 1 < c; ++i) {
-      double* mi = M.col(i).data();
-      for (Eigen::Index j = i + 1; j < c; ++j) {
-        double* mj = M.col(j).data();
-        double a = 0.0, b = 0.0, g = 0.0;
-        for (Eigen::Index k = 0; k < m; ++k) {
-          a += mi[k] * mi[k];
-          b += mj[k] * mj[k];
-          g += mi[k] * mj[k];
-        }
-        if (g == 0.0 || std::abs(g) <= tol * std::sqrt(a * b) || std::min(a, b) <= noise) continue;
-        rotated = true;
-        const double zeta = (b - a) / (2.0 * g);
-        const double t = std::copysign(1.0, zeta) / (std::abs(zeta) + std::sqrt(1.0 + zeta * zeta));
-        const double cs = 1.0 / std::sqrt(1.0 + t * t);
-        const double sn = cs * t;
-        for (Eigen::Index k = 0; k < m; ++k) {
-          const double x = mi[k], y = mj[k];
-          mi[k] = cs * x - sn * y;
-          mj[k] = sn * x + cs * y;
-        }
-        double* vi = V.col(i).data();
-        double* vj = V.col(j).data();
-        for (Eigen::Index k = 0; k < c; ++k) {
-          const double x = vi[k], y = vj[k];
-          vi[k] = cs * x - sn * y;
-          vj[k] = sn * x + cs * y;
-        }
-      }
-    }
-    if (!rotated) return sweep;
-  }
-  return -1;
-}
-
 // Householder QR with column pivoting of T (rows >= cols), in place: T Π = Q R. R is left in
 // the upper triangle, the reflectors H_k = I − τ_k v vᵀ (v[0] = 1 implicit) below it, perm[k]
 // is the original column now at k. Pivoting puts the large columns first, which both reveals
@@ -122,34 +75,23 @@ inline void apply_qt(const MatRef& T, const VecRef& tau, double* x) noexcept {
   for (Eigen::Index k = 0; k < T.cols(); ++k) apply_reflector(T, tau[k], k, x);
 }
 
-// Z <- Z Q (Z has T.rows() columns).
-inline void apply_q_right(const MatRef& T, const VecRef& tau, MatRef Z) noexcept {
-  for (Eigen::Index k = 0; k < T.cols(); ++k) {
-    const double t = tau[k];
-    if (t == 0.0) continue;
-    const double* v = T.col(k).data() + k;
-    const Eigen::Index len = T.rows() - k;
-    for (Eigen::Index row = 0; row < Z.rows(); ++row) {
-      double s = Z(row, k);
-      for (Eigen::Index i = 1; i < len; ++i) s += Z(row, k + i) * v[i];
-      s *= t;
-      Z(row, k) -= s;
-      for (Eigen::Index i = 1; i < len; ++i) Z(row, k + i) -= s * v[i];
-    }
+// Column count up to which jacobi_svd() works (its scratch lives on the stack).
+constexpr int kJacobiMaxCols = 256;
+
+namespace detail {
+// (x, y) <- (c x − s y, s x + c y) over n entries; kN > 0 fixes n so that the loop unrolls.
+template <int kN>
+inline void rotate_pair(double* __restrict x, double* __restrict y, Eigen::Index n_rt, double cs,
+                        double sn) noexcept {
+  const Eigen::Index n = kN > 0 ? kN : n_rt;
+#pragma GCC unroll 9
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double a = x[k], b = y[k];
+    x[k] = cs * a - sn * b;
+    y[k] = sn * a + cs * b;
   }
 }
 
-// Column count up to which jacobi_small() works (its scratch lives on the stack).
-constexpr int kJacobiMaxCols = 256;
-
-// jacobi_svd for small factors, faster by three changes that keep its rotations: the column
-// norms are carried through a sweep (a' = a − t g, b' = b + t g; refreshed at every sweep so
-// they never drift); the pairs run in round-robin order, so that each round has c/2 disjoint
-// pairs whose angles (divisions and square roots) the processor computes side by side; and V is
-// optional: rows of M from `data_rows` on are rotated along but take no part in the angles, so
-// a vector stored there receives Vᵀ without V being formed. Returns the sweeps, -1 without
-// convergence, -2 if M has more than kJacobiMaxCols columns.
-namespace detail {
 // The sweeps on raw storage: M (rows x c, leading dimension ldm), V (c x c, ldv). kN > 0 fixes
 // c = data_rows = kN and rows = kN + kExtra at compile time, so that the short loops unroll.
 template <bool kAccumulate, int kN, int kExtra>
@@ -210,26 +152,10 @@ int jacobi_core(double* M, Eigen::Index ldm, Eigen::Index rows_rt, Eigen::Index 
       }
       for (int q = 0; q < nr; ++q) {
         const Rot& R = rot[q];
-        double* __restrict mi = M + R.i * ldm;
-        double* __restrict mj = M + R.j * ldm;
-#pragma GCC unroll 9
-        for (Eigen::Index k = 0; k < rows; ++k) {
-          const double x = mi[k], y = mj[k];
-          mi[k] = R.cs * x - R.sn * y;
-          mj[k] = R.sn * x + R.cs * y;
-        }
+        rotate_pair<(kN > 0 ? kN + kExtra : 0)>(M + R.i * ldm, M + R.j * ldm, rows, R.cs, R.sn);
         nrm[R.i] -= R.tg;
         nrm[R.j] += R.tg;
-        if constexpr (kAccumulate) {
-          double* __restrict vi = V + R.i * ldv;
-          double* __restrict vj = V + R.j * ldv;
-#pragma GCC unroll 8
-          for (Eigen::Index k = 0; k < c; ++k) {
-            const double x = vi[k], y = vj[k];
-            vi[k] = R.cs * x - R.sn * y;
-            vj[k] = R.sn * x + R.cs * y;
-          }
-        }
+        if constexpr (kAccumulate) rotate_pair<kN>(V + R.i * ldv, V + R.j * ldv, c, R.cs, R.sn);
       }
       rotated = rotated || nr > 0;
       // Round-robin: ring[0] stays, the others move one place.
@@ -267,11 +193,20 @@ int jacobi_dispatch(MatRef M, Eigen::Index data_rows, double* V, Eigen::Index ld
 }
 }  // namespace detail
 
-// M = U Σ Vᵀ as jacobi_svd, with V (c x c) formed.
-inline int jacobi_svd_small(MatRef M, MatRef V, int max_sweeps = 80) noexcept {
+// One-sided (Hestenes) Jacobi SVD of the m x c matrix M, in place: column pairs are rotated
+// until they are orthogonal, so that M V = U Σ (column j of M becomes σ_j u_j, in no particular
+// order) with V the accumulated rotations. Accurate for small singular values, which the
+// damping rule and the thresholded null space depend on. Three changes make it fast on the
+// small factors it is given: the column norms are carried through a sweep (a' = a − t g,
+// b' = b + t g; refreshed at every sweep so they never drift); the pairs run in round-robin
+// order, so that each round has c/2 disjoint pairs whose angles (divisions and square roots) the
+// processor computes side by side; and V is optional: rows of M from `data_rows` on are rotated
+// along but take no part in the angles, so a row vector zᵀ stored there becomes zᵀ V without V
+// being formed. Returns the sweeps, -1 without convergence, -2 beyond kJacobiMaxCols columns.
+inline int jacobi_svd(MatRef M, MatRef V, int max_sweeps = 80) noexcept {
   return detail::jacobi_dispatch<true, 0>(M, M.rows(), V.data(), V.outerStride(), max_sweeps);
 }
-// The first data_rows rows of M as jacobi_svd, without V; the rows below receive Vᵀ (for a
+// The first data_rows rows of M as jacobi_svd, without V; the rows below receive zᵀ V (for a
 // k x k factor with one carried row, M is (k + 1) x k).
 inline int jacobi_svd_carry(MatRef M, Eigen::Index data_rows, int max_sweeps = 80) noexcept {
   return detail::jacobi_dispatch<false, 1>(M, data_rows, nullptr, 0, max_sweeps);

@@ -154,7 +154,7 @@ struct QrSvd {
     for (int j = 0; j < k; ++j)
       for (int i = 0; i < k; ++i) G(i, j) = wide ? (i >= j ? Tm(j, i) : 0.0) : (i <= j ? Tm(i, j) : 0.0);
     auto Wm = W.topLeftCorner(k, k);
-    sweeps = dense::jacobi_svd_small(G, Wm);
+    sweeps = dense::jacobi_svd(G, Wm);
     if (sweeps < 0) return -1;
     for (int j = 0; j < k; ++j) {
       if (G.col(j).norm() * scale > thr) continue;
