@@ -360,14 +360,8 @@ struct Engine::Impl {
       t.Jf.topRows<3>() = R1 * t.Jf.topRows<3>();
       t.Jf.bottomRows<3>() = R1 * t.Jf.bottomRows<3>();
       // H: thresholded SVD pseudo-inverse of J_f.
-      Eigen::JacobiSVD<Mat6F> svd(t.Jf, Eigen::ComputeFullU | Eigen::ComputeFullV);
-      const auto& s = svd.singularValues();
-      t.H.setZero();
-      for (int k = 0; k < s.size(); ++k) {
-        if (s[k] > t.svd_threshold) {
-          t.H.noalias() += svd.matrixV().col(k) * (1.0 / s[k]) * svd.matrixU().col(k).transpose();
-        }
-      }
+      if (!solver::pseudo_inverse(t.Jf, t.svd_threshold, t.H))
+        return fail(Status::Singular, "the SVD of a VKC's J_f did not converge");
       // J_q: the robots' twists of o2 relative to o1, both about o2's origin:
       // J(o1) qdot + J_f chidot = J(o2) qdot  =>  chidot = H (J(o2) - J(o1)) qdot.
       frame_jacobian(t.o1, t.J1);

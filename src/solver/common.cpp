@@ -1,5 +1,7 @@
 #include "common.hpp"
 
+#include "dense.hpp"
+
 #include <memory>
 
 namespace itasc::solver {
@@ -116,6 +118,22 @@ std::unique_ptr<Solver> make_solver(std::string_view type, const ProblemLayout& 
   if (type == WdlsSolver::kType) return std::make_unique<WdlsSolver>(layout);
   if (type == HqpSolver::kType) return std::make_unique<HqpSolver>(layout);
   return nullptr;
+}
+
+bool pseudo_inverse(const Eigen::Ref<const Eigen::MatrixXd>& M, double threshold,
+                    Eigen::Ref<Eigen::MatrixXd> H) noexcept {
+  H.setZero();
+  const Eigen::Index r = M.rows(), c = M.cols();
+  if (c > kPinvMaxCols || r > 64 || H.rows() != c || H.cols() != r) return false;
+  // M W = U Σ: H = W Σ⁻¹ Uᵀ = Σ_j w_j (M W)_jᵀ / σ_j² over σ_j > threshold.
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 64, kPinvMaxCols> MW = M;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kPinvMaxCols, kPinvMaxCols> W(c, c);
+  if (dense::jacobi_svd(MW, W) < 0) return false;
+  for (Eigen::Index j = 0; j < c; ++j) {
+    const double s2 = MW.col(j).squaredNorm();
+    if (std::sqrt(s2) > threshold) H.noalias() += (W.col(j) / s2) * MW.col(j).transpose();
+  }
+  return true;
 }
 
 const std::vector<std::string_view>& solver_types() {
