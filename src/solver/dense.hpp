@@ -17,17 +17,31 @@ using VecRef = Eigen::Ref<Eigen::VectorXd>;
 // rank and makes the Jacobi sweeps on R converge in fewer sweeps.
 inline void householder_qr(MatRef T, VecRef tau, int* perm) noexcept {
   const Eigen::Index rows = T.rows(), cols = T.cols();
-  for (Eigen::Index j = 0; j < cols; ++j) perm[j] = static_cast<int>(j);
+  // Remaining column norms², downdated after each step (n² −= r_kj²) and recomputed where the
+  // downdate has cancelled most of the value (LAPACK's safeguard); beyond kMax: recomputed.
+  constexpr Eigen::Index kMax = 256;
+  double nrm[kMax], orig[kMax];
+  const bool carry = cols <= kMax;
+  for (Eigen::Index j = 0; j < cols; ++j) {
+    perm[j] = static_cast<int>(j);
+    if (carry) nrm[j] = orig[j] = T.col(j).squaredNorm();
+  }
   for (Eigen::Index k = 0; k < cols; ++k) {
     Eigen::Index best = k;
     double best_n = -1.0;
     for (Eigen::Index j = k; j < cols; ++j) {
-      const double nj = T.col(j).tail(rows - k).squaredNorm();
+      if (carry && k > 0) {
+        const double r = T(k - 1, j);
+        nrm[j] -= r * r;
+        if (nrm[j] <= 1e-8 * orig[j]) nrm[j] = orig[j] = T.col(j).tail(rows - k).squaredNorm();
+      }
+      const double nj = carry ? nrm[j] : T.col(j).tail(rows - k).squaredNorm();
       if (nj > best_n) best_n = nj, best = j;
     }
     if (best != k) {
       T.col(k).swap(T.col(best));
       std::swap(perm[k], perm[best]);
+      if (carry) std::swap(nrm[k], nrm[best]), std::swap(orig[k], orig[best]);
     }
     double* x = T.col(k).data() + k;
     const Eigen::Index len = rows - k;
