@@ -7,6 +7,8 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "helpers.hpp"
 
@@ -353,6 +355,166 @@ TEST(Hqp, SolveAllocatesNothing) {
     solver.reset_warm_start();
     EXPECT_EQ(allocations_during([&] { solver.solve(*c.problem, qdot); }), 0u);
   }
+}
+
+// A humanoid-size problem shaped as the Humanoid35 benchmark: 35 joints (floating base 0-5
+// unbounded, legs 6-17, torso 18-20, arms 21-34), 4 levels, 70 inequality rows. Level 0: feet (12
+// equality rows) and 20 balance rows; level 1: hands (12) and 20 collision rows; level 2: gaze (3)
+// and 30 coupling rows; level 3: posture (35). A reference velocity `ref` meets every equality
+// task exactly and every inequality row and q̇ bound with a margin, so every level is feasible.
+// `variants` problems drift from cycle to cycle as the benchmark's do.
+struct HumanoidCase {
+  ProblemLayout layout{35, 4};
+  std::vector<Problem> problems;
+  std::vector<VectorXd> refs;
+};
+
+HumanoidCase humanoid_case(unsigned seed, int variants) {
+  HumanoidCase c;
+  const int n = 35;
+  const int feet = c.layout.add_block("feet", 0, 12, RowKind::Equality);
+  const int balance = c.layout.add_block("balance", 0, 20, RowKind::Inequality);
+  const int hands = c.layout.add_block("hands", 1, 12, RowKind::Equality);
+  const int collide = c.layout.add_block("collision", 1, 20, RowKind::Inequality);
+  const int gaze = c.layout.add_block("gaze", 2, 3, RowKind::Equality);
+  const int couple = c.layout.add_block("coupling", 2, 30, RowKind::Inequality);
+  const int post = c.layout.add_block("posture", 3, 35, RowKind::Equality);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> N(0.0, 1.0);
+  auto rows = [&](int m, std::initializer_list<std::pair<int, int>> ranges) {
+    MatrixXd A = MatrixXd::Zero(m, n);
+    for (int i = 0; i < m; ++i)
+      for (auto [a, b] : ranges)
+        for (int j = a; j < b; ++j) A(i, j) = 0.5 * N(rng);
+    return A;
+  };
+  const MatrixXd A_feet = rows(12, {{0, 18}});
+  const MatrixXd A_bal = rows(20, {{0, 21}});
+  const MatrixXd A_hands = rows(12, {{0, 6}, {18, 35}});
+  const MatrixXd A_col = rows(20, {{18, 35}});
+  const MatrixXd A_gaze = rows(3, {{0, 6}, {18, 21}});
+  const MatrixXd A_cpl = rows(30, {{6, 35}});
+  VectorXd ref0(n), dref(n), post0(n);
+  for (int j = 0; j < n; ++j) ref0[j] = 0.4 * N(rng), dref[j] = 0.004 * N(rng), post0[j] = 0.3 * N(rng);
+  for (int v = 0; v < variants; ++v) {
+    Problem p(c.layout);
+    const double s = 1.0 + 0.001 * v;
+    const VectorXd ref = ref0 + v * dref;
+    p.A(feet) = s * A_feet;
+    p.A(balance) = A_bal;
+    p.A(hands) = s * A_hands;
+    p.A(collide) = A_col;
+    p.A(gaze) = A_gaze;
+    p.A(couple) = A_cpl;
+    p.A(post).setIdentity();
+    p.ydot(feet) = p.A(feet) * ref;
+    p.ydot(hands) = p.A(hands) * ref;
+    p.ydot(gaze) = p.A(gaze) * ref;
+    p.ydot(post) = post0;
+    p.weight(post).setConstant(0.01);
+    std::mt19937 brng(seed * 10);  // the same margins every cycle
+    auto M = [&] { return std::abs(std::normal_distribution<double>(0.0, 1.0)(brng)); };
+    const VectorXd bal = A_bal * ref, col = A_col * ref, cpl = A_cpl * ref;
+    for (int i = 0; i < 20; ++i) p.lower(balance)[i] = bal[i] - 0.05 - 0.1 * M();
+    for (int i = 0; i < 20; ++i) p.upper(balance)[i] = bal[i] + 0.05 + 0.1 * M();
+    for (int i = 0; i < 20; ++i) p.lower(collide)[i] = col[i] - 0.05 * M();
+    for (int i = 0; i < 30; ++i) p.upper(couple)[i] = cpl[i] + 0.1 * M();
+    for (int j = 6; j < n; ++j) {
+      p.qdot_min[j] = std::min(ref[j], 0.0) - 0.2 - 0.3 * M();
+      p.qdot_max[j] = std::max(ref[j], 0.0) + 0.2 + 0.3 * M();
+    }
+    c.problems.push_back(std::move(p));
+    c.refs.push_back(ref);
+  }
+  return c;
+}
+
+// Level k's objective as HqpOptions documents it, at q, with x the q̇ the levels above left.
+double level_objective(const Problem& p, int k, double damping, const VectorXd& x, const VectorXd& q) {
+  const Level& l = p.level(k);
+  double f = 0.0;
+  for (int i = 0; i < l.A.rows(); ++i) {
+    if (!l.active[static_cast<std::size_t>(i)]) continue;
+    const double v = l.A.row(i).dot(q);
+    const double r = l.kind[static_cast<std::size_t>(i)] == RowKind::Inequality
+                         ? outside(v, l.lower[i], l.upper[i])
+                         : v - l.ydot[i];
+    f += 0.5 * l.weight[i] * r * r;
+  }
+  return f + 0.5 * damping * damping * (q - x).cwiseProduct(p.joint_weight.cwiseSqrt()).squaredNorm();
+}
+
+// Every level of a feasible problem is feasible: the solve is Ok, the q̇ bounds hold, and each
+// level does at least as well as the reference allows. Level k minimises its objective f_k over a
+// set that contains ref_k, the reference moved (least norm) onto the values the levels above fixed
+// for their equality rows; so f_k(q̇_k) <= f_k(ref_k). At level 0, ref_0 = ref meets every row, so
+// the weighted task residual is at most damping · ‖Lq (ref − q̇_start)‖ (about 2e-3 here, the
+// worst case of a near-singular task; well-conditioned rows do far better, ~damping²).
+TEST(Hqp, FeasibleHumanoidIsFeasibleAtEveryLevel) {
+  int compared = 0, skipped = 0;
+  for (unsigned seed : {35u, 1u, 2u, 3u, 4u, 5u, 6u, 7u}) {
+    HumanoidCase c = humanoid_case(seed, 16);
+    const int n = c.layout.joints();
+    for (bool warm : {true, false}) {
+      HqpOptions opt;
+      opt.warm_start = warm;
+      HqpSolver solver(c.layout, opt);
+      VectorXd qdot(n);
+      for (std::size_t v = 0; v < c.problems.size(); ++v) {
+        const Problem& p = c.problems[v];
+        const VectorXd& ref = c.refs[v];
+        const std::string where = "seed " + std::to_string(seed) + " variant " + std::to_string(v) +
+                                  (warm ? " warm" : " cold");
+        const Status s = solver.solve(p, qdot);
+        ASSERT_EQ(s.code, StatusCode::Ok) << where << ": level " << s.level << ": " << s.reason;
+        const Report& rep = solver.report();
+        for (int j = 0; j < n; ++j) {
+          ASSERT_GE(qdot[j], p.qdot_min[j] - 1e-9) << where << " joint " << j;
+          ASSERT_LE(qdot[j], p.qdot_max[j] + 1e-9) << where << " joint " << j;
+        }
+        const double mu = rep.levels[0].damping;
+        const VectorXd lq = p.joint_weight.cwiseSqrt();
+        ASSERT_LE(rep.levels[0].residual_norm, mu * (ref - rep.qdot_start).cwiseProduct(lq).norm())
+            << where;
+        MatrixXd F(0, n);  // equality rows of the levels above, fixed at the values they reached
+        VectorXd Fv(0);
+        for (int k = 0; k < p.levels(); ++k) {
+          const VectorXd& x = k == 0 ? rep.qdot_start : rep.levels[static_cast<std::size_t>(k - 1)].qdot;
+          VectorXd ref_k = ref;
+          if (F.rows() > 0)
+            ref_k += F.completeOrthogonalDecomposition().solve(Fv - F * ref);
+          // ref_k must be admissible for level k: q̇ bounds and the higher inequality rows.
+          bool admissible = (ref_k.array() >= p.qdot_min.array()).all() &&
+                            (ref_k.array() <= p.qdot_max.array()).all();
+          for (int h = 0; h < k; ++h) {
+            const Level& l = p.level(h);
+            for (int i = 0; i < l.A.rows(); ++i)
+              if (l.kind[static_cast<std::size_t>(i)] == RowKind::Inequality &&
+                  outside(l.A.row(i).dot(ref_k), l.lower[i], l.upper[i]) != 0.0)
+                admissible = false;
+          }
+          if (admissible) {
+            ++compared;
+            const VectorXd& q = rep.levels[static_cast<std::size_t>(k)].qdot;
+            // 1e-12: rounding of objectives of order 1e-6.
+            EXPECT_LE(level_objective(p, k, mu, x, q), level_objective(p, k, mu, x, ref_k) + 1e-12)
+                << where << " level " << k;
+          } else {
+            ++skipped;
+          }
+          const Level& l = p.level(k);
+          for (int i = 0; i < l.A.rows(); ++i) {
+            if (l.kind[static_cast<std::size_t>(i)] != RowKind::Equality) continue;
+            F.conservativeResize(F.rows() + 1, n);
+            F.row(F.rows() - 1) = l.A.row(i);
+            Fv.conservativeResize(Fv.size() + 1);
+            Fv[Fv.size() - 1] = l.A.row(i).dot(rep.levels[static_cast<std::size_t>(k)].qdot);
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(compared, 40 * skipped);  // the reference's margins keep ref_k admissible
 }
 
 TEST(Hqp, JointBoundsFromPositionLimitsHold) {
