@@ -1,17 +1,20 @@
 // Hierarchical QP velocity solver: a lexicographic cascade of strictly convex QPs.
 //
 // Level k works in z, q̇ = x + Z z, with Z an orthonormal basis of the null space of the rows the
-// levels above fixed (their equality rows and their violated inequality rows, at the values they
-// reached). Its QP:
+// levels above fixed (their equality rows and the inequality rows they could not satisfy, at the
+// values they reached). Its QP:
 //   min ½ Σ_eq w (a q̇ − ẏ)² + ½ Σ_ineq w dist(a q̇, [l, u])² + ½ μ² zᵀ ZᵀWqZ z
-//   s.t. the q̇ bounds and the inequality rows the levels above satisfied (hard constraints).
+//   s.t. the q̇ bounds and the other inequality rows of the levels above (hard constraints; a
+//        bound the damping left a row just outside of is relaxed to the value reached).
+// So each level keeps what the levels above achieved, and is feasible (x meets all of it).
 // The distance term is the slack formulation with the slacks eliminated: an inequality row of
 // the level is either free (inside its bounds, a constraint that may block a step) or soft (in
 // the objective with its violated bound as target). Primal active set: every iterate is feasible;
 // an equality-constrained QP per iteration (Cholesky of the reduced Hessian and of the Schur
 // complement of the working set); a blocking constraint enters, a wrong-signed multiplier or a
 // soft row back inside its bounds leaves. Warm start: the previous solve's working set and soft
-// rows are tried first and kept when they satisfy the KKT conditions.
+// rows are tried first and kept when they satisfy the KKT conditions; otherwise the loop goes on
+// from there (or from z = 0 with what of them still holds) rather than from scratch.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -24,7 +27,108 @@ namespace itasc::solver {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+using MatRef = Eigen::Ref<Eigen::MatrixXd>;
+using VecRef = Eigen::Ref<Eigen::VectorXd>;
+
+// dense::givens_add_row with the rotation written for speed: sqrt(a² + b²) instead of hypot
+// (the entries are far from overflow: L's diagonal is >= damping·sqrt(w_q), rows are task
+// Jacobians), and the plane rotation on unaliased columns so that it vectorises.
+void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
+  const Eigen::Index k = L.rows();
+  double* __restrict dd = d.data();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const double b = dd[j];
+    if (b == 0.0) continue;
+    const double a = L(j, j);
+    const double rho = std::sqrt(a * a + b * b);
+    const double cs = a / rho, sn = b / rho;
+    L(j, j) = rho;
+    double* __restrict lj = L.col(j).data();
+    for (Eigen::Index i = j + 1; i < k; ++i) {
+      const double x = lj[i], y = dd[i];
+      lj[i] = cs * x + sn * y;
+      dd[i] = cs * y - sn * x;
+    }
+    const double x = c[j];
+    c[j] = cs * x + sn * t;
+    t = cs * t - sn * x;
+  }
 }
+
+// x <- L⁻¹ x and x <- L⁻ᵀ x for the lower-triangular factor L, by columns (contiguous memory;
+// dense::solve_lower walks L by rows).
+void solve_lower(const MatRef& L, VecRef x) noexcept {
+  const Eigen::Index k = L.rows();
+  double* __restrict xp = x.data();
+  for (Eigen::Index j = 0; j < k; ++j) {
+    const double* __restrict lj = L.col(j).data();
+    const double xj = xp[j] /= lj[j];
+    for (Eigen::Index i = j + 1; i < k; ++i) xp[i] -= xj * lj[i];
+  }
+}
+void solve_lower_transpose(const MatRef& L, VecRef x) noexcept {
+  const Eigen::Index k = L.rows();
+  double* __restrict xp = x.data();
+  for (Eigen::Index i = k - 1; i >= 0; --i) {
+    const double* __restrict li = L.col(i).data();
+    double s = xp[i];
+    for (Eigen::Index p = i + 1; p < k; ++p) s -= li[p] * xp[p];
+    xp[i] = s / li[i];
+  }
+}
+
+// dense::pivoted_qr_nullspace with the reflections applied to Z by columns (contiguous) rather
+// than row by row. Householder QR with column pivoting of T (r x c); Z (n x r) <- Z Q, so that
+// Z's columns rank..r-1 span Z·null(Tᵀ). w: n entries of scratch. Returns the rank (diagonal of
+// R above `threshold`).
+int nullspace_update(MatRef T, MatRef Z, double threshold, VecRef w) noexcept {
+  const Eigen::Index r = T.rows(), c = T.cols(), n = Z.rows();
+  const Eigen::Index steps = std::min(r, c);
+  int rank = 0;
+  for (Eigen::Index k = 0; k < steps; ++k) {
+    Eigen::Index best = k;
+    double best_n = -1.0;
+    for (Eigen::Index j = k; j < c; ++j) {
+      const double nj = T.col(j).tail(r - k).squaredNorm();
+      if (nj > best_n) best_n = nj, best = j;
+    }
+    if (std::sqrt(best_n) <= threshold) break;
+    if (best != k) T.col(k).swap(T.col(best));
+    double* __restrict x = T.col(k).data() + k;  // v = [1, x[1..m-1]]
+    const Eigen::Index m = r - k;
+    const double alpha = T.col(k).tail(m).norm();
+    const double beta = x[0] >= 0.0 ? -alpha : alpha;
+    const double v0 = x[0] - beta;
+    for (Eigen::Index i = 1; i < m; ++i) x[i] /= v0;
+    const double tau = -v0 / beta;
+    x[0] = beta;
+    for (Eigen::Index j = k + 1; j < c; ++j) {
+      double* __restrict y = T.col(j).data() + k;
+      double s = y[0];
+      for (Eigen::Index i = 1; i < m; ++i) s += x[i] * y[i];
+      s *= tau;
+      y[0] -= s;
+      for (Eigen::Index i = 1; i < m; ++i) y[i] -= s * x[i];
+    }
+    // w = tau Z_k v, then Z_k -= w vᵀ (Z_k: columns k..r-1 of Z); Eigen's kernels vectorise.
+    auto wv = w.head(n);
+    wv = Z.col(k);
+    if (m > 1) {
+      const Eigen::Map<const Eigen::VectorXd> xt(x + 1, m - 1);
+      wv.noalias() += Z.middleCols(k + 1, m - 1) * xt;
+      wv *= tau;
+      Z.middleCols(k + 1, m - 1).noalias() -= wv * xt.transpose();
+    } else {
+      wv *= tau;
+    }
+    Z.col(k) -= wv;
+    ++rank;
+  }
+  return rank;
+}
+
+}  // namespace
 
 struct HqpSolver::Impl {
   ProblemLayout layout;
@@ -55,6 +159,7 @@ struct HqpSolver::Impl {
   Eigen::VectorXd g0, g, z, zs, zu, p, lam, tmp, tmpk;
   std::vector<int> ws;             // working set: positions into the hard list
   std::vector<signed char> wside;  // per hard position: 0 not in working set, ±1 side
+  std::vector<std::uint8_t> hdep;  // per hard position: in the span of the working set
 
   // Warm start per level.
   std::vector<std::vector<int>> warm_ids;
@@ -67,7 +172,8 @@ struct HqpSolver::Impl {
       : layout(l), options(o), n(l.joints()), levels(l.levels()), total(l.total_rows()) {
     level_offset.resize(static_cast<std::size_t>(levels));
     int off = 0;
-    for (int k = 0; k < levels; ++k) level_offset[static_cast<std::size_t>(k)] = off, off += l.rows(k);
+    for (int k = 0; k < levels; ++k)
+      level_offset[static_cast<std::size_t>(k)] = off, off += l.rows(k);
     const int mh = n + total;
     const int m = std::max(1, l.max_rows());
     Z.resize(n, n);
@@ -107,7 +213,9 @@ struct HqpSolver::Impl {
     tmpk.resize(n);
     ws.resize(static_cast<std::size_t>(n));
     wside.assign(static_cast<std::size_t>(mh), 0);
-    warm_ids.assign(static_cast<std::size_t>(levels), std::vector<int>(static_cast<std::size_t>(n)));
+    hdep.assign(static_cast<std::size_t>(mh), 0);
+    warm_ids.assign(static_cast<std::size_t>(levels),
+                    std::vector<int>(static_cast<std::size_t>(n)));
     warm_sides.assign(static_cast<std::size_t>(levels),
                       std::vector<signed char>(static_cast<std::size_t>(n)));
     warm_count.assign(static_cast<std::size_t>(levels), 0);
@@ -124,6 +232,9 @@ struct HqpSolver::Impl {
   enum class Eqp { Ok, Singular };
   Eqp solve_eqp(int r, int nw, int ni) noexcept;
   bool kkt_holds(int r, int nw, int ni) noexcept;
+  bool depends_on_working_set(int h, int r) noexcept;
+  bool hard_feasible(int r, const Eigen::VectorXd& at) const noexcept;
+  void classify_rows(int r, int ni, const Eigen::VectorXd& at) noexcept;
   int solve_level(int k, int r, int ni, Status& status) noexcept;
   double hard_value(int h, int r, const Eigen::VectorXd& at) const noexcept {
     return gv[h] + Gz.row(h).head(r).dot(at.head(r));
@@ -150,9 +261,9 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
     const double sw = std::sqrt(cw[i]);
     const double target = s > 0 ? cu[i] : cl[i];
     tmpk.head(r) = sw * Cz.row(i).head(r).transpose();
-    dense::givens_add_row(Hm, zu.head(r), tmpk.head(r), sw * (target - cv[i]));
+    givens_add_row(Hm, zu.head(r), tmpk.head(r), sw * (target - cv[i]));
   }
-  dense::solve_lower_transpose(Hm, zu.head(r));
+  solve_lower_transpose(Hm, zu.head(r));
   if (nw == 0) {
     zs.head(r) = zu.head(r);
     return Eqp::Ok;
@@ -161,19 +272,74 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   for (int a = 0; a < nw; ++a) {
     const int h = ws[static_cast<std::size_t>(a)];
     Y.col(a).head(r) = Gz.row(h).head(r).transpose();
-    dense::solve_lower(Hm, Y.col(a).head(r));
+    solve_lower(Hm, Y.col(a).head(r));
     const double bound = wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h];
     lam[a] = Gz.row(h).head(r).dot(zu.head(r)) - (bound - gv[h]);
   }
   auto Sm = S.topLeftCorner(nw, nw);
   Sm.noalias() = Y.topLeftCorner(r, nw).transpose() * Y.topLeftCorner(r, nw);
   if (!dense::cholesky(Sm)) return Eqp::Singular;
-  dense::solve_lower(Sm, lam.head(nw));
-  dense::solve_lower_transpose(Sm, lam.head(nw));
+  solve_lower(Sm, lam.head(nw));
+  solve_lower_transpose(Sm, lam.head(nw));
   tmp.head(r).noalias() = Y.topLeftCorner(r, nw) * lam.head(nw);
-  dense::solve_lower_transpose(Hm, tmp.head(r));
+  solve_lower_transpose(Hm, tmp.head(r));
   zs.head(r) = zu.head(r) - tmp.head(r);
+  // One step of iterative refinement on the working constraints: the damping makes H
+  // ill-conditioned (cond ~ |A|² / damping²) and the range-space solve meets them only to
+  // ~cond·eps; a working row a few 1e-9 off its bound would break the hard bounds' promise.
+  // Skipped when they already hold to 1e-13.
+  bool accurate = true;
+  for (int a = 0; a < nw; ++a) {
+    const int h = ws[static_cast<std::size_t>(a)];
+    const double rhs = (wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h]) - gv[h];
+    tmpk[a] = Gz.row(h).head(r).dot(zs.head(r)) - rhs;
+    accurate = accurate && std::abs(tmpk[a]) <= 1e-13 * (1.0 + std::abs(rhs));
+  }
+  if (accurate) return Eqp::Ok;
+  solve_lower(Sm, tmpk.head(nw));
+  solve_lower_transpose(Sm, tmpk.head(nw));
+  lam.head(nw) += tmpk.head(nw);
+  tmp.head(r).noalias() = Y.topLeftCorner(r, nw) * tmpk.head(nw);
+  solve_lower_transpose(Hm, tmp.head(r));
+  zs.head(r) -= tmp.head(r);
   return Eqp::Ok;
+}
+
+// Whether hard row h (in Z coordinates) lies in the span of the working set's rows, relative to
+// rank_threshold. Modified Gram-Schmidt, twice, in the scratch Y (free between EQP solves).
+bool HqpSolver::Impl::depends_on_working_set(int h, int r) noexcept {
+  auto Q = Y.topLeftCorner(r, ws_count + 1);
+  int q = 0;
+  for (int a = 0; a <= ws_count; ++a) {
+    const int row = a < ws_count ? ws[static_cast<std::size_t>(a)] : h;
+    Q.col(q) = Gz.row(row).head(r).transpose();
+    const double n0 = Q.col(q).norm();
+    for (int pass = 0; pass < 2; ++pass)
+      for (int b = 0; b < q; ++b) Q.col(q) -= Q.col(b).dot(Q.col(q)) * Q.col(b);
+    const double n1 = Q.col(q).norm();
+    if (a == ws_count) return n1 <= options.rank_threshold * n0;
+    if (n1 > 0.0) Q.col(q++) /= n1;
+  }
+  return false;
+}
+
+// Whether every hard constraint holds at `at` (to the tolerance of an active bound).
+bool HqpSolver::Impl::hard_feasible(int r, const Eigen::VectorXd& at) const noexcept {
+  for (int h = 0; h < nh; ++h) {
+    const double v = hard_value(h, r, at);
+    if (v < glo[h] - detail::at_tol(glo[h]) || v > ghi[h] + detail::at_tol(ghi[h])) return false;
+  }
+  return true;
+}
+
+// Soft or free, as the level's inequality rows are at `at`: outside a bound, its distance is in
+// the objective.
+void HqpSolver::Impl::classify_rows(int r, int ni, const Eigen::VectorXd& at) noexcept {
+  for (int i = 0; i < ni; ++i) {
+    const double v = ineq_value(i, r, at);
+    soft[static_cast<std::size_t>(i)] =
+        v > cu[i] + detail::at_tol(cu[i]) ? 1 : (v < cl[i] - detail::at_tol(cl[i]) ? -1 : 0);
+  }
 }
 
 // Whether zs (with lam) satisfies the level's KKT conditions: used to accept a warm start.
@@ -187,7 +353,8 @@ bool HqpSolver::Impl::kkt_holds(int r, int nw, int ni) noexcept {
   for (int i = 0; i < ni; ++i) {
     const double v = ineq_value(i, r, zs);
     const signed char s = soft[static_cast<std::size_t>(i)];
-    if (s == 0 && (v < cl[i] - detail::at_tol(cl[i]) || v > cu[i] + detail::at_tol(cu[i]))) return false;
+    if (s == 0 && (v < cl[i] - detail::at_tol(cl[i]) || v > cu[i] + detail::at_tol(cu[i])))
+      return false;
     if (s > 0 && v < cu[i] - detail::at_tol(cu[i])) return false;
     if (s < 0 && v > cl[i] + detail::at_tol(cl[i])) return false;
   }
@@ -204,6 +371,7 @@ int HqpSolver::Impl::solve_level(int k, int r, int ni, Status& status) noexcept 
   const double tol = options.tolerance;
   const auto ku = static_cast<std::size_t>(k);
   int it = 0;
+  bool resume = false;
   // Warm start: the previous working set (constraints that still exist) and soft rows.
   if (options.warm_start && warm_valid[ku]) {
     ws_count = 0;
@@ -221,19 +389,82 @@ int HqpSolver::Impl::solve_level(int k, int r, int ni, Status& status) noexcept 
       soft[static_cast<std::size_t>(i)] = s;
     }
     ++it;
-    if (solve_eqp(r, ws_count, ni) == Eqp::Ok && kkt_holds(r, ws_count, ni)) {
+    std::fill(hdep.begin(), hdep.begin() + nh, 0);
+    bool eqp_ok = solve_eqp(r, ws_count, ni) == Eqp::Ok;
+    if (eqp_ok && kkt_holds(r, ws_count, ni)) {
       z.head(r) = zs.head(r);
       return it;
     }
-    for (int a = 0; a < ws_count; ++a) wside[static_cast<std::size_t>(ws[static_cast<std::size_t>(a)])] = 0;
+    // The problem moved since the last cycle: a constraint the warm solution violates has usually
+    // just become active. The most violated one joins the working set (unless it depends on it)
+    // and the equality-constrained QP is solved again. (Once: more rounds do not pay when the
+    // problem jumped.)
+    if (eqp_ok && ws_count < r) {
+      int worst = -1;
+      double worst_v = 0.0;
+      signed char worst_side = 0;
+      for (int h = 0; h < nh; ++h) {
+        if (wside[static_cast<std::size_t>(h)] != 0) continue;
+        const double v = hard_value(h, r, zs);
+        const double below = glo[h] - detail::at_tol(glo[h]) - v,
+                     above = v - ghi[h] - detail::at_tol(ghi[h]);
+        if (below > worst_v) worst_v = below, worst = h, worst_side = -1;
+        if (above > worst_v) worst_v = above, worst = h, worst_side = 1;
+      }
+      if (worst >= 0 && !depends_on_working_set(worst, r)) {
+        wside[static_cast<std::size_t>(worst)] = worst_side;
+        ws[static_cast<std::size_t>(ws_count++)] = worst;
+        ++it;
+        eqp_ok = solve_eqp(r, ws_count, ni) == Eqp::Ok;
+      }
+    }
+    if (eqp_ok) {
+      z.head(r) = zs.head(r);
+      if (kkt_holds(r, ws_count, ni)) return it;
+      // Not optimal, but if the hard constraints hold there it is a valid primal iterate (its
+      // working constraints are at their bounds): the active-set loop resumes from it instead of
+      // starting over from z = 0.
+      resume = hard_feasible(r, z);
+    }
+    if (!eqp_ok) {
+      for (int a = 0; a < ws_count; ++a)
+        wside[static_cast<std::size_t>(ws[static_cast<std::size_t>(a)])] = 0;
+    } else if (!resume) {
+      // Otherwise from z = 0 (feasible), keeping the working constraints that are active there and
+      // the soft rows: the walk from z = 0 then mostly re-enters what the last cycle had.
+      z.head(r).setZero();
+      int kept = 0;
+      for (int a = 0; a < ws_count; ++a) {
+        const int h = ws[static_cast<std::size_t>(a)];
+        const double bound = wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h];
+        if (std::abs(gv[h] - bound) <= detail::at_tol(bound))
+          ws[static_cast<std::size_t>(kept++)] = h;
+        else
+          wside[static_cast<std::size_t>(h)] = 0;
+      }
+      ws_count = kept;
+      // A soft row inside its bounds stays soft (like a working constraint with a wrong-signed
+      // multiplier, it leaves at the next minimiser if it must): the first step then heads for
+      // the last cycle's optimum.
+      for (int i = 0; i < ni; ++i) {
+        const double v = cv[i];
+        signed char& sf = soft[static_cast<std::size_t>(i)];
+        if (v > cu[i] + detail::at_tol(cu[i]))
+          sf = 1;
+        else if (v < cl[i] - detail::at_tol(cl[i]))
+          sf = -1;
+      }
+      resume = true;
+    } else {
+      classify_rows(r, ni, z);
+    }
   }
-  // Cold start at z = 0 (feasible: x satisfies every hard constraint).
-  ws_count = 0;
-  z.head(r).setZero();
-  for (int i = 0; i < ni; ++i) {
-    const double v = cv[i];
-    soft[static_cast<std::size_t>(i)] =
-        v > cu[i] + detail::at_tol(cu[i]) ? 1 : (v < cl[i] - detail::at_tol(cl[i]) ? -1 : 0);
+  if (!resume) {
+    // Cold start at z = 0 (feasible: x satisfies every hard constraint).
+    ws_count = 0;
+    std::fill(hdep.begin(), hdep.begin() + nh, 0);
+    z.head(r).setZero();
+    classify_rows(r, ni, z);
   }
   while (it < max_it) {
     ++it;
@@ -251,13 +482,30 @@ int HqpSolver::Impl::solve_level(int k, int r, int ni, Status& status) noexcept 
       int block = -1;
       bool block_hard = false;
       signed char block_side = 0;
-      for (int h = 0; h < nh; ++h) {
-        if (wside[static_cast<std::size_t>(h)] != 0) continue;
-        const double s = Gz.row(h).head(r).dot(p.head(r));
-        if (std::abs(s) <= 1e-14 * pn) continue;
-        const double v = hard_value(h, r, z);
-        const double a = s > 0 ? (ghi[h] - v) / s : (glo[h] - v) / s;
-        if (a < alpha) alpha = a, block = h, block_hard = true, block_side = s > 0 ? 1 : -1;
+      double block_s = 0.0;
+      for (;;) {
+        alpha = 1.0, block = -1, block_hard = false, block_side = 0;
+        for (int h = 0; h < nh; ++h) {
+          if (wside[static_cast<std::size_t>(h)] != 0 || hdep[static_cast<std::size_t>(h)])
+            continue;
+          const double s = Gz.row(h).head(r).dot(p.head(r));
+          if (std::abs(s) <= 1e-14 * pn) continue;
+          const double v = hard_value(h, r, z);
+          const double a = s > 0 ? (ghi[h] - v) / s : (glo[h] - v) / s;
+          if (a < alpha)
+            alpha = a, block = h, block_hard = true, block_side = s > 0 ? 1 : -1, block_s = s;
+        }
+        // A hard row in the span of the working set keeps its value along p in exact arithmetic;
+        // it only seems to block by the rounding of the step (~cond(H) eps, the damping makes H
+        // ill-conditioned). Such a row (e.g. a task row repeating a q̇ bound, both at the bound)
+        // must not enter: the working set would turn singular and cycle.
+        if (block_hard && ws_count > 0 &&
+            std::abs(block_s) <= 1e-6 * Gz.row(block).head(r).norm() * p.head(r).norm() &&
+            depends_on_working_set(block, r)) {
+          hdep[static_cast<std::size_t>(block)] = 1;
+          continue;
+        }
+        break;
       }
       for (int i = 0; i < ni; ++i) {
         if (soft[static_cast<std::size_t>(i)] != 0) continue;
@@ -309,6 +557,7 @@ int HqpSolver::Impl::solve_level(int k, int r, int ni, Status& status) noexcept 
     }
     if (worst < 0) return it;  // optimal
     wside[static_cast<std::size_t>(ws[static_cast<std::size_t>(worst)])] = 0;
+    std::fill(hdep.begin(), hdep.begin() + nh, 0);  // the span shrank: dependence to re-check
     for (int a = worst; a + 1 < ws_count; ++a)
       ws[static_cast<std::size_t>(a)] = ws[static_cast<std::size_t>(a + 1)];
     --ws_count;
@@ -346,6 +595,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     gid[static_cast<std::size_t>(nh)] = j;
     ++nh;
   }
+  const int nb = nh;
   Z.setIdentity();
   const bool uniform_wq = (problem.joint_weight.array() == problem.joint_weight[0]).all();
   int r = n;
@@ -364,9 +614,12 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     rep.residual_norm_before = detail::level_residual_norm(l, x);
     x_prev = x;
 
-    // This level's rows, reduced to Z coordinates.
+    // This level's rows, reduced to Z coordinates (one product for all of them, in F's storage:
+    // F is only filled once the level is solved).
+    const int m = static_cast<int>(l.A.rows());
+    if (!z_identity && m > 0) F.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
     int me = 0, ni = 0;
-    for (int i = 0; i < static_cast<int>(l.A.rows()); ++i) {
+    for (int i = 0; i < m; ++i) {
       if (!detail::row_on(l, i) || l.weight[i] == 0.0) continue;
       const double sw = std::sqrt(l.weight[i]);
       if (detail::is_ineq(l, i)) {
@@ -375,7 +628,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         if (z_identity)
           Cz.row(ni) = l.A.row(i);
         else
-          Cz.row(ni).head(r).noalias() = l.A.row(i) * Z.leftCols(r);
+          Cz.row(ni).head(r) = F.row(i).head(r);
         cv[ni] = l.A.row(i).dot(x);
         cl[ni] = l.lower[i];
         cu[ni] = l.upper[i];
@@ -386,7 +639,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         if (z_identity)
           De.row(me) = sw * l.A.row(i);
         else
-          De.row(me).head(r).noalias() = sw * (l.A.row(i) * Z.leftCols(r));
+          De.row(me).head(r) = sw * F.row(i).head(r);
         te[me] = sw * (l.ydot[i] - l.A.row(i).dot(x));
         ++me;
       }
@@ -395,15 +648,18 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     bool level_has_rows = me + ni > 0;
     if (level_has_rows && r > 0) {
       // Hard constraints in Z coordinates, and where each id sits now.
+      // The q̇ bounds come first (nb of them), the rows of higher levels after.
+      if (z_identity)
+        Gz.topRows(nh) = G.topRows(nh);
+      else if (nh > nb)
+        Gz.block(nb, 0, nh - nb, r).noalias() = G.middleRows(nb, nh - nb) * Z.leftCols(r);
+      if (nh > nb) gv.segment(nb, nh - nb).noalias() = G.middleRows(nb, nh - nb) * x;
       for (int h = 0; h < nh; ++h) {
         const int id = gid[static_cast<std::size_t>(h)];
-        if (z_identity)
-          Gz.row(h) = G.row(h);
-        else if (id < n)
-          Gz.row(h).head(r) = Z.row(id).head(r);
-        else
-          Gz.row(h).head(r).noalias() = G.row(h) * Z.leftCols(r);
-        gv[h] = id < n ? x[id] : G.row(h).dot(x);
+        if (id < n) {
+          if (!z_identity) Gz.row(h).head(r) = Z.row(id).head(r);
+          gv[h] = x[id];
+        }
         pos_of_id[static_cast<std::size_t>(id)] = h;
       }
       // Base factor: L0 L0ᵀ = μ² ZᵀWqZ, then the equality rows by Givens (H0 = L, g0 = c).
@@ -427,7 +683,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       g0.head(r).setZero();
       for (int a = 0; a < me; ++a) {
         tmpk.head(r) = De.row(a).head(r).transpose();
-        dense::givens_add_row(H0m, g0.head(r), tmpk.head(r), te[a]);
+        givens_add_row(H0m, g0.head(r), tmpk.head(r), te[a]);
       }
       Status ls;
       rep.iterations = solve_level(k, r, ni, ls);
@@ -443,7 +699,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         const int h = ws[static_cast<std::size_t>(a)];
         const int id = gid[static_cast<std::size_t>(h)];
         warm_ids[ku][static_cast<std::size_t>(warm_count[ku])] = id;
-        warm_sides[ku][static_cast<std::size_t>(warm_count[ku])] = wside[static_cast<std::size_t>(h)];
+        warm_sides[ku][static_cast<std::size_t>(warm_count[ku])] =
+            wside[static_cast<std::size_t>(h)];
         ++warm_count[ku];
         if (ls.ok()) {
           if (id < n)
@@ -458,7 +715,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         warm_soft[ku][static_cast<std::size_t>(in_row[static_cast<std::size_t>(i)])] =
             soft[static_cast<std::size_t>(i)];
       warm_valid[ku] = ls.ok() ? 1 : 0;
-      for (int h = 0; h < nh; ++h) pos_of_id[static_cast<std::size_t>(gid[static_cast<std::size_t>(h)])] = -1;
+      for (int h = 0; h < nh; ++h)
+        pos_of_id[static_cast<std::size_t>(gid[static_cast<std::size_t>(h)])] = -1;
       if (z_identity)
         x += z.head(n);
       else
@@ -468,22 +726,30 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     }
     rep.qdot = x;
 
-    // The rows this level fixes for the ones below: equality rows, violated inequality rows.
-    // Satisfied inequality rows become hard constraints.
+    // What this level keeps for the ones below. Its equality rows are fixed at the values reached
+    // (the null space shrinks), and so are the inequality rows it could not satisfy (violated
+    // beyond the feasibility tolerance): the level's optimum fixes their values, and their
+    // normals, with the active bounds', are nearly dependent (the level's own stationarity), so
+    // as hard constraints they would make the working sets below degenerate. Every other
+    // inequality row becomes a hard constraint, one the damping left just outside its bound with
+    // that bound relaxed to the value reached: fixing it as an equality would take away the
+    // half-space inside the bound that the levels below may need. All of it holds at x, so every
+    // lower level is feasible, and none can degrade this one.
     int mf = 0;
-    bool violated = false;  // beyond what the damping explains
+    bool violated = false;
     for (int a = 0; a < me; ++a) F.row(mf++) = l.A.row(eq_row[static_cast<std::size_t>(a)]);
     for (int a = 0; a < ni; ++a) {
       const int i = in_row[static_cast<std::size_t>(a)];
       const double v = l.A.row(i).dot(x);
-      if (v < l.lower[i] - detail::at_tol(l.lower[i]) || v > l.upper[i] + detail::at_tol(l.upper[i])) {
+      const double b = v < l.lower[i] ? l.lower[i] : l.upper[i];
+      if (detail::outside(v, l.lower[i], l.upper[i]) != 0.0 &&
+          std::abs(v - b) > options.feasibility_tolerance * (1.0 + std::abs(b))) {
+        violated = true;
         F.row(mf++) = l.A.row(i);
-        const double b = v < l.lower[i] ? l.lower[i] : l.upper[i];
-        if (std::abs(v - b) > options.feasibility_tolerance * (1.0 + std::abs(b))) violated = true;
-      } else {
+      } else if (k + 1 < levels) {
         G.row(nh) = l.A.row(i);
-        glo[nh] = l.lower[i];
-        ghi[nh] = l.upper[i];
+        glo[nh] = std::min(l.lower[i], v);
+        ghi[nh] = std::max(l.upper[i], v);
         gid[static_cast<std::size_t>(nh)] = n + level_offset[ku] + i;
         ++nh;
       }
@@ -498,7 +764,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         T = F.topRows(mf).transpose();
       else
         T.noalias() = Z.leftCols(r).transpose() * F.topRows(mf).transpose();
-      const int rank = dense::pivoted_qr_nullspace(T, Z.leftCols(r), options.rank_threshold);
+      const int rank = nullspace_update(T, Z.leftCols(r), options.rank_threshold, tmp);
       for (int c = 0; c + rank < r; ++c) Z.col(c) = Z.col(c + rank);
       r -= rank;
       z_identity = z_identity && rank == 0;

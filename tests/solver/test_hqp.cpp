@@ -39,12 +39,14 @@ Case random_case(std::mt19937& rng, int max_joints = 10) {
   for (int k = 0; k < nl; ++k) {
     const int nb = uniform_int(rng, 1, 3);
     for (int b = 0; b < nb; ++b)
-      c.layout.add_block("L" + std::to_string(k) + "B" + std::to_string(b), k, uniform_int(rng, 1, 5),
+      c.layout.add_block("L" + std::to_string(k) + "B" + std::to_string(b), k,
+                         uniform_int(rng, 1, 5),
                          uniform_int(rng, 0, 1) ? RowKind::Inequality : RowKind::Equality);
   }
   c.problem = std::make_unique<Problem>(c.layout);
   Problem& p = *c.problem;
-  for (int j = 0; j < n; ++j) p.joint_weight[j] = uniform_int(rng, 0, 1) ? 1.0 : uniform(rng, 0.3, 3.0);
+  for (int j = 0; j < n; ++j)
+    p.joint_weight[j] = uniform_int(rng, 0, 1) ? 1.0 : uniform(rng, 0.3, 3.0);
   for (int j = 0; j < n; ++j) {
     if (uniform_int(rng, 0, 4) == 0) continue;  // unbounded joint
     p.qdot_min[j] = uniform(rng, -2.0, 0.3);
@@ -81,11 +83,12 @@ std::string check_kkt(const Problem& p, const Report& report) {
     double lo, hi;
     int global;
   };
-  std::vector<Hard> hard;  // inequality rows of higher levels that those satisfied
+  std::vector<Hard> hard;  // inequality rows of higher levels
   for (int k = 0; k < p.levels(); ++k) {
     const Level& l = p.level(k);
     const LevelReport& rep = report.levels[static_cast<std::size_t>(k)];
-    const VectorXd& prev = k == 0 ? report.qdot_start : report.levels[static_cast<std::size_t>(k - 1)].qdot;
+    const VectorXd& prev =
+        k == 0 ? report.qdot_start : report.levels[static_cast<std::size_t>(k - 1)].qdot;
     const VectorXd& q = rep.qdot;
     const std::string where = "level " + std::to_string(k) + ": ";
     // Gradient of the level objective.
@@ -102,9 +105,11 @@ std::string check_kkt(const Problem& p, const Report& report) {
     for (int j = 0; j < n; ++j) {
       const double lam = rep.bound_multiplier[j];
       stat[j] += lam;
-      if (q[j] < p.qdot_min[j] - 1e-9 || q[j] > p.qdot_max[j] + 1e-9) return where + "q̇ bound violated";
+      if (q[j] < p.qdot_min[j] - 1e-9 || q[j] > p.qdot_max[j] + 1e-9)
+        return where + "q̇ bound violated";
       if (lam > tol && q[j] < p.qdot_max[j] - 1e-7) return where + "upper multiplier off the bound";
-      if (lam < -tol && q[j] > p.qdot_min[j] + 1e-7) return where + "lower multiplier off the bound";
+      if (lam < -tol && q[j] > p.qdot_min[j] + 1e-7)
+        return where + "lower multiplier off the bound";
     }
     std::vector<char> is_hard(static_cast<std::size_t>(off), 0);
     for (const Hard& h : hard) {
@@ -113,7 +118,11 @@ std::string check_kkt(const Problem& p, const Report& report) {
       const double v = h.a.dot(q);
       stat += lam * h.a;
       if (v < h.lo - at_tol(h.lo) - 1e-9 || v > h.hi + at_tol(h.hi) + 1e-9)
-        return where + "a higher level's satisfied inequality row is violated";
+        return where + "a higher level's inequality row left its (relaxed) bounds by " + [&] {
+          std::ostringstream o;
+          o << outside(v, h.lo, h.hi);
+          return o.str();
+        }();
       if (lam > tol && v < h.hi - 1e-7) return where + "upper row multiplier off the bound";
       if (lam < -tol && v > h.lo + 1e-7) return where + "lower row multiplier off the bound";
     }
@@ -130,7 +139,8 @@ std::string check_kkt(const Problem& p, const Report& report) {
       if ((F * q - Fv).lpNorm<Eigen::Infinity>() > 1e-7 * (1.0 + Fv.lpNorm<Eigen::Infinity>()))
         return where + "a higher level's fixed row changed";
     }
-    const double scale = 1.0 + grad.lpNorm<Eigen::Infinity>() + rep.bound_multiplier.lpNorm<Eigen::Infinity>() +
+    const double scale = 1.0 + grad.lpNorm<Eigen::Infinity>() +
+                         rep.bound_multiplier.lpNorm<Eigen::Infinity>() +
                          rep.row_multiplier.lpNorm<Eigen::Infinity>();
     if (res.lpNorm<Eigen::Infinity>() > tol * scale)
       return where + "stationarity residual " + std::to_string(res.lpNorm<Eigen::Infinity>());
@@ -138,15 +148,20 @@ std::string check_kkt(const Problem& p, const Report& report) {
     for (int i = 0; i < l.A.rows(); ++i) {
       if (!l.active[static_cast<std::size_t>(i)] || l.weight[i] == 0.0) continue;
       const double v = l.A.row(i).dot(q);
+      // Equality rows and the inequality rows violated beyond the feasibility tolerance are fixed
+      // at the value reached; the other inequality rows become hard constraints, a violated
+      // bound relaxed to the value reached.
       bool fix = l.kind[static_cast<std::size_t>(i)] == RowKind::Equality;
       if (!fix) {
         if (!std::isfinite(l.lower[i]) && !std::isfinite(l.upper[i])) continue;
-        if (v < l.lower[i] - at_tol(l.lower[i]) || v > l.upper[i] + at_tol(l.upper[i]))
-          fix = true;
-        else
-          hard.push_back({l.A.row(i).transpose(), l.lower[i], l.upper[i], level_offset[static_cast<std::size_t>(k)] + i});
+        const double b = v < l.lower[i] ? l.lower[i] : l.upper[i];
+        fix = outside(v, l.lower[i], l.upper[i]) != 0.0 &&
+              std::abs(v - b) > HqpOptions{}.feasibility_tolerance * (1.0 + std::abs(b));
       }
-      if (fix) {
+      if (!fix) {
+        hard.push_back({l.A.row(i).transpose(), std::min(l.lower[i], v), std::max(l.upper[i], v),
+                        level_offset[static_cast<std::size_t>(k)] + i});
+      } else {
         F.conservativeResize(F.rows() + 1, n);
         F.row(F.rows() - 1) = l.A.row(i);
         Fv.conservativeResize(Fv.size() + 1);
@@ -165,12 +180,26 @@ TEST(Hqp, KktHoldsAtEveryLevelOnRandomProblems) {
     HqpSolver solver(c.layout);
     VectorXd qdot(c.layout.joints());
     const Status s = solver.solve(*c.problem, qdot);
-    ASSERT_TRUE(s.ok() || s.code == StatusCode::InfeasibleAtLevel) << "trial " << trial << ": " << s.reason;
+    ASSERT_TRUE(s.ok() || s.code == StatusCode::InfeasibleAtLevel)
+        << "trial " << trial << ": " << s.reason;
     for (const LevelReport& l : solver.report().levels)
-      ASSERT_EQ(l.code, s.ok() ? StatusCode::Ok : l.code == StatusCode::InfeasibleAtLevel ? l.code : StatusCode::Ok) << "trial " << trial;
+      ASSERT_EQ(l.code, s.ok()                                    ? StatusCode::Ok
+                        : l.code == StatusCode::InfeasibleAtLevel ? l.code
+                                                                  : StatusCode::Ok)
+          << "trial " << trial;
     if (!s.ok()) ++infeasible;
     const std::string kkt = check_kkt(*c.problem, solver.report());
-    ASSERT_EQ(kkt, "") << "trial " << trial << [&]{ std::ostringstream o; o << " status " << s.reason << " n " << qdot.size(); for (int k = 0; k < c.problem->levels(); ++k) { auto& L = solver.report().levels[k]; o << "\n L" << k << " it " << L.iterations << " dof " << L.dof_available << " kinds "; for (auto kk : c.problem->level(k).kind) o << (kk == RowKind::Inequality ? 'I' : 'E'); o << " bm " << L.bound_multiplier.transpose() << " rm " << L.row_multiplier.transpose(); } return o.str(); }();
+    ASSERT_EQ(kkt, "") << "trial " << trial << [&] {
+      std::ostringstream o;
+      o << " status " << s.reason << " n " << qdot.size();
+      for (int k = 0; k < c.problem->levels(); ++k) {
+        auto& L = solver.report().levels[k];
+        o << "\n L" << k << " it " << L.iterations << " dof " << L.dof_available << " kinds ";
+        for (auto kk : c.problem->level(k).kind) o << (kk == RowKind::Inequality ? 'I' : 'E');
+        o << " bm " << L.bound_multiplier.transpose() << " rm " << L.row_multiplier.transpose();
+      }
+      return o.str();
+    }();
     for (int j = 0; j < qdot.size(); ++j) {
       ASSERT_GE(qdot[j], c.problem->qdot_min[j] - 1e-9);
       ASSERT_LE(qdot[j], c.problem->qdot_max[j] + 1e-9);
@@ -178,6 +207,18 @@ TEST(Hqp, KktHoldsAtEveryLevelOnRandomProblems) {
     for (const LevelReport& l : solver.report().levels) {
       active_bounds += (l.bound_multiplier.array() != 0.0).count();
       active_rows += (l.row_multiplier.array() != 0.0).count();
+    }
+    // The next cycle, warm-started from this one's active sets, on a problem that moved a little.
+    Problem& p = *c.problem;
+    for (int k = 0; k < p.levels(); ++k) p.level(k).A *= 1.0 + 1e-3 * uniform(rng, -1.0, 1.0);
+    p.qdot_min.array() -= 1e-3 * uniform(rng, 0.0, 1.0);
+    const Status sw = solver.solve(p, qdot);
+    ASSERT_TRUE(sw.ok() || sw.code == StatusCode::InfeasibleAtLevel)
+        << "trial " << trial << " warm: " << sw.reason;
+    ASSERT_EQ(check_kkt(p, solver.report()), "") << "trial " << trial << " warm";
+    for (int j = 0; j < qdot.size(); ++j) {
+      ASSERT_GE(qdot[j], p.qdot_min[j] - 1e-9);
+      ASSERT_LE(qdot[j], p.qdot_max[j] + 1e-9);
     }
   }
   // The random problems exercise what the conditions are about.
@@ -395,7 +436,8 @@ HumanoidCase humanoid_case(unsigned seed, int variants) {
   const MatrixXd A_gaze = rows(3, {{0, 6}, {18, 21}});
   const MatrixXd A_cpl = rows(30, {{6, 35}});
   VectorXd ref0(n), dref(n), post0(n);
-  for (int j = 0; j < n; ++j) ref0[j] = 0.4 * N(rng), dref[j] = 0.004 * N(rng), post0[j] = 0.3 * N(rng);
+  for (int j = 0; j < n; ++j)
+    ref0[j] = 0.4 * N(rng), dref[j] = 0.004 * N(rng), post0[j] = 0.3 * N(rng);
   for (int v = 0; v < variants; ++v) {
     Problem p(c.layout);
     const double s = 1.0 + 0.001 * v;
@@ -430,7 +472,8 @@ HumanoidCase humanoid_case(unsigned seed, int variants) {
 }
 
 // Level k's objective as HqpOptions documents it, at q, with x the q̇ the levels above left.
-double level_objective(const Problem& p, int k, double damping, const VectorXd& x, const VectorXd& q) {
+double level_objective(const Problem& p, int k, double damping, const VectorXd& x,
+                       const VectorXd& q) {
   const Level& l = p.level(k);
   double f = 0.0;
   for (int i = 0; i < l.A.rows(); ++i) {
@@ -441,7 +484,8 @@ double level_objective(const Problem& p, int k, double damping, const VectorXd& 
                          : v - l.ydot[i];
     f += 0.5 * l.weight[i] * r * r;
   }
-  return f + 0.5 * damping * damping * (q - x).cwiseProduct(p.joint_weight.cwiseSqrt()).squaredNorm();
+  return f +
+         0.5 * damping * damping * (q - x).cwiseProduct(p.joint_weight.cwiseSqrt()).squaredNorm();
 }
 
 // Every level of a feasible problem is feasible: the solve is Ok, the q̇ bounds hold, and each
@@ -465,7 +509,8 @@ TEST(Hqp, FeasibleHumanoidIsFeasibleAtEveryLevel) {
         const VectorXd& ref = c.refs[v];
         const std::string where = "seed " + std::to_string(seed) + " variant " + std::to_string(v) +
                                   (warm ? " warm" : " cold");
-        const Status s = solver.solve(p, qdot);
+        Status s;
+        EXPECT_EQ(allocations_during([&] { s = solver.solve(p, qdot); }), 0u) << where;
         ASSERT_EQ(s.code, StatusCode::Ok) << where << ": level " << s.level << ": " << s.reason;
         const Report& rep = solver.report();
         for (int j = 0; j < n; ++j) {
@@ -479,10 +524,10 @@ TEST(Hqp, FeasibleHumanoidIsFeasibleAtEveryLevel) {
         MatrixXd F(0, n);  // equality rows of the levels above, fixed at the values they reached
         VectorXd Fv(0);
         for (int k = 0; k < p.levels(); ++k) {
-          const VectorXd& x = k == 0 ? rep.qdot_start : rep.levels[static_cast<std::size_t>(k - 1)].qdot;
+          const VectorXd& x =
+              k == 0 ? rep.qdot_start : rep.levels[static_cast<std::size_t>(k - 1)].qdot;
           VectorXd ref_k = ref;
-          if (F.rows() > 0)
-            ref_k += F.completeOrthogonalDecomposition().solve(Fv - F * ref);
+          if (F.rows() > 0) ref_k += F.completeOrthogonalDecomposition().solve(Fv - F * ref);
           // ref_k must be admissible for level k: q̇ bounds and the higher inequality rows.
           bool admissible = (ref_k.array() >= p.qdot_min.array()).all() &&
                             (ref_k.array() <= p.qdot_max.array()).all();
@@ -517,6 +562,41 @@ TEST(Hqp, FeasibleHumanoidIsFeasibleAtEveryLevel) {
   EXPECT_GT(compared, 40 * skipped);  // the reference's margins keep ref_k admissible
 }
 
+// A joint-limit task written as inequality rows that repeat the q̇ bounds: at the limits both
+// hold with equality, and the copy lies in the span of the working set. It must not enter (the
+// working set would turn singular and the multipliers meaningless).
+TEST(Hqp, RowsRepeatingActiveBoundsKeepTheWorkingSetRegular) {
+  std::mt19937 rng(3);
+  int limited = 0;
+  for (int trial = 0; trial < 1000; ++trial) {
+    const int n = uniform_int(rng, 3, 8);
+    ProblemLayout layout(n, 2);
+    const int reach = layout.add_block("reach", 0, 1, RowKind::Equality);
+    const int lim = layout.add_block("joint_limit", 0, n, RowKind::Inequality);
+    const int post = layout.add_block("posture", 1, n, RowKind::Equality);
+    Problem p(layout);
+    p.A(reach) = random_rows(rng, 1, n, 1);
+    p.ydot(reach)[0] = 20.0;  // far beyond the limits: several joints end at a bound
+    for (int j = 0; j < n; ++j) p.qdot_min[j] = -1.0, p.qdot_max[j] = uniform(rng, 0.5, 1.5);
+    p.A(lim).setIdentity();
+    p.lower(lim) = p.qdot_min;
+    p.upper(lim) = p.qdot_max;
+    p.A(post).setIdentity();
+    for (int j = 0; j < n; ++j) p.ydot(post)[j] = uniform(rng, -3.0, 3.0);
+    HqpSolver solver(layout);
+    VectorXd qdot(n);
+    const Status s = solver.solve(p, qdot);
+    ASSERT_TRUE(s.ok()) << "trial " << trial << ": " << s.reason;
+    ASSERT_EQ(check_kkt(p, solver.report()), "") << "trial " << trial;
+    for (int j = 0; j < n; ++j) {
+      ASSERT_GE(qdot[j], p.qdot_min[j] - 1e-9);
+      ASSERT_LE(qdot[j], p.qdot_max[j] + 1e-9);
+    }
+    limited += (solver.report().levels[1].bound_multiplier.array() != 0.0).count() > 0;
+  }
+  EXPECT_GT(limited, 500);  // the lower level presses against the limits
+}
+
 TEST(Hqp, JointBoundsFromPositionLimitsHold) {
   ProblemLayout layout(3, 1);
   const int t = layout.add_block("reach", 0, 3, RowKind::Equality);
@@ -535,7 +615,7 @@ TEST(Hqp, JointBoundsFromPositionLimitsHold) {
   VectorXd qdot(3);
   ASSERT_TRUE(solver.solve(p, qdot).ok());
   EXPECT_NEAR(qdot[0], (1.0 - 0.05 - 0.945) / 0.01, 1e-12);  // stops at the margin
-  EXPECT_NEAR(qdot[1], -2.0, 1e-12);                        // velocity limit
+  EXPECT_NEAR(qdot[1], -2.0, 1e-12);                         // velocity limit
   EXPECT_NEAR(qdot[2], 0.1 / (1.0 + 1e-6), 1e-12);
   EXPECT_EQ(solver.report().bounds[0], RowState::AtUpper);
   EXPECT_EQ(solver.report().bounds[1], RowState::AtLower);
