@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -197,6 +198,31 @@ TEST(OpenDrawer, LeftArmDoesTheSameWithOneWordChanged) {
   check_drawer_run("examples/open_drawer_left/app.lua", "open_drawer_left", "left");
 }
 
+TEST(OpenDrawer, HqpSolverDoesTheSameWithTheSolverTypeChanged) {
+  // examples/open_drawer_hqp is the right-arm model with one line changed: the Solver's type.
+  int differing_lines = 0;
+  for (const auto& entry : fs::directory_iterator("examples/open_drawer")) {
+    const std::string name = entry.path().filename().string();
+    const std::string wdls = read_file(entry.path().string()).value();
+    const auto hqp = read_file("examples/open_drawer_hqp/" + name);
+    ASSERT_TRUE(hqp) << name << " missing from examples/open_drawer_hqp";
+    if (wdls == *hqp) continue;
+    std::istringstream a(wdls), b(*hqp);
+    std::string la, lb;
+    while (std::getline(a, la) && std::getline(b, lb)) {
+      if (la == lb) continue;
+      ++differing_lines;
+      EXPECT_EQ(la, "    type=\"iTaSC::WDLSPriorVelSolver\"},") << name;
+      EXPECT_EQ(lb, "    type=\"itasc::HQPVelSolver\"},") << name;
+    }
+  }
+  EXPECT_EQ(differing_lines, 1);
+  EXPECT_EQ(std::distance(fs::directory_iterator("examples/open_drawer_hqp"),
+                          fs::directory_iterator{}),
+            std::distance(fs::directory_iterator("examples/open_drawer"), fs::directory_iterator{}));
+  check_drawer_run("examples/open_drawer_hqp/app.lua", "open_drawer_hqp", "right (HQP)");
+}
+
 TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
   const char* bin = std::getenv("ITASC_BINARY");
   ASSERT_NE(bin, nullptr);
@@ -273,6 +299,167 @@ TEST(ItascRun, UsageErrors) {
   EXPECT_NE(out.find("cannot read model file examples/does_not_exist/app.lua"),
             std::string::npos)
       << out;
+}
+
+}  // namespace
+}  // namespace itasc::runtime
+
+namespace itasc::runtime {
+namespace {
+
+struct Cli {
+  int code = -1;
+  std::string out;  // stdout and stderr
+};
+
+Cli itasc_cli(const std::string& args) {
+  const char* bin = std::getenv("ITASC_BINARY");
+  if (bin == nullptr) return {};
+  const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string out = (fs::temp_directory_path() /
+                           ("itasc_" + std::to_string(getpid()) + "_" + test + "_cli.out"))
+                              .string();
+  const int status =
+      std::system((std::string(bin) + " " + args + " > " + out + " 2>&1").c_str());
+  Cli c;
+  c.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  c.out = read_file(out).value_or("");
+  fs::remove(out);
+  return c;
+}
+
+// A copy of the drawer example in a fresh temporary folder, edited by the test.
+struct ExampleCopy {
+  explicit ExampleCopy(const std::string& tag, const std::string& from = "examples/open_drawer") {
+    dir = fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_" + tag);
+    fs::remove_all(dir);
+    fs::copy(from, dir, fs::copy_options::recursive);
+  }
+  ~ExampleCopy() { fs::remove_all(dir); }
+  std::string path(const std::string& file) const { return (dir / file).string(); }
+  // Replaces the first `from` in `file` by `to`; returns the 1-based line of the change.
+  int edit(const std::string& file, const std::string& from, const std::string& to) {
+    std::string text = read_file(path(file)).value();
+    const auto at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from << " in " << file;
+    if (at == std::string::npos) return 0;
+    text.replace(at, from.size(), to);
+    std::ofstream(path(file)) << text;
+    return 1 + static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+  }
+  fs::path dir;
+};
+
+TEST(ItascCheck, ReportsDeploymentErrorsExactlyAsItascRunDoes) {
+  ExampleCopy m("check_deploy");
+  // A property file with a misspelled property, and an inline config with an ill-typed value.
+  const int cpf_line =
+      m.edit("approach_traj_gen.cpf", "name=\"max_acc\"", "name=\"max_accel\"");
+  const int lua_line =
+      m.edit("tasks.lua", "{margin = 0.15, Kp = 2.0}", "{margin = \"wide\", Kp = 2.0}");
+  const std::string cpf = m.path("approach_traj_gen.cpf"), tasks = m.path("tasks.lua");
+  const std::string expected =
+      tasks + ":" + std::to_string(lua_line) +
+      ": err@ app.itasc.tasks[3].cc.config[1].margin: property 'margin': expected a double but "
+      "got a string\n" +
+      "  " + std::to_string(lua_line) + " |       config = {{margin = \"wide\", Kp = 2.0}}}},\n" +
+      "     |                  ^\n" +
+      cpf + ":" + std::to_string(cpf_line) +
+      ": err@ app.setpoint_generators[1].config[1].max_accel: unknown property 'max_accel' for "
+      "trajectory_generators::nAxesGeneratorPos\n" +
+      "  " + std::to_string(cpf_line) + " |   <struct name=\"max_accel\" type=\"array\">\n" +
+      "  help: did you mean 'max_acc'?\n" +
+      cpf + ":3: err@ app.setpoint_generators[1]: missing required property 'max_acc' (array of "
+      "double) of trajectory_generators::nAxesGeneratorPos\n" +
+      "  3 | <properties>\n" +
+      "  help: add 'max_acc' to " + cpf + "\n";
+  const Cli check = itasc_cli("check " + m.path("app.lua"));
+  EXPECT_EQ(check.code, 1);
+  EXPECT_EQ(check.out, expected + m.path("app.lua") + ": 3 errors, 0 warnings\n");
+  const Cli run = itasc_cli("run " + m.path("app.lua"));
+  EXPECT_EQ(run.code, 1);
+  EXPECT_EQ(run.out, expected + m.path("app.lua") + ": 3 errors; not running it\n");
+
+  // Repaired, both accept it: check with no diagnostic at all.
+  m.edit("approach_traj_gen.cpf", "name=\"max_accel\"", "name=\"max_acc\"");
+  m.edit("tasks.lua", "{margin = \"wide\", Kp = 2.0}", "{margin = 0.15, Kp = 2.0}");
+  const Cli ok = itasc_cli("check " + m.path("app.lua"));
+  EXPECT_EQ(ok.code, 0);
+  EXPECT_EQ(ok.out, m.path("app.lua") + ": 0 errors, 0 warnings\n");
+}
+
+TEST(ItascCheck, MissingPropertyOfAComponentWithoutConfigPointsAtTheEntity) {
+  // No config at all for a generator that needs max_vel and max_acc: located at the
+  // SetpointGenerator in the model, with the help to add a config entry.
+  ExampleCopy m("check_missing");
+  m.edit("app.lua", "      config={\"file://approach_traj_gen.cpf\"},\n", "");
+  const int line = m.edit("app.lua", "SetpointGenerator{", "SetpointGenerator{");
+  const std::string app = m.path("app.lua"), l = std::to_string(line);
+  std::string expected;
+  for (const char* p : {"max_vel", "max_acc"}) {
+    expected += app + ":" + l + ": err@ app.setpoint_generators[1]: missing required property '" +
+                p + "' (array of double) of trajectory_generators::nAxesGeneratorPos\n  " + l +
+                " |     SetpointGenerator{\n     |     ^\n  help: add a config entry with '" + p +
+                "'\n";
+  }
+  const Cli check = itasc_cli("check " + app);
+  EXPECT_EQ(check.code, 1);
+  EXPECT_EQ(check.out, expected + app + ": 2 errors, 0 warnings\n");
+  const Cli run = itasc_cli("run " + app);
+  EXPECT_EQ(run.code, 1);
+  EXPECT_EQ(run.out, expected + app + ": 2 errors; not running it\n");
+}
+
+// Lua cuts chunk names longer than LUA_IDSIZE (60) in its messages; a model in a long folder
+// still gets its whole file path and line in every diagnostic, from the model files as from the
+// statecharts, at check time as at run time.
+TEST(LongModelPath, DiagnosticsKeepTheWholeFilePath) {
+  ExampleCopy m("a_model_folder_with_a_deliberately_long_name_" + std::string(80, 'x'));
+  ASSERT_GT(m.path("itasc_supervisor.lua").size(), 150u);
+  {
+    // A Lua run-time error in a statechart action, while running.
+    const int line = m.edit("itasc_supervisor.lua", "entry = function() itasc.raise(\"e_grasp\") end}",
+                            "entry = function() local grip = nil; grip.close = true end}");
+    const Cli run = itasc_cli("run " + m.path("app.lua") + " --duration 8");
+    EXPECT_NE(run.out.find("\n" + m.path("itasc_supervisor.lua") + ":" + std::to_string(line) +
+                           ": err@ root.running.grasping.entry: attempt to index a nil value "
+                           "(local 'grip')\n"),
+              std::string::npos)
+        << run.out;
+    m.edit("itasc_supervisor.lua", "entry = function() local grip = nil; grip.close = true end}",
+           "entry = function() itasc.raise(\"e_grasp\") end}");
+  }
+  {
+    // A statechart verification error (positions recorded by the fsm loader).
+    const int line = m.edit("itasc_supervisor.lua", "tgt = 'opening'", "tgt = 'openin'");
+    const Cli check = itasc_cli("check " + m.path("app.lua"));
+    EXPECT_EQ(check.code, 1);
+    EXPECT_NE(check.out.find(m.path("itasc_supervisor.lua") + ":" + std::to_string(line) +
+                             ": err@ root.running[3].tgt: unknown target state 'openin': no state "
+                             "'openin' in root.running\n"),
+              std::string::npos)
+        << check.out;
+    m.edit("itasc_supervisor.lua", "tgt = 'openin'", "tgt = 'opening'");
+  }
+  {
+    // A Lua run-time error in a model file, and a metamodel error located by the DSL's records.
+    const int line = m.edit("tasks.lua", "my_tasks = tasks{", "local n = #my_robots\nmy_tasks = tasks{");
+    Cli check = itasc_cli("check " + m.path("app.lua"));
+    EXPECT_EQ(check.code, 1);
+    EXPECT_NE(check.out.find(m.path("tasks.lua") + ":" + std::to_string(line) +
+                             ": err@ app: attempt to get length of a nil value (global "
+                             "'my_robots')\n"),
+              std::string::npos)
+        << check.out;
+    m.edit("tasks.lua", "local n = #my_robots\n", "");
+    const int field = m.edit("tasks.lua", "name = \"pull_drawer_handle\"", "ame = \"pull_drawer_handle\"");
+    check = itasc_cli("check " + m.path("app.lua"));
+    EXPECT_EQ(check.code, 1);
+    EXPECT_NE(check.out.find(m.path("tasks.lua") + ":" + std::to_string(field) +
+                             ": err@ app.itasc.tasks[1].ame: illegal field 'ame' in sealed dict"),
+              std::string::npos)
+        << check.out;
+  }
 }
 
 }  // namespace

@@ -120,6 +120,8 @@ class Engine {
   std::vector<std::string> active_states() const;  // per chart: "itasc: root.running.reaching"
   std::vector<std::string> chart_names() const;
   std::size_t limit_clamps() const noexcept;       // times the simulation had to clamp a joint
+  // The deployed solver (its type() and the report() of the last cycle).
+  const solver::Solver& solver() const noexcept;
   bool grasping() const noexcept;
 
   // Statechart transitions and events since deploy (appended only when charts step).
@@ -140,6 +142,13 @@ class Engine {
 // The registry's view as a verifier catalog (for model::load_and_check) and the verification
 // passes the runtime adds: every component's properties checked against its type's specs.
 model::Catalog runtime_catalog();
+
+// The checks deploy() makes, as a verification pass for `itasc check`: every component's type in
+// the registry, its properties (.cpf files and inline tables: unknown, ill-typed, missing, out of
+// range, wrong sizes), frames, joint names, driver files. Deploys without statecharts (the fsm
+// pass checks those) and discards the engine. Skipped when earlier passes found errors, as
+// `itasc run` never deploys such a model.
+model::VerificationPass deployment_pass();
 
 // Converts an inline config table of the model into a property source.
 PropertySource inline_properties(const dsl::Value& table, std::string model_path,
