@@ -160,6 +160,7 @@ struct HqpSolver::Impl {
   std::vector<int> ws;             // working set: positions into the hard list
   std::vector<signed char> wside;  // per hard position: 0 not in working set, ±1 side
   std::vector<std::uint8_t> hdep;  // per hard position: in the span of the working set
+  std::vector<int> perm;           // row permutation of the pinned solve
 
   // Warm start per level.
   std::vector<std::vector<int>> warm_ids;
@@ -214,6 +215,7 @@ struct HqpSolver::Impl {
     ws.resize(static_cast<std::size_t>(n));
     wside.assign(static_cast<std::size_t>(mh), 0);
     hdep.assign(static_cast<std::size_t>(mh), 0);
+    perm.assign(static_cast<std::size_t>(n), 0);
     warm_ids.assign(static_cast<std::size_t>(levels),
                     std::vector<int>(static_cast<std::size_t>(n)));
     warm_sides.assign(static_cast<std::size_t>(levels),
@@ -233,6 +235,7 @@ struct HqpSolver::Impl {
   Eqp solve_eqp(int r, int nw, int ni) noexcept;
   bool kkt_holds(int r, int nw, int ni) noexcept;
   bool depends_on_working_set(int h, int r) noexcept;
+  bool solve_pinned(int r) noexcept;
   bool hard_feasible(int r, const Eigen::VectorXd& at) const noexcept;
   void classify_rows(int r, int ni, const Eigen::VectorXd& at) noexcept;
   int solve_level(int k, int r, int ni, Status& status) noexcept;
@@ -268,6 +271,7 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
     zs.head(r) = zu.head(r);
     return Eqp::Ok;
   }
+  if (nw == r) return solve_pinned(r) ? Eqp::Ok : Eqp::Singular;
   // Y = L⁻¹ Gwᵀ (r x nw), S = Yᵀ Y, λ = S⁻¹ (Gw zu − h), zs = zu − H⁻¹ Gwᵀ λ.
   for (int a = 0; a < nw; ++a) {
     const int h = ws[static_cast<std::size_t>(a)];
@@ -303,6 +307,63 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   solve_lower_transpose(Hm, tmp.head(r));
   zs.head(r) -= tmp.head(r);
   return Eqp::Ok;
+}
+
+// The working set pins z (r constraints in r dimensions): z solves Gw z = h directly and
+// λ solves Gwᵀ λ = −H (z − zu), by LU with partial pivoting of Gw in S. The range-space formulas
+// would go through S = Gw H⁻¹ Gwᵀ, whose condition is cond(Gw)² cond(H): a lower level pinned by
+// bounds that a higher level pressed against (their normals nearly dependent in the null space
+// it leaves, to ~damping²) then meets them only to ~1e-6.
+bool HqpSolver::Impl::solve_pinned(int r) noexcept {
+  auto M = S.topLeftCorner(r, r);
+  for (int a = 0; a < r; ++a) {
+    const int h = ws[static_cast<std::size_t>(a)];
+    M.row(a) = Gz.row(h).head(r);
+    zs[a] = (wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h]) - gv[h];
+  }
+  // P M = L U, L unit lower, U upper, both in M; perm[a] = the row of M now at a.
+  for (int a = 0; a < r; ++a) perm[static_cast<std::size_t>(a)] = a;
+  for (int c = 0; c < r; ++c) {
+    Eigen::Index piv;
+    const double big = M.col(c).tail(r - c).cwiseAbs().maxCoeff(&piv);
+    if (!(big > 0.0)) return false;
+    piv += c;
+    if (piv != c) {
+      M.row(c).swap(M.row(piv));
+      std::swap(perm[static_cast<std::size_t>(c)], perm[static_cast<std::size_t>(piv)]);
+    }
+    for (int i = c + 1; i < r; ++i) {
+      const double f = M(i, c) /= M(c, c);
+      if (f != 0.0) M.row(i).tail(r - c - 1) -= f * M.row(c).tail(r - c - 1);
+    }
+  }
+  // z: L U z = P h.
+  for (int a = 0; a < r; ++a) tmp[a] = zs[perm[static_cast<std::size_t>(a)]];
+  for (int i = 0; i < r; ++i)
+    for (int j = 0; j < i; ++j) tmp[i] -= M(i, j) * tmp[j];
+  for (int i = r - 1; i >= 0; --i) {
+    for (int j = i + 1; j < r; ++j) tmp[i] -= M(i, j) * tmp[j];
+    tmp[i] /= M(i, i);
+  }
+  zs.head(r) = tmp.head(r);
+  // −H (z − zu) = −L Lᵀ (z − zu), with the factor of solve_eqp in H.
+  const auto Hm = H.topLeftCorner(r, r);
+  tmpk.head(r) = zs.head(r) - zu.head(r);
+  for (int i = 0; i < r; ++i) tmp[i] = Hm.col(i).tail(r - i).dot(tmpk.segment(i, r - i));
+  for (int i = r - 1; i >= 0; --i) {
+    double v = 0.0;
+    for (int j = 0; j <= i; ++j) v += Hm(i, j) * tmp[j];
+    tmpk[i] = -v;
+  }
+  // λ: Mᵀ λ = Uᵀ Lᵀ P λ = tmpk.
+  for (int i = 0; i < r; ++i) {
+    for (int j = 0; j < i; ++j) tmpk[i] -= M(j, i) * tmpk[j];
+    tmpk[i] /= M(i, i);
+  }
+  for (int i = r - 1; i >= 0; --i)
+    for (int j = i + 1; j < r; ++j) tmpk[i] -= M(j, i) * tmpk[j];
+  for (int a = 0; a < r; ++a) lam[perm[static_cast<std::size_t>(a)]] = tmpk[a];
+  return true;
 }
 
 // Whether hard row h (in Z coordinates) lies in the span of the working set's rows, relative to

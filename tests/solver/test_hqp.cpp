@@ -227,6 +227,38 @@ TEST(Hqp, KktHoldsAtEveryLevelOnRandomProblems) {
   EXPECT_GT(active_rows, 200);
 }
 
+// One cycle and the next on a random problem: a cold solve, then a warm one after a small change;
+// "" or what failed (status, KKT conditions, q̇ bounds).
+std::string cold_and_warm_cycle(std::mt19937& rng) {
+  Case c = random_case(rng);
+  Problem& p = *c.problem;
+  HqpSolver solver(c.layout);
+  VectorXd qdot(c.layout.joints());
+  for (const char* cycle : {"cold: ", "warm: "}) {
+    const Status s = solver.solve(p, qdot);
+    if (!s.ok() && s.code != StatusCode::InfeasibleAtLevel) return cycle + std::string(s.reason);
+    if (std::string kkt = check_kkt(p, solver.report()); !kkt.empty()) return cycle + kkt;
+    for (int j = 0; j < qdot.size(); ++j)
+      if (qdot[j] < p.qdot_min[j] - 1e-9 || qdot[j] > p.qdot_max[j] + 1e-9)
+        return cycle + std::string("q̇ bound violated");
+    for (int k = 0; k < p.levels(); ++k) p.level(k).A *= 1.0 + 1e-3 * uniform(rng, -1.0, 1.0);
+    p.qdot_min.array() -= 1e-3 * uniform(rng, 0.0, 1.0);
+  }
+  return "";
+}
+
+// These seeds' problems include levels that cannot satisfy their inequality rows and press against
+// several q̇ bounds with large multipliers: the next level is then pinned by bounds whose normals
+// are nearly dependent (to ~damping²) in the null space it works in, and an equality-constrained
+// QP solved through the Schur complement met them only to ~1e-6.
+TEST(Hqp, KktHoldsWhenAConflictingLevelPinsTheNextOne) {
+  for (unsigned seed : {8u, 18u, 27u, 35u, 36u}) {
+    std::mt19937 rng(seed);
+    for (int trial = 0; trial < 3000; ++trial)
+      ASSERT_EQ(cold_and_warm_cycle(rng), "") << "seed " << seed << " trial " << trial;
+  }
+}
+
 // A level's optimum is not degraded by the levels below it: solving only levels 0..k gives the
 // same residual at every level <= k as solving all of them.
 TEST(Hqp, LowerLevelsDoNotDegradeHigherOnes) {
