@@ -2,6 +2,7 @@
 
 #include "dense.hpp"
 
+#include <algorithm>
 #include <memory>
 
 namespace itasc::solver {
@@ -49,6 +50,9 @@ Status check_problem(const ProblemLayout& layout, const Problem& problem,
         l.lower.size() != m || l.upper.size() != m)
       return {StatusCode::InvalidInput, k,
               "a level's A, ydot, weight, lower or upper was resized after setup"};
+    bool any_on = false;
+    for (int i = 0; i < m && !any_on; ++i) any_on = row_on(l, i);
+    if (!any_on) continue;  // switched-off rows may hold anything
     // One vectorised pass over the stored matrix (a non-finite entry makes the sum non-finite);
     // rows only if it fails (switched-off rows may hold anything, finite values may overflow).
     const bool a_finite = std::isfinite(l.A.sum());
@@ -87,6 +91,14 @@ void final_report(const Problem& problem, const Eigen::Ref<const Eigen::VectorXd
     const Level& l = problem.level(k);
     LevelReport& r = report.levels[static_cast<std::size_t>(k)];
     double s = 0.0;
+    bool any_on = false;
+    for (Eigen::Index i = 0; i < l.A.rows() && !any_on; ++i) any_on = row_on(l, static_cast<int>(i));
+    if (!any_on) {  // an idle level (e.g. joint-limit avoidance far from the limits)
+      r.residual.setZero();
+      std::fill(r.state.begin(), r.state.end(), RowState::Inactive);
+      r.residual_norm = 0.0;
+      continue;
+    }
     r.residual.noalias() = l.A * qdot;  // A q̇ first, one column-major product
     for (Eigen::Index i = 0; i < l.A.rows(); ++i) {
       const auto ii = static_cast<std::size_t>(i);
