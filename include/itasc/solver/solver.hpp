@@ -42,7 +42,9 @@ struct LevelReport {
   Eigen::VectorXd qdot;               // q̇ after this level (the input of the next one)
   // HQP, for KKT certificates: signed multipliers (> 0 upper, < 0 lower bound active) of the hard
   // constraints of this level: the q̇ bounds, and the inequality rows of higher levels that those
-  // levels satisfied (indexed by global row: the rows of all levels stacked in level order).
+  // levels did not leave violated beyond feasibility_tolerance, a bound the damping left slightly
+  // outside relaxed to the value reached (indexed by global row: the rows of all levels stacked
+  // in level order).
   Eigen::VectorXd bound_multiplier;
   Eigen::VectorXd row_multiplier;
 };
@@ -108,10 +110,12 @@ struct HqpOptions {
 };
 
 // Lexicographic cascade (Kanoun et al. 2011, Escande et al. 2014): level k is a strictly convex
-// QP over the null space of the rows fixed by the levels above it, with their satisfied
-// inequality rows and the q̇ bounds as hard constraints; solved by a primal active-set method
-// warm-started from the previous cycle. An inequality row a level cannot satisfy is relaxed to
-// its least violation and reported with InfeasibleAtLevel (q̇ is still the best effort).
+// QP over the null space of the rows fixed by the levels above it, with their inequality rows
+// (those not left violated beyond feasibility_tolerance; a bound the damping left slightly
+// outside relaxed to the value reached) and the q̇ bounds as hard constraints; solved by a
+// primal active-set method warm-started from the previous cycle. An inequality row a level
+// cannot satisfy is relaxed to its least violation and reported with InfeasibleAtLevel (q̇ is
+// still the best effort).
 class HqpSolver final : public Solver {
  public:
   static constexpr std::string_view kType = "itasc::HQPVelSolver";
