@@ -179,6 +179,16 @@ struct QrSvd {
   }
 };
 
+// A == a I (square), a the first entry.
+bool is_scaled_identity(const Eigen::MatrixXd& A) noexcept {
+  if (A.rows() != A.cols()) return false;
+  const double a = A(0, 0);
+  for (Eigen::Index j = 0; j < A.cols(); ++j)
+    for (Eigen::Index i = 0; i < A.rows(); ++i)
+      if (A(i, j) != (i == j ? a : 0.0)) return false;
+  return true;
+}
+
 }  // namespace
 
 struct WdlsSolver::Impl {
@@ -292,6 +302,34 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     for (int a = 0; a < m; ++a) s += ly[a] * ly[a] * ydc[a] * ydc[a];
     rep.residual_norm_before = std::sqrt(s);
 
+    // A joint-space level on every joint with one weight (a posture or joint-trajectory task,
+    // A = a I): B = b Z has orthonormal columns scaled by b = a ly / lq, so its SVD is known,
+    // σ = |b| (r times), and the level is q̇ += Z (b / (b² + λ²)) Zᵀ Ly ẏc exactly.
+    if (uniform_lq && uniform_ly && all_on && m == n && is_scaled_identity(l.A)) {
+      const double b = l.A(0, 0) * ly[0] / lq[0];
+      const double sigma_min = r < std::min(m, n) ? 0.0 : std::abs(b);
+      double lambda = 0.0;
+      if (sigma_min <= d / 2)
+        lambda = d / 2;
+      else if (sigma_min < d)
+        lambda = std::sqrt(sigma_min * (d - sigma_min));
+      rep.sigma_min = sigma_min;
+      rep.damping = lambda;
+      const double g = b / (b * b + lambda * lambda);
+      if (z_identity) {
+        for (int j = 0; j < n; ++j) delta[j] = g * ly[0] * ydc[j];
+      } else {
+        t.head(r).noalias() = Z.leftCols(r).transpose() * ydc.head(n);
+        t.head(r) *= g * ly[0];
+        delta.noalias() = Z.leftCols(r) * t.head(r);
+      }
+      qdot += delta / lq[0];
+      rep.qdot = qdot;
+      if (k == last_level) continue;
+      // A Z = a Z: every direction of Z is used unless |a| is below the threshold.
+      if (std::abs(l.A(0, 0)) > options.pinv_threshold) r = 0;
+      continue;
+    }
     // B = Ly A Z Rᵀ with Lq⁻¹ Z = Q R. Uniform Lq = c I: Q = Z, R = I / c. Z = I: Q = I, R = Lq⁻¹.
     auto Bm = B.topLeftCorner(m, r);
     enum class QKind { Z, Identity, Dense } qkind;

@@ -248,6 +248,52 @@ TEST(Wdls, MatchesReferenceForOtherBoundMax) {
   }
 }
 
+// A posture-like level (A = a I on every joint, one weight) has its own exact shortcut in the
+// solver; it must give the reference's numbers wherever it sits in the hierarchy, with and
+// without damping (|a| around 1/bound_max), and leave no freedom below it.
+TEST(Wdls, ScaledIdentityLevelMatchesReference) {
+  std::mt19937 rng(1107);
+  int shortcut_levels = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = uniform_int(rng, 1, 9);
+    const int nl = uniform_int(rng, 1, 4);
+    const int at = uniform_int(rng, 0, nl - 1);  // the level that is a I
+    ProblemLayout layout(n, nl);
+    std::vector<int> blocks;
+    for (int k = 0; k < nl; ++k)
+      blocks.push_back(layout.add_block("L" + std::to_string(k), k, k == at ? n : uniform_int(rng, 1, 5),
+                                        RowKind::Equality));
+    Problem p(layout);
+    if (uniform_int(rng, 0, 1)) p.joint_weight.setConstant(uniform(rng, 0.3, 3.0));
+    std::vector<RefLevel> ref(static_cast<std::size_t>(nl));
+    for (int k = 0; k < nl; ++k) {
+      const RowBlock& b = layout.block(blocks[static_cast<std::size_t>(k)]);
+      if (k == at) {
+        const double a = uniform_int(rng, 0, 2) == 0 ? uniform(rng, 0.05, 0.25) : uniform(rng, -2.0, 2.0);
+        p.A(blocks[static_cast<std::size_t>(k)]) = a * MatrixXd::Identity(n, n);
+        p.weight(blocks[static_cast<std::size_t>(k)]).setConstant(uniform(rng, 0.1, 2.0));
+      } else {
+        const int rank = uniform_int(rng, 0, 3) == 0 ? uniform_int(rng, 0, b.rows - 1) : b.rows;
+        p.A(blocks[static_cast<std::size_t>(k)]) = random_rows(rng, b.rows, n, rank);
+        for (int i = 0; i < b.rows; ++i) p.weight(blocks[static_cast<std::size_t>(k)])[i] = uniform(rng, 0.1, 3.0);
+      }
+      for (int i = 0; i < b.rows; ++i) p.ydot(blocks[static_cast<std::size_t>(k)])[i] = uniform(rng, -1.0, 1.0);
+      RefLevel& r = ref[static_cast<std::size_t>(k)];
+      r.A = p.A(blocks[static_cast<std::size_t>(k)]);
+      r.ydot = p.ydot(blocks[static_cast<std::size_t>(k)]);
+      r.weight = p.weight(blocks[static_cast<std::size_t>(k)]);
+    }
+    if (p.joint_weight.isConstant(p.joint_weight[0])) ++shortcut_levels;
+    WdlsSolver solver(layout);
+    VectorXd qdot(n);
+    ASSERT_TRUE(solver.solve(p, qdot).ok());
+    const VectorXd expected = reference_wdls(ref, p.joint_weight, 5.75);
+    ASSERT_LE((qdot - expected).lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, expected.norm()))
+        << "trial " << trial << "\nitasc " << qdot.transpose() << "\nref   " << expected.transpose();
+  }
+  EXPECT_GT(shortcut_levels, 100);  // uniform joint weights: the shortcut's condition
+}
+
 // A lower level never changes what a higher level achieves beyond the 1e-9 threshold of the
 // null-space projector (uniform joint weights: with others the formula's P is not Wq-orthogonal).
 TEST(Wdls, LowerLevelsDoNotChangeHigherOnes) {
