@@ -142,7 +142,9 @@ struct QrSvd {
       for (int i = k; i < r; ++i) {
         xs.setZero();
         xs[i] = 1.0;
-        dense::apply_q(T.topLeftCorner(r, k), tau.head(k), xs.data());
+        // A joint no row of this level moves (a zero row of Bᵀ, e.g. the other arm) stays zero
+        // in every reflector: Q e_i = e_i.
+        if (!T.row(i).head(k).isZero(0.0)) dense::apply_q(T.topLeftCorner(r, k), tau.head(k), xs.data());
         put(rn++, xs);
       }
       return rn;

@@ -248,6 +248,33 @@ TEST(Wdls, MatchesReferenceForOtherBoundMax) {
   }
 }
 
+// Joints that a level's rows do not move (zero columns: the other arm, the head) keep their unit
+// directions in the null space without the reflectors being applied; the result must not change.
+TEST(Wdls, JointsALevelDoesNotMoveMatchReference) {
+  std::mt19937 rng(4242);
+  int with_zero_columns = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    RandomCase c = random_equality_case(rng, trial % 2 == 0, false);
+    Problem& p = *c.problem;
+    const int n = p.joints();
+    if (n < 3 || p.levels() < 2) continue;
+    for (int j = 0; j < n; ++j) {
+      if (uniform_int(rng, 0, 2) != 0) continue;
+      for (int id = 0; id < static_cast<int>(c.layout.blocks().size()); ++id)
+        if (c.layout.block(id).level == 0) p.A(id).col(j).setZero();
+      c.ref[0].A.col(j).setZero();
+      ++with_zero_columns;
+    }
+    WdlsSolver solver(c.layout);
+    VectorXd qdot(n);
+    ASSERT_TRUE(solver.solve(p, qdot).ok());
+    const VectorXd ref = reference_wdls(c.ref, p.joint_weight, 5.75);
+    ASSERT_LE((qdot - ref).lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, ref.norm()))
+        << "trial " << trial << "\nitasc " << qdot.transpose() << "\nref   " << ref.transpose();
+  }
+  EXPECT_GT(with_zero_columns, 200);
+}
+
 // A posture-like level (A = a I on every joint, one weight) has its own exact shortcut in the
 // solver; it must give the reference's numbers wherever it sits in the hierarchy, with and
 // without damping (|a| around 1/bound_max), and leave no freedom below it.
