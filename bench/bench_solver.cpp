@@ -106,6 +106,17 @@ class OriginalWdls {
   std::vector<VectorXd> S_, tmp_;
 };
 
+// Solves the case's problems in turn, one per iteration.
+template <class S, class Case>
+void solve_in_turn(benchmark::State& state, const Case& c, S& solver) {
+  VectorXd qdot(c.layout.joints());
+  int i = 0;
+  for (auto _ : state) {
+    solver.solve(c.problems[static_cast<std::size_t>(i++ % kVariants)], qdot);
+    benchmark::DoNotOptimize(qdot.data());
+  }
+}
+
 // ---- PR2 drawer: 8 joints, the 6-D handle task at priority 1, the 8-joint posture at 2 ------
 struct Pr2Drawer {
   ProblemLayout layout{8, 2};
@@ -133,24 +144,14 @@ struct Pr2Drawer {
 void PR2Drawer_WDLS_itasc(benchmark::State& state) {
   Pr2Drawer c;
   WdlsSolver solver(c.layout);
-  VectorXd qdot(8);
-  int i = 0;
-  for (auto _ : state) {
-    solver.solve(c.problems[static_cast<std::size_t>(i++ % kVariants)], qdot);
-    benchmark::DoNotOptimize(qdot.data());
-  }
+  solve_in_turn(state, c, solver);
   // Whether the case is in the damped region (σ_min < 1 / bound_max) or not.
   state.counters["sigma_min"] = solver.report().levels[0].sigma_min;
 }
 void PR2Drawer_WDLS_baseline(benchmark::State& state) {
   Pr2Drawer c;
   OriginalWdls solver(c.layout);
-  VectorXd qdot(8);
-  int i = 0;
-  for (auto _ : state) {
-    solver.solve(c.problems[static_cast<std::size_t>(i++ % kVariants)], qdot);
-    benchmark::DoNotOptimize(qdot.data());
-  }
+  solve_in_turn(state, c, solver);
 }
 BENCHMARK(PR2Drawer_WDLS_itasc)->Name("PR2Drawer/WDLS/itasc");
 BENCHMARK(PR2Drawer_WDLS_baseline)->Name("PR2Drawer/WDLS/baseline");
@@ -191,22 +192,12 @@ struct Arm7 {
 void Arm7_HQP_itasc(benchmark::State& state) {
   Arm7 c;
   HqpSolver solver(c.layout);
-  VectorXd qdot(7);
-  int i = 0;
-  for (auto _ : state) {
-    solver.solve(c.problems[static_cast<std::size_t>(i++ % kVariants)], qdot);
-    benchmark::DoNotOptimize(qdot.data());
-  }
+  solve_in_turn(state, c, solver);
 }
 void Arm7_HQP_baseline(benchmark::State& state) {
   Arm7 c;
   WdlsSolver solver(c.layout);
-  VectorXd qdot(7);
-  int i = 0;
-  for (auto _ : state) {
-    solver.solve(c.problems[static_cast<std::size_t>(i++ % kVariants)], qdot);
-    benchmark::DoNotOptimize(qdot.data());
-  }
+  solve_in_turn(state, c, solver);
 }
 BENCHMARK(Arm7_HQP_itasc)->Name("Arm7/HQP/itasc");
 BENCHMARK(Arm7_HQP_baseline)->Name("Arm7/HQP/baseline");

@@ -50,9 +50,7 @@ Status check_problem(const ProblemLayout& layout, const Problem& problem,
         l.lower.size() != m || l.upper.size() != m)
       return {StatusCode::InvalidInput, k,
               "a level's A, ydot, weight, lower or upper was resized after setup"};
-    bool any_on = false;
-    for (int i = 0; i < m && !any_on; ++i) any_on = row_on(l, i);
-    if (!any_on) continue;  // switched-off rows may hold anything
+    if (!any_row_on(l)) continue;  // switched-off rows may hold anything
     // One vectorised pass over the stored matrix (a non-finite entry makes the sum non-finite);
     // rows only if it fails (switched-off rows may hold anything, finite values may overflow).
     const bool a_finite = std::isfinite(l.A.sum());
@@ -91,9 +89,7 @@ void final_report(const Problem& problem, const Eigen::Ref<const Eigen::VectorXd
     const Level& l = problem.level(k);
     LevelReport& r = report.levels[static_cast<std::size_t>(k)];
     double s = 0.0;
-    bool any_on = false;
-    for (Eigen::Index i = 0; i < l.A.rows() && !any_on; ++i) any_on = row_on(l, static_cast<int>(i));
-    if (!any_on) {  // an idle level (e.g. joint-limit avoidance far from the limits)
+    if (!any_row_on(l)) {  // an idle level (e.g. joint-limit avoidance far from the limits)
       r.residual.setZero();
       std::fill(r.state.begin(), r.state.end(), RowState::Inactive);
       r.residual_norm = 0.0;

@@ -11,6 +11,12 @@ namespace itasc::solver::detail {
 inline bool row_on(const Level& l, int i) noexcept {
   return l.active[static_cast<std::size_t>(i)] != 0;
 }
+// Whether any row of the level is switched on.
+inline bool any_row_on(const Level& l) noexcept {
+  for (const auto a : l.active)
+    if (a != 0) return true;
+  return false;
+}
 inline bool is_ineq(const Level& l, int i) noexcept {
   return l.kind[static_cast<std::size_t>(i)] == RowKind::Inequality;
 }

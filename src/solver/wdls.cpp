@@ -181,6 +181,13 @@ struct QrSvd {
   }
 };
 
+// The damping rule of DESIGN.md section 6: λ from σ_min and d = 1 / bound_max.
+double damping(double sigma_min, double d) noexcept {
+  if (sigma_min <= d / 2) return d / 2;
+  if (sigma_min < d) return std::sqrt(sigma_min * (d - sigma_min));
+  return 0.0;
+}
+
 // A == a I (square), a the first entry.
 bool is_scaled_identity(const Eigen::MatrixXd& A) noexcept {
   if (A.rows() != A.cols()) return false;
@@ -250,11 +257,8 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
   int r = n;            // columns of Z
   bool z_identity = true;
   int last_level = -1;  // the last level with rows: no null space to compute after it
-  for (int k = 0; k < levels; ++k) {
-    const Level& l = problem.level(k);
-    for (int i = 0; i < static_cast<int>(l.A.rows()); ++i)
-      if (detail::row_on(l, i)) last_level = k;
-  }
+  for (int k = 0; k < levels; ++k)
+    if (detail::any_row_on(problem.level(k))) last_level = k;
 
   for (int k = 0; k < levels; ++k) {
     const Level& l = problem.level(k);
@@ -270,21 +274,8 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
       rep.qdot = qdot;
       continue;
     }
-    // ẏc = ẏ − A q̇, Ly, and A Z for the active rows (whole-matrix products when all are on).
+    // ẏc = ẏ − A q̇ and Ly for the active rows (whole-matrix products when all are on).
     const bool all_on = m == static_cast<int>(l.A.rows());
-    if (all_on && z_identity) {
-      AZ.topRows(m) = l.A;
-    } else if (all_on) {
-      AZ.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
-    } else {
-      for (int a = 0; a < m; ++a) {
-        const int i = rows[static_cast<std::size_t>(a)];
-        if (z_identity)
-          AZ.row(a) = l.A.row(i);
-        else
-          AZ.row(a).head(r).noalias() = l.A.row(i) * Z.leftCols(r);
-      }
-    }
     if (z_identity) {  // no level has moved q̇ yet: it is still 0
       for (int a = 0; a < m; ++a) ydc[a] = l.ydot[rows[static_cast<std::size_t>(a)]];
     } else if (all_on) {
@@ -310,11 +301,7 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     if (uniform_lq && uniform_ly && all_on && m == n && is_scaled_identity(l.A)) {
       const double b = l.A(0, 0) * ly[0] / lq[0];
       const double sigma_min = r < std::min(m, n) ? 0.0 : std::abs(b);
-      double lambda = 0.0;
-      if (sigma_min <= d / 2)
-        lambda = d / 2;
-      else if (sigma_min < d)
-        lambda = std::sqrt(sigma_min * (d - sigma_min));
+      const double lambda = damping(sigma_min, d);
       rep.sigma_min = sigma_min;
       rep.damping = lambda;
       const double g = b / (b * b + lambda * lambda);
@@ -331,6 +318,20 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
       // A Z = a Z: every direction of Z is used unless |a| is below the threshold.
       if (std::abs(l.A(0, 0)) > options.pinv_threshold) r = 0;
       continue;
+    }
+    // A Z for the active rows.
+    if (all_on && z_identity) {
+      AZ.topRows(m) = l.A;
+    } else if (all_on) {
+      AZ.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
+    } else {
+      for (int a = 0; a < m; ++a) {
+        const int i = rows[static_cast<std::size_t>(a)];
+        if (z_identity)
+          AZ.row(a) = l.A.row(i);
+        else
+          AZ.row(a).head(r).noalias() = l.A.row(i) * Z.leftCols(r);
+      }
     }
     // B = Ly A Z Rᵀ with Lq⁻¹ Z = Q R. Uniform Lq = c I: Q = Z, R = I / c. Z = I: Q = I, R = Lq⁻¹.
     auto Bm = B.topLeftCorner(m, r);
@@ -377,10 +378,7 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
       sigma_min = svd.sv[0];
       for (int c = 1; c < p; ++c) sigma_min = std::min(sigma_min, svd.sv[c]);
     }
-    if (sigma_min <= d / 2)
-      lambda = d / 2;
-    else if (sigma_min < d)
-      lambda = std::sqrt(sigma_min * (d - sigma_min));
+    lambda = damping(sigma_min, d);
     bool full_rank = true;
     for (int j = 0; j < p; ++j) full_rank = full_rank && svd.sv[j] * scale > thr;
     // q̇ += Lq⁻¹ Q Vb diag(σ / (σ² + λ²)) Ubᵀ Ly ẏc.
