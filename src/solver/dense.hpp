@@ -307,6 +307,259 @@ inline void solve_lower_transpose(const MatRef& L, VecRef x) noexcept {
   }
 }
 
+namespace detail {
+// The largest eigenvalue θ of the symmetric positive semidefinite k x k matrix K (packed,
+// column-major), certified to a relative `tol`: by Gershgorin's discs (θ ∈ [max K_ii,
+// max K_ii + ρ_i], tight when K is nearly diagonal), else, if max_iter > 0, by power iteration
+// with the Kato-Temple bound, the gap to the second eigenvalue bounded through
+// θ₂ <= trace K − θ: a unit x with Rayleigh quotient ρ and residual η brackets
+// θ ∈ [ρ, ρ + η² / (2ρ − trace K)] once 2ρ > trace K. False when neither closes (the two largest
+// eigenvalues nearly equal). x, y: scratch of k entries.
+template <int kN>
+bool largest_eigenvalue(const double* __restrict K, int k_rt, double tol, int max_iter,
+                        double* __restrict x, double* __restrict y, double& theta,
+                        int& iterations) noexcept {
+  const int k = kN > 0 ? kN : k_rt;
+  iterations = 0;
+  int best = 0;
+  double trace = 0.0, top = 0.0;
+  for (int i = 0; i < k; ++i) {
+    const double* col = K + i * k;  // symmetric: column i is row i
+    double off = 0.0;
+    for (int j = 0; j < k; ++j) off += std::abs(col[j]);
+    off -= std::abs(col[i]);
+    trace += col[i];
+    top = std::max(top, col[i] + off);
+    if (col[i] > K[best * k + best]) best = i;
+  }
+  const double lo = K[best * k + best];
+  if (!(lo > 0.0)) return false;
+  if (top - lo <= tol * lo) {
+    theta = lo;
+    return true;
+  }
+  if (max_iter <= 0) return false;
+  const double* start = K + best * k;  // K e_best: the first power step
+  double nx = 0.0;
+  for (int i = 0; i < k; ++i) nx += start[i] * start[i];
+  nx = 1.0 / std::sqrt(nx);
+  for (int i = 0; i < k; ++i) x[i] = start[i] * nx;
+  for (int it = 1; it <= max_iter; ++it) {
+    iterations = it;
+    for (int i = 0; i < k; ++i) y[i] = K[i] * x[0];
+    for (int j = 1; j < k; ++j)
+      for (int i = 0; i < k; ++i) y[i] += K[j * k + i] * x[j];
+    double rho = 0.0, ny = 0.0;
+    for (int i = 0; i < k; ++i) rho += x[i] * y[i], ny += y[i] * y[i];
+    const double gap = 2.0 * rho - trace;
+    if (gap > 1e-8 * trace) {
+      double eta2 = 0.0;
+      for (int i = 0; i < k; ++i) eta2 += (y[i] - rho * x[i]) * (y[i] - rho * x[i]);
+      if (eta2 <= tol * rho * gap) {
+        theta = rho;
+        return true;
+      }
+    }
+    ny = 1.0 / std::sqrt(ny);
+    for (int i = 0; i < k; ++i) x[i] = y[i] * ny;
+  }
+  return false;
+}
+
+template <int kN>
+bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt, double floor,
+                          double* __restrict work, double& sigma, int& iterations) noexcept {
+  const int k = kN > 0 ? kN : k_rt;
+  iterations = 0;
+  for (int i = 0; i < k; ++i)
+    if (!(std::abs(R[i * ldr + i]) > floor)) return false;
+  double* Rinv = work;       // R⁻¹, upper, packed
+  double* K = work + k * k;  // R⁻¹ R⁻ᵀ
+  double* x = work + 2 * k * k;
+  double* y = x + k;
+  double* dinv = y;  // 1 / r_ii: multiplications on the dependent path, not divisions
+  for (int i = 0; i < k; ++i) dinv[i] = 1.0 / R[i * ldr + i];
+  for (int j = 0; j < k; ++j) {
+    double* cj = Rinv + j * k;
+    for (int i = j + 1; i < k; ++i) cj[i] = 0.0;
+    cj[j] = dinv[j];
+    for (int i = j - 1; i >= 0; --i) {
+      double v = 0.0;
+      for (int p = i + 1; p <= j; ++p) v += R[p * ldr + i] * cj[p];
+      cj[i] = -v * dinv[i];
+    }
+  }
+  // Column j of K = Σ_{p >= j} (column p of R⁻¹) R⁻¹_jp: contiguous, unit-stride updates.
+  for (int j = 0; j < k; ++j) {
+    double* kj = K + j * k;
+    for (int i = 0; i < k; ++i) kj[i] = 0.0;
+    for (int p = j; p < k; ++p) {
+      const double* cp = Rinv + p * k;
+      const double f = cp[j];
+      for (int i = 0; i <= p; ++i) kj[i] += cp[i] * f;
+    }
+  }
+  double theta = 0.0;
+  if (largest_eigenvalue<kN>(K, k, 1e-14, 0, x, y, theta, iterations)) {
+    sigma = 1.0 / std::sqrt(theta);
+    return true;
+  }
+  // Power iteration on (K / trace K)⁴: eigenvalues (θᵢ / trace)⁴ <= 1, so the ratios that
+  // set its pace are raised to the fourth power and nothing overflows.
+  double tr = 0.0;
+  for (int i = 0; i < k; ++i) tr += K[i * k + i];
+  const double c = 1.0 / tr;
+  for (int i = 0; i < k * k; ++i) K[i] *= c;
+  double* A = K;
+  double* B = Rinv;
+  for (int sq = 0; sq < 2; ++sq) {
+    for (int j = 0; j < k; ++j)
+      for (int i = j; i < k; ++i) {
+        double v = 0.0;
+        for (int p = 0; p < k; ++p) v += A[i * k + p] * A[j * k + p];
+        B[j * k + i] = B[i * k + j] = v;
+      }
+    std::swap(A, B);
+  }
+  if (!largest_eigenvalue<kN>(A, k, 1e-14, 12, x, y, theta, iterations)) return false;
+  sigma = 1.0 / std::sqrt(tr * std::sqrt(std::sqrt(theta)));
+  return true;
+}
+}  // namespace detail
+
+// Doubles of scratch triangular_sigma_min() needs for a k x k factor.
+constexpr Eigen::Index triangular_sigma_min_work(Eigen::Index k) { return 2 * k * k + 2 * k; }
+
+// The smallest singular value of the k x k upper triangle of R (leading dimension ldr) without
+// an SVD: σ_min² = 1 / θ, θ the largest eigenvalue of K = R⁻¹ R⁻ᵀ, certified to 1e-14 relative
+// (see detail::largest_eigenvalue). False when a pivot is at or below `floor` (σ_min <= min |r_ii|
+// is then too) or the bound does not close (the two smallest singular values nearly equal and
+// K not nearly diagonal): an SVD must decide those.
+inline bool triangular_sigma_min(const double* R, Eigen::Index ldr, int k, double floor,
+                                 double* work, double& sigma, int& iterations) noexcept {
+  switch (k) {
+    case 1: return detail::triangular_sigma_min<1>(R, ldr, k, floor, work, sigma, iterations);
+    case 2: return detail::triangular_sigma_min<2>(R, ldr, k, floor, work, sigma, iterations);
+    case 3: return detail::triangular_sigma_min<3>(R, ldr, k, floor, work, sigma, iterations);
+    case 4: return detail::triangular_sigma_min<4>(R, ldr, k, floor, work, sigma, iterations);
+    case 5: return detail::triangular_sigma_min<5>(R, ldr, k, floor, work, sigma, iterations);
+    case 6: return detail::triangular_sigma_min<6>(R, ldr, k, floor, work, sigma, iterations);
+    case 7: return detail::triangular_sigma_min<7>(R, ldr, k, floor, work, sigma, iterations);
+    case 8: return detail::triangular_sigma_min<8>(R, ldr, k, floor, work, sigma, iterations);
+    default: return detail::triangular_sigma_min<0>(R, ldr, k, floor, work, sigma, iterations);
+  }
+}
+
+namespace detail {
+template <int kN, bool trans>
+bool tikhonov_csne(const double* __restrict R, Eigen::Index ldr, int k_rt, double lambda,
+                   const double* __restrict b, double* __restrict x,
+                   double* __restrict work) noexcept {
+  const int k = kN > 0 ? kN : k_rt;
+  double* G = work;          // N = MᵀM + λ²I, then its Cholesky factor (lower), packed
+  double* dinv = work + k * k;
+  double* y = dinv + k;
+  double* s = y + k;
+  const double l2 = lambda * lambda;
+  auto r = [&](int i, int j) { return R[j * ldr + i]; };
+  // M = Rᵀ (trans) or R; (MᵀM)_ij = Σ_p M_pi M_pj over the rows where both are nonzero.
+  for (int j = 0; j < k; ++j)
+    for (int i = j; i < k; ++i) {
+      double v = 0.0;
+      if constexpr (trans)
+        for (int p = i; p < k; ++p) v += r(i, p) * r(j, p);
+      else
+        for (int p = 0; p <= j; ++p) v += r(p, i) * r(p, j);
+      G[j * k + i] = v + (i == j ? l2 : 0.0);
+    }
+  for (int j = 0; j < k; ++j) {
+    double dj = G[j * k + j];
+    for (int p = 0; p < j; ++p) dj -= G[p * k + j] * G[p * k + j];
+    if (!(dj > 0.0)) return false;
+    dj = std::sqrt(dj);
+    G[j * k + j] = dj;
+    dinv[j] = 1.0 / dj;
+    for (int i = j + 1; i < k; ++i) {
+      double v = G[j * k + i];
+      for (int p = 0; p < j; ++p) v -= G[p * k + i] * G[p * k + j];
+      G[j * k + i] = v * dinv[j];
+    }
+  }
+  // z <- N⁻¹ z with N = G Gᵀ.
+  auto solve = [&](double* z) {
+    for (int i = 0; i < k; ++i) {
+      double v = z[i];
+      for (int p = 0; p < i; ++p) v -= G[p * k + i] * z[p];
+      z[i] = v * dinv[i];
+    }
+    for (int i = k - 1; i >= 0; --i) {
+      double v = z[i];
+      for (int p = i + 1; p < k; ++p) v -= G[i * k + p] * z[p];
+      z[i] = v * dinv[i];
+    }
+  };
+  // out = Mᵀ v.
+  auto mt = [&](const double* v, double* out) {
+    for (int i = 0; i < k; ++i) {
+      double a = 0.0;
+      if constexpr (trans)
+        for (int p = i; p < k; ++p) a += r(i, p) * v[p];
+      else
+        for (int p = 0; p <= i; ++p) a += r(p, i) * v[p];
+      out[i] = a;
+    }
+  };
+  mt(b, x);
+  solve(x);
+  // One correction from the least-squares residual s = b − M x itself (corrected semi-normal
+  // equations): y = Mᵀ s − λ² x, x += N⁻¹ y.
+  for (int i = 0; i < k; ++i) {
+    double a = b[i];
+    if constexpr (trans)
+      for (int p = 0; p <= i; ++p) a -= r(p, i) * x[p];
+    else
+      for (int p = i; p < k; ++p) a -= r(i, p) * x[p];
+    s[i] = a;
+  }
+  mt(s, y);
+  for (int i = 0; i < k; ++i) y[i] -= l2 * x[i];
+  solve(y);
+  for (int i = 0; i < k; ++i) x[i] += y[i];
+  return true;
+}
+}  // namespace detail
+
+// Doubles of scratch tikhonov_csne() needs for a k x k factor.
+constexpr Eigen::Index tikhonov_csne_work(Eigen::Index k) { return k * k + 3 * k; }
+
+// x = argmin ‖M x − b‖² + λ² ‖x‖² for M = R or Rᵀ (`trans`), R the k x k upper triangle of R
+// (leading dimension ldr), by the corrected semi-normal equations (Björck): Cholesky of
+// N = MᵀM + λ²I and one correction step from the residual of the least-squares problem itself,
+// which gives the accuracy of an orthogonal method while ε cond(N) << 1 (the caller checks) at
+// a fraction of the dependent square roots and divisions of Givens rotations. False if N is
+// not numerically positive definite.
+inline bool tikhonov_csne(const double* R, Eigen::Index ldr, int k, bool trans, double lambda,
+                          const double* b, double* x, double* work) noexcept {
+#define ITASC_CSNE_CASE(N)                                                                 \
+  case N:                                                                                  \
+    return trans ? detail::tikhonov_csne<N, true>(R, ldr, k, lambda, b, x, work)           \
+                 : detail::tikhonov_csne<N, false>(R, ldr, k, lambda, b, x, work);
+  switch (k) {
+    ITASC_CSNE_CASE(1)
+    ITASC_CSNE_CASE(2)
+    ITASC_CSNE_CASE(3)
+    ITASC_CSNE_CASE(4)
+    ITASC_CSNE_CASE(5)
+    ITASC_CSNE_CASE(6)
+    ITASC_CSNE_CASE(7)
+    ITASC_CSNE_CASE(8)
+    default:
+      return trans ? detail::tikhonov_csne<0, true>(R, ldr, k, lambda, b, x, work)
+                   : detail::tikhonov_csne<0, false>(R, ldr, k, lambda, b, x, work);
+  }
+#undef ITASC_CSNE_CASE
+}
+
 // Householder QR with column pivoting of T (r x c), in place, for the null space of Tᵀ:
 // on return the first `rank` columns of Q span range(T); Q is applied to Z (n x r) from the
 // right so that Z's columns rank..r-1 span Z·null(Tᵀ). Returns the rank (diagonal of R above

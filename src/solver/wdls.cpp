@@ -27,7 +27,7 @@ namespace {
 // not the last one needs accurate null directions, from a second, accumulating run.
 struct QrSvd {
   Eigen::MatrixXd T, T2, F, W;
-  Eigen::VectorXd tau, tau2, sv, x, tc;
+  Eigen::VectorXd tau, tau2, sv, x, tc, work;
   std::vector<int> perm, perm2;
   int m = 0, r = 0, k = 0;
   bool wide = true;
@@ -41,6 +41,7 @@ struct QrSvd {
     perm2.resize(static_cast<std::size_t>(s));
     F.resize(s + 1, s);
     W.resize(s, s);
+    work.resize(dense::triangular_sigma_min_work(s));
     tau.resize(s);
     sv.resize(s);
     x.resize(s);
@@ -101,6 +102,71 @@ struct QrSvd {
     frob = Fm.topRows(k).norm();
     for (int j = 0; j < k; ++j) sv[j] = Fm.col(j).head(k).norm();
     return sweeps;
+  }
+
+  // B's smallest singular value from the k x k factor R of qr() alone, without sweeps:
+  // σ_min(R)² = 1 / θ, θ the largest eigenvalue of K = R⁻¹ R⁻ᵀ, certified to 1e-14. False when
+  // a pivot of R is at or below `floor` (σ_min is then too) or the bound does not close (the
+  // two smallest singular values nearly equal and not isolated): the sweeps decide those.
+  bool certified_sigma_min(double floor, double& sigma, int& iterations) noexcept {
+    return dense::triangular_sigma_min(T.data(), T.outerStride(), k, floor, work.data(), sigma,
+                                       iterations);
+  }
+
+  // t (r entries) = the damped pseudo-inverse of B applied to y, from qr()'s factor alone:
+  // the same Tikhonov solution V diag(σ / (σ² + λ²)) Uᵀ y as damped_solve(), as the least
+  // squares problem it is (wide, B = Π Rᵀ Qᵀ: t = Q u, u = argmin ‖Rᵀ u − Πᵀ y‖² + λ²‖u‖²;
+  // tall, B = Q R Πᵀ: t = Π v, v = argmin ‖R v − Qᵀ y‖² + λ²‖v‖²). Full rank only; sigma is
+  // R's smallest singular value. Undamped: a triangular solve. Damped: the corrected
+  // semi-normal equations, accurate while N = RᵀR + λ²I is well conditioned, which the damping
+  // zone ensures unless R is badly scaled (σ_min² + λ² >= d² / 4 there); false otherwise.
+  bool factor_solve(const double* y, double lambda, double sigma,
+                    Eigen::Ref<Eigen::VectorXd> t) noexcept {
+    auto Tm = T.topLeftCorner(rows(), k);
+    auto b = tc.head(k);
+    if (lambda > 0.0) {
+      double f2 = 0.0;
+      for (int j = 0; j < k; ++j)
+        for (int i = 0; i <= j; ++i) f2 += Tm(i, j) * Tm(i, j);
+      if (!(f2 + lambda * lambda <= 1e6 * (sigma * sigma + lambda * lambda))) return false;
+    }
+    if (wide) {
+      auto w = x.head(k);
+      for (int i = 0; i < k; ++i) w[i] = y[perm[static_cast<std::size_t>(i)]];
+      if (lambda > 0.0) {
+        if (!dense::tikhonov_csne(T.data(), T.outerStride(), k, true, lambda, w.data(), b.data(),
+                                  work.data()))
+          return false;
+      } else {
+        for (int i = 0; i < k; ++i) {  // Rᵀ u = w
+          double v = w[i];
+          for (int p = 0; p < i; ++p) v -= Tm(p, i) * b[p];
+          b[i] = v / Tm(i, i);
+        }
+      }
+      auto xs = x.head(r);
+      xs.head(k) = b;
+      xs.tail(r - k).setZero();
+      dense::apply_q(Tm, tau.head(k), xs.data());
+      t.head(r) = xs;
+    } else {
+      auto xs = x.head(m);
+      for (int i = 0; i < m; ++i) xs[i] = y[i];
+      dense::apply_qt(Tm, tau.head(k), xs.data());
+      if (lambda > 0.0) {
+        if (!dense::tikhonov_csne(T.data(), T.outerStride(), k, false, lambda, xs.data(),
+                                  b.data(), work.data()))
+          return false;
+      } else {
+        for (int i = k - 1; i >= 0; --i) {  // R v = Qᵀ y
+          double v = xs[i];
+          for (int p = i + 1; p < k; ++p) v -= Tm(i, p) * b[p];
+          b[i] = v / Tm(i, i);
+        }
+      }
+      for (int i = 0; i < k; ++i) t[perm[static_cast<std::size_t>(i)]] = b[i];
+    }
+    return true;
   }
 
   // t (r entries) = V diag(σ / (σ² + λ²)) Uᵀ y: the damped pseudo-inverse of B applied to the y
@@ -365,24 +431,40 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     const double scale = b_is_az ? lq[0] / ly[0] : 1.0;
     const double thr = options.pinv_threshold;
     double sigma_min = 0.0, lambda = 0.0;
-    const int sweeps = svd.compute(Bm, ydc.data());
-    if (sweeps < 0) {
-      rep.qdot = qdot;
-      return {StatusCode::Singular, k, "the SVD of Ly A P Lq⁻¹ did not converge"};
-    }
-    report.iterations += sweeps;
+    bool full_rank = true;
     // The reference SVD is of the m x n matrix: min(m, n) singular values, of which the ones
     // beyond min(m, r) are exactly zero here.
-    const int p = svd.k;
-    if (p >= std::min(m, n)) {
-      sigma_min = svd.sv[0];
-      for (int c = 1; c < p; ++c) sigma_min = std::min(sigma_min, svd.sv[c]);
+    const int p = std::min(m, r);
+    const bool all_sv = p >= std::min(m, n);
+    svd.qr(Bm);
+    double sk = 0.0;
+    int power = 0;
+    bool solved = false;
+    if (svd.certified_sigma_min(thr / scale, sk, power) && sk * scale > thr) {
+      // A full-rank level whose σ_min the factor certifies (the common case away from exact
+      // singularities): no sweeps, the damped solve on the factor.
+      sigma_min = all_sv ? sk : 0.0;
+      lambda = damping(sigma_min, d);
+      solved = svd.factor_solve(ydc.data(), lambda, sk, t);
     }
-    lambda = damping(sigma_min, d);
-    bool full_rank = true;
-    for (int j = 0; j < p; ++j) full_rank = full_rank && svd.sv[j] * scale > thr;
-    // q̇ += Lq⁻¹ Q Vb diag(σ / (σ² + λ²)) Ubᵀ Ly ẏc.
-    svd.damped_solve(lambda, t);
+    if (!solved) {
+      sigma_min = 0.0;
+      full_rank = true;
+      const int sweeps = svd.sweeps(ydc.data());
+      if (sweeps < 0) {
+        rep.qdot = qdot;
+        return {StatusCode::Singular, k, "the SVD of Ly A P Lq⁻¹ did not converge"};
+      }
+      report.iterations += sweeps;
+      if (all_sv) {
+        sigma_min = svd.sv[0];
+        for (int c = 1; c < p; ++c) sigma_min = std::min(sigma_min, svd.sv[c]);
+      }
+      lambda = damping(sigma_min, d);
+      for (int j = 0; j < p; ++j) full_rank = full_rank && svd.sv[j] * scale > thr;
+      // q̇ += Lq⁻¹ Q Vb diag(σ / (σ² + λ²)) Ubᵀ Ly ẏc.
+      svd.damped_solve(lambda, t);
+    }
     rep.sigma_min = sigma_min;
     rep.damping = lambda;
     switch (qkind) {

@@ -2,6 +2,7 @@
 // here from DESIGN.md section 6 with dynamic-size Eigen and JacobiSVD.
 #include <gtest/gtest.h>
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <cmath>
 #include <limits>
@@ -319,6 +320,56 @@ TEST(Wdls, ScaledIdentityLevelMatchesReference) {
         << "trial " << trial << "\nitasc " << qdot.transpose() << "\nref   " << expected.transpose();
   }
   EXPECT_GT(shortcut_levels, 100);  // uniform joint weights: the shortcut's condition
+}
+
+// Levels with chosen singular values around the damping zone (d/2 < σ_min < d, where λ depends
+// on σ_min), wide and tall, well separated or with the two smallest nearly equal: a full-rank
+// level whose σ_min its triangular factor certifies is solved without Jacobi sweeps (the report
+// counts none), the others with them; both must give the reference's numbers and σ_min.
+TEST(Wdls, DampingZoneLevelsMatchReferenceWithAndWithoutSweeps) {
+  std::mt19937 rng(5750);
+  const double d = 1.0 / 5.75;
+  int without_sweeps = 0, with_sweeps = 0, tall = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const int n = uniform_int(rng, 2, 10);
+    const int m = uniform_int(rng, 1, trial % 4 == 0 ? n + 3 : n);
+    const int p = std::min(m, n);
+    VectorXd sv(p);
+    for (int i = 0; i < p; ++i) sv[i] = uniform(rng, 0.3, 4.0);
+    sv[p - 1] = uniform(rng, 0.3 * d, 1.3 * d);
+    if (p > 1 && uniform_int(rng, 0, 3) == 0) sv[p - 2] = sv[p - 1] * (1.0 + 1e-6 * uniform(rng, 0.0, 1.0));
+    auto orthogonal = [&](int s) {
+      MatrixXd G(s, s);
+      for (int j = 0; j < s; ++j)
+        for (int i = 0; i < s; ++i) G(i, j) = uniform(rng, -1.0, 1.0);
+      return MatrixXd(Eigen::HouseholderQR<MatrixXd>(G).householderQ());
+    };
+    const MatrixXd U = orthogonal(m), V = orthogonal(n);
+    ProblemLayout layout(n, 2);
+    const int task = layout.add_block("task", 0, m, RowKind::Equality);
+    const int post = layout.add_block("posture", 1, n, RowKind::Equality);
+    Problem pr(layout);
+    pr.A(task) = U.leftCols(p) * sv.asDiagonal() * V.leftCols(p).transpose();
+    for (int i = 0; i < m; ++i) pr.ydot(task)[i] = uniform(rng, -1.0, 1.0);
+    pr.A(post).setIdentity();
+    for (int i = 0; i < n; ++i) pr.ydot(post)[i] = uniform(rng, -1.0, 1.0);
+    pr.weight(post).setConstant(0.1);
+    std::vector<RefLevel> ref{{pr.A(task), pr.ydot(task), pr.weight(task)},
+                              {pr.A(post), pr.ydot(post), pr.weight(post)}};
+    WdlsSolver solver(layout);
+    VectorXd qdot(n);
+    ASSERT_TRUE(solver.solve(pr, qdot).ok());
+    const VectorXd expected = reference_wdls(ref, pr.joint_weight, 5.75);
+    ASSERT_LE((qdot - expected).lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, expected.norm()))
+        << "trial " << trial << " m " << m << " n " << n << " sv " << sv.transpose();
+    const LevelReport& l0 = solver.report().levels[0];
+    EXPECT_NEAR(l0.sigma_min, m <= n ? sv[p - 1] : sv.minCoeff(), 1e-13) << "trial " << trial;
+    (solver.report().iterations == 0 ? without_sweeps : with_sweeps)++;
+    if (m > n) ++tall;
+  }
+  EXPECT_GT(without_sweeps, 300);
+  EXPECT_GT(with_sweeps, 50);
+  EXPECT_GT(tall, 50);
 }
 
 // A lower level never changes what a higher level achieves beyond the 1e-9 threshold of the
