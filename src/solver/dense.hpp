@@ -317,7 +317,7 @@ namespace detail {
 // eigenvalues nearly equal). x, y: scratch of k entries.
 template <int kN>
 bool largest_eigenvalue(const double* __restrict K, int k_rt, double tol, int max_iter,
-                        double* __restrict x, double* __restrict y, double& theta,
+                        double* x, double* y, double& theta,
                         int& iterations) noexcept {
   const int k = kN > 0 ? kN : k_rt;
   iterations = 0;
@@ -339,29 +339,28 @@ bool largest_eigenvalue(const double* __restrict K, int k_rt, double tol, int ma
     return true;
   }
   if (max_iter <= 0) return false;
+  // Unnormalised iterates (the caller keeps K's eigenvalues <= 1 and the iterations few, so
+  // nothing under- or overflows): the Rayleigh quotient and residual divide by xᵀx instead.
   const double* start = K + best * k;  // K e_best: the first power step
-  double nx = 0.0;
-  for (int i = 0; i < k; ++i) nx += start[i] * start[i];
-  nx = 1.0 / std::sqrt(nx);
-  for (int i = 0; i < k; ++i) x[i] = start[i] * nx;
+  for (int i = 0; i < k; ++i) x[i] = start[i];
   for (int it = 1; it <= max_iter; ++it) {
     iterations = it;
     for (int i = 0; i < k; ++i) y[i] = K[i] * x[0];
     for (int j = 1; j < k; ++j)
       for (int i = 0; i < k; ++i) y[i] += K[j * k + i] * x[j];
-    double rho = 0.0, ny = 0.0;
-    for (int i = 0; i < k; ++i) rho += x[i] * y[i], ny += y[i] * y[i];
+    double xy = 0.0, xx = 0.0;
+    for (int i = 0; i < k; ++i) xy += x[i] * y[i], xx += x[i] * x[i];
+    const double rho = xy / xx;
     const double gap = 2.0 * rho - trace;
     if (gap > 1e-8 * trace) {
       double eta2 = 0.0;
       for (int i = 0; i < k; ++i) eta2 += (y[i] - rho * x[i]) * (y[i] - rho * x[i]);
-      if (eta2 <= tol * rho * gap) {
+      if (eta2 <= tol * rho * gap * xx) {
         theta = rho;
         return true;
       }
     }
-    ny = 1.0 / std::sqrt(ny);
-    for (int i = 0; i < k; ++i) x[i] = y[i] * ny;
+    std::swap(x, y);
   }
   return false;
 }
@@ -472,30 +471,32 @@ bool tikhonov_csne(const double* __restrict R, Eigen::Index ldr, int k_rt, doubl
         for (int p = 0; p <= j; ++p) v += r(p, i) * r(p, j);
       G[j * k + i] = v + (i == j ? l2 : 0.0);
     }
+  // N = G D Gᵀ, G unit lower (no square roots on the dependent path); column j of the strict
+  // lower part holds G_ij, the diagonal D_j, and the upper part D_j G_ij for the next columns.
   for (int j = 0; j < k; ++j) {
     double dj = G[j * k + j];
-    for (int p = 0; p < j; ++p) dj -= G[p * k + j] * G[p * k + j];
+    for (int p = 0; p < j; ++p) dj -= G[p * k + j] * G[j * k + p];
     if (!(dj > 0.0)) return false;
-    dj = std::sqrt(dj);
     G[j * k + j] = dj;
     dinv[j] = 1.0 / dj;
     for (int i = j + 1; i < k; ++i) {
       double v = G[j * k + i];
-      for (int p = 0; p < j; ++p) v -= G[p * k + i] * G[p * k + j];
-      G[j * k + i] = v * dinv[j];
+      for (int p = 0; p < j; ++p) v -= G[p * k + i] * G[j * k + p];
+      G[i * k + j] = v;            // D_j G_ij
+      G[j * k + i] = v * dinv[j];  // G_ij
     }
   }
-  // z <- N⁻¹ z with N = G Gᵀ.
+  // z <- N⁻¹ z.
   auto solve = [&](double* z) {
     for (int i = 0; i < k; ++i) {
       double v = z[i];
       for (int p = 0; p < i; ++p) v -= G[p * k + i] * z[p];
-      z[i] = v * dinv[i];
+      z[i] = v;
     }
     for (int i = k - 1; i >= 0; --i) {
-      double v = z[i];
+      double v = z[i] * dinv[i];
       for (int p = i + 1; p < k; ++p) v -= G[i * k + p] * z[p];
-      z[i] = v * dinv[i];
+      z[i] = v;
     }
   };
   // out = Mᵀ v.

@@ -52,16 +52,16 @@ struct QrSvd {
   int rows() const noexcept { return wide ? r : m; }
 
   // The QR of B's tall orientation, the first step of both paths.
-  void qr(const Eigen::Ref<const Eigen::MatrixXd>& B) noexcept {
+  void qr(const Eigen::Ref<const Eigen::MatrixXd>& B, double scale = 1.0) noexcept {
     m = static_cast<int>(B.rows());
     r = static_cast<int>(B.cols());
     wide = m <= r;
     k = std::min(m, r);
     auto Tm = T.topLeftCorner(rows(), k);
     if (wide)
-      Tm = B.transpose();
+      Tm = scale * B.transpose();
     else
-      Tm = B;
+      Tm = scale * B;
     dense::householder_qr(Tm, tau.head(k), perm.data());
   }
 
@@ -258,9 +258,13 @@ double damping(double sigma_min, double d) noexcept {
 bool is_scaled_identity(const Eigen::MatrixXd& A) noexcept {
   if (A.rows() != A.cols()) return false;
   const double a = A(0, 0);
-  for (Eigen::Index j = 0; j < A.cols(); ++j)
-    for (Eigen::Index i = 0; i < A.rows(); ++i)
-      if (A(i, j) != (i == j ? a : 0.0)) return false;
+  const Eigen::Index n = A.rows();
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const double* c = A.col(j).data();
+    bool off = false;  // branch-free over a column: the whole matrix is read when it is a I
+    for (Eigen::Index i = 0; i < n; ++i) off |= c[i] != 0.0 && i != j;
+    if (off || c[j] != a) return false;
+  }
   return true;
 }
 
@@ -354,7 +358,8 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     }
     bool uniform_ly = true;
     for (int a = 0; a < m; ++a) {
-      ly[a] = std::sqrt(l.weight[rows[static_cast<std::size_t>(a)]]);
+      const double w = l.weight[rows[static_cast<std::size_t>(a)]];
+      ly[a] = a > 0 && w == l.weight[rows[static_cast<std::size_t>(a - 1)]] ? ly[a - 1] : std::sqrt(w);
       if (ly[a] != ly[0] || ly[a] == 0.0) uniform_ly = false;
     }
     double s = 0.0;
@@ -385,8 +390,15 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
       if (std::abs(l.A(0, 0)) > options.pinv_threshold) r = 0;
       continue;
     }
+    // B = Ly A Z Rᵀ with Lq⁻¹ Z = Q R. Uniform Lq = c I: Q = Z, R = I / c. Z = I: Q = I, R = Lq⁻¹.
+    // The first level with one weight per side: B = (ly / lq) A, given to the QR as it is.
+    const bool b_is_az = uniform_lq && uniform_ly;
+    const bool direct = b_is_az && all_on && z_identity;
+    auto Bm = B.topLeftCorner(m, r);
+    enum class QKind { Z, Identity, Dense } qkind = QKind::Identity;
     // A Z for the active rows.
-    if (all_on && z_identity) {
+    if (direct) {
+    } else if (all_on && z_identity) {
       AZ.topRows(m) = l.A;
     } else if (all_on) {
       AZ.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
@@ -399,10 +411,8 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
           AZ.row(a).head(r).noalias() = l.A.row(i) * Z.leftCols(r);
       }
     }
-    // B = Ly A Z Rᵀ with Lq⁻¹ Z = Q R. Uniform Lq = c I: Q = Z, R = I / c. Z = I: Q = I, R = Lq⁻¹.
-    auto Bm = B.topLeftCorner(m, r);
-    enum class QKind { Z, Identity, Dense } qkind;
-    if (uniform_lq) {
+    if (direct) {
+    } else if (uniform_lq) {
       qkind = z_identity ? QKind::Identity : QKind::Z;
       for (int a = 0; a < m; ++a) Bm.row(a) = (ly[a] / lq[0]) * AZ.row(a).head(r);
     } else if (z_identity) {
@@ -427,7 +437,6 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     }
     for (int a = 0; a < m; ++a) ydc[a] *= ly[a];
     // σ(A Z) = σ(B) lq / ly when B is a multiple of A Z (then it also gives the null space).
-    const bool b_is_az = uniform_lq && uniform_ly;
     const double scale = b_is_az ? lq[0] / ly[0] : 1.0;
     const double thr = options.pinv_threshold;
     double sigma_min = 0.0, lambda = 0.0;
@@ -436,7 +445,10 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     // beyond min(m, r) are exactly zero here.
     const int p = std::min(m, r);
     const bool all_sv = p >= std::min(m, n);
-    svd.qr(Bm);
+    if (direct)
+      svd.qr(l.A, ly[0] / lq[0]);
+    else
+      svd.qr(Bm);
     double sk = 0.0;
     int power = 0;
     bool solved = false;
