@@ -204,6 +204,26 @@ struct QrSvd {
     sweeps = 0;
     auto xs = x.head(r);
     int rn = 0;
+    if (full_rank && !z_identity && wide && r > k) {
+      // Z Q e_i for i >= k: Z times the reflectors from the right (k rank-1 updates of Z
+      // instead of r − k products Z (Q e_i)).
+      auto Wm = Znew.leftCols(r);
+      const Eigen::Index nz = Z.rows();
+      Wm = Z.leftCols(r);
+      for (int j = 0; j < k; ++j) {
+        const double tj = tau[j];
+        if (tj == 0.0) continue;
+        const double* v = T.col(j).data() + j;  // v[0] = 1 implicit
+        auto w = x.head(nz);
+        w = Wm.col(j);
+        for (int i = 1; i < r - j; ++i) w.noalias() += v[i] * Wm.col(j + i);
+        w *= tj;
+        Wm.col(j) -= w;
+        for (int i = 1; i < r - j; ++i) Wm.col(j + i) -= v[i] * w;
+      }
+      for (int i = k; i < r; ++i) Znew.col(i - k) = Znew.col(i);
+      return r - k;
+    }
     if (full_rank) {  // wide: the directions Q e_i beyond the k rows; tall: none
       for (int i = k; i < r; ++i) {
         xs.setZero();
@@ -254,18 +274,21 @@ double damping(double sigma_min, double d) noexcept {
   return 0.0;
 }
 
-// A == a I (square), a the first entry.
-bool is_scaled_identity(const Eigen::MatrixXd& A) noexcept {
-  if (A.rows() != A.cols()) return false;
+// Whether A is square and diagonal, and then whether it is a I (a the first entry).
+enum class Diagonal { No, Yes, ScaledIdentity };
+Diagonal diagonal_kind(const Eigen::MatrixXd& A) noexcept {
+  if (A.rows() != A.cols()) return Diagonal::No;
   const double a = A(0, 0);
   const Eigen::Index n = A.rows();
+  bool scaled = true;
   for (Eigen::Index j = 0; j < n; ++j) {
     const double* c = A.col(j).data();
-    bool off = false;  // branch-free over a column: the whole matrix is read when it is a I
+    bool off = false;  // branch-free over a column: the whole matrix is read when it is diagonal
     for (Eigen::Index i = 0; i < n; ++i) off |= c[i] != 0.0 && i != j;
-    if (off || c[j] != a) return false;
+    if (off) return Diagonal::No;
+    scaled = scaled && c[j] == a;
   }
-  return true;
+  return scaled ? Diagonal::ScaledIdentity : Diagonal::Yes;
 }
 
 }  // namespace
@@ -369,7 +392,8 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     // A joint-space level on every joint with one weight (a posture or joint-trajectory task,
     // A = a I): B = b Z has orthonormal columns scaled by b = a ly / lq, so its SVD is known,
     // σ = |b| (r times), and the level is q̇ += Z (b / (b² + λ²)) Zᵀ Ly ẏc exactly.
-    if (uniform_lq && uniform_ly && all_on && m == n && is_scaled_identity(l.A)) {
+    const Diagonal diag = all_on && m == n ? diagonal_kind(l.A) : Diagonal::No;
+    if (uniform_lq && uniform_ly && diag == Diagonal::ScaledIdentity) {
       const double b = l.A(0, 0) * ly[0] / lq[0];
       const double sigma_min = r < std::min(m, n) ? 0.0 : std::abs(b);
       const double lambda = damping(sigma_min, d);
@@ -400,6 +424,8 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     if (direct) {
     } else if (all_on && z_identity) {
       AZ.topRows(m) = l.A;
+    } else if (diag == Diagonal::Yes) {  // a joint-space level with per-joint gains
+      for (int i = 0; i < m; ++i) AZ.row(i).head(r) = l.A(i, i) * Z.row(i).head(r);
     } else if (all_on) {
       AZ.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
     } else {
@@ -452,7 +478,12 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     double sk = 0.0;
     int power = 0;
     bool solved = false;
-    if (svd.certified_sigma_min(thr / scale, sk, power) && sk * scale > thr) {
+    if (!all_sv && k == last_level) {
+      // σ_min = 0 by the rule (fewer directions left than rows): λ = d / 2 whatever R's
+      // singular values, and no null space follows; the damped solve needs no σ either.
+      lambda = damping(0.0, d);
+      solved = svd.factor_solve(ydc.data(), lambda, 0.0, t);
+    } else if (svd.certified_sigma_min(thr / scale, sk, power) && sk * scale > thr) {
       // A full-rank level whose σ_min the factor certifies (the common case away from exact
       // singularities): no sweeps, the damped solve on the factor.
       sigma_min = all_sv ? sk : 0.0;

@@ -277,11 +277,11 @@ TEST(Wdls, JointsALevelDoesNotMoveMatchReference) {
 }
 
 // A posture-like level (A = a I on every joint, one weight) has its own exact shortcut in the
-// solver; it must give the reference's numbers wherever it sits in the hierarchy, with and
-// without damping (|a| around 1/bound_max), and leave no freedom below it.
+// solver, and a diagonal one (per-joint gains) a cheaper A Z; both must give the reference's
+// numbers wherever they sit in the hierarchy, with and without damping (|a| around 1/bound_max).
 TEST(Wdls, ScaledIdentityLevelMatchesReference) {
   std::mt19937 rng(1107);
-  int shortcut_levels = 0;
+  int shortcut_levels = 0, diagonal_levels = 0;
   for (int trial = 0; trial < 400; ++trial) {
     const int n = uniform_int(rng, 1, 9);
     const int nl = uniform_int(rng, 1, 4);
@@ -299,6 +299,10 @@ TEST(Wdls, ScaledIdentityLevelMatchesReference) {
       if (k == at) {
         const double a = uniform_int(rng, 0, 2) == 0 ? uniform(rng, 0.05, 0.25) : uniform(rng, -2.0, 2.0);
         p.A(blocks[static_cast<std::size_t>(k)]) = a * MatrixXd::Identity(n, n);
+        if (uniform_int(rng, 0, 2) == 0) {  // per-joint gains (a weighted posture): diagonal
+          for (int j = 1; j < n; ++j) p.A(blocks[static_cast<std::size_t>(k)])(j, j) = uniform(rng, 0.03, 2.0);
+          ++diagonal_levels;
+        }
         p.weight(blocks[static_cast<std::size_t>(k)]).setConstant(uniform(rng, 0.1, 2.0));
       } else {
         const int rank = uniform_int(rng, 0, 3) == 0 ? uniform_int(rng, 0, b.rows - 1) : b.rows;
@@ -320,6 +324,7 @@ TEST(Wdls, ScaledIdentityLevelMatchesReference) {
         << "trial " << trial << "\nitasc " << qdot.transpose() << "\nref   " << expected.transpose();
   }
   EXPECT_GT(shortcut_levels, 100);  // uniform joint weights: the shortcut's condition
+  EXPECT_GT(diagonal_levels, 80);
 }
 
 // Levels with chosen singular values around the damping zone (d/2 < σ_min < d, where λ depends
