@@ -133,6 +133,38 @@ bool pseudo_inverse(const Eigen::Ref<const Eigen::MatrixXd>& M, double threshold
   H.setZero();
   const Eigen::Index r = M.rows(), c = M.cols();
   if (c > kPinvMaxCols || r > 64 || H.rows() != c || H.cols() != r) return false;
+  if (r >= c && c > 0) {
+    // Full column rank, certified from a pivoted QR M Π = Q R (the usual VKC away from its
+    // singularities): M⁺ = Π R⁻¹ Qᵀ, row perm[j] of H being (Q [R⁻ᵀ e_j; 0])ᵀ. No SVD.
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 64, kPinvMaxCols> T = M;
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kPinvMaxCols, 1> tau(c);
+    int perm[kPinvMaxCols];
+    double work[dense::triangular_sigma_min_work(kPinvMaxCols)];
+    dense::householder_qr(T, tau, perm);
+    double sigma = 0.0;
+    int iterations = 0;
+    if (dense::triangular_sigma_min(T.data(), T.outerStride(), static_cast<int>(c), threshold,
+                                    work, sigma, iterations) &&
+        sigma > threshold) {
+      double rinv[kPinvMaxCols * kPinvMaxCols];  // R⁻¹, column-major, upper
+      for (Eigen::Index j = 0; j < c; ++j) {
+        double* cj = rinv + j * c;
+        cj[j] = 1.0 / T(j, j);
+        for (Eigen::Index i = j - 1; i >= 0; --i) {
+          double v = 0.0;
+          for (Eigen::Index p = i + 1; p <= j; ++p) v += T(i, p) * cj[p];
+          cj[i] = -v / T(i, i);
+        }
+      }
+      double y[64];
+      for (Eigen::Index j = 0; j < c; ++j) {
+        for (Eigen::Index i = 0; i < r; ++i) y[i] = i >= j && i < c ? rinv[i * c + j] : 0.0;
+        dense::apply_q(T, tau, y);
+        for (Eigen::Index i = 0; i < r; ++i) H(perm[j], i) = y[i];
+      }
+      return true;
+    }
+  }
   // M W = U Σ: H = W Σ⁻¹ Uᵀ = Σ_j w_j (M W)_jᵀ / σ_j² over σ_j > threshold.
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 64, kPinvMaxCols> MW = M;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kPinvMaxCols, kPinvMaxCols> W(c, c);

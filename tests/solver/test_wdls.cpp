@@ -502,6 +502,48 @@ TEST(Wdls, SolveAllocatesNothing) {
   }
 }
 
+// H = J_f⁺ of the VKCs: full column rank takes a QR, the rest an SVD; both must agree with the
+// thresholded pseudo-inverse from Eigen's JacobiSVD.
+TEST(Solvers, PseudoInverseMatchesEigenSvdAtAndAwayFromFullRank) {
+  std::mt19937 rng(61);
+  const double threshold = 1e-6;
+  int full = 0, deficient = 0;
+  for (int trial = 0; trial < 800; ++trial) {
+    const int c = uniform_int(rng, 1, kPinvMaxCols);
+    const int r = uniform_int(rng, 1, 12);
+    const int p = std::min(r, c);
+    const int rank = uniform_int(rng, 0, 3) == 0 ? uniform_int(rng, 0, p - 1) : p;
+    MatrixXd M = random_rows(rng, r, c, rank) * uniform(rng, 0.1, 3.0);
+    if (rank == p && uniform_int(rng, 0, 3) == 0) {  // one small singular value, kept
+      Eigen::JacobiSVD<MatrixXd> s(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
+      VectorXd sv = s.singularValues();
+      sv[p - 1] = 1e2 * threshold * uniform(rng, 1.0, 10.0);
+      M = s.matrixU() * sv.asDiagonal() * s.matrixV().transpose();
+    }
+    // Reference in long double; a double computation errs by about ε κ ‖M⁺‖ (κ of the kept
+    // part), so the tolerance grows with κ.
+    using ML = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+    Eigen::JacobiSVD<ML> svd(M.cast<long double>(), Eigen::ComputeThinU | Eigen::ComputeThinV);
+    Eigen::Matrix<long double, Eigen::Dynamic, 1> inv = Eigen::Matrix<long double, Eigen::Dynamic, 1>::Zero(p);
+    double kappa = 1.0;
+    for (int i = 0; i < p; ++i)
+      if (svd.singularValues()[i] > threshold) {
+        inv[i] = 1.0L / svd.singularValues()[i];
+        kappa = static_cast<double>(svd.singularValues()[0] / svd.singularValues()[i]);
+      }
+    const MatrixXd expected =
+        (svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose()).cast<double>();
+    MatrixXd H(c, r);
+    ASSERT_TRUE(pseudo_inverse(M, threshold, H)) << "trial " << trial;
+    ASSERT_LE((H - expected).lpNorm<Eigen::Infinity>(),
+              1e-12 * std::max(1.0, kappa / 100.0) * std::max(1.0, expected.norm()))
+        << "trial " << trial << " r " << r << " c " << c << " rank " << rank << " kappa " << kappa;
+    (rank == p && r >= c ? full : deficient)++;
+  }
+  EXPECT_GT(full, 300);
+  EXPECT_GT(deficient, 150);
+}
+
 TEST(Solvers, RegistryKnowsBothTypes) {
   ProblemLayout layout(2, 1);
   layout.add_block("t", 0, 1, RowKind::Equality);

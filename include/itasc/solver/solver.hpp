@@ -137,7 +137,9 @@ std::unique_ptr<Solver> make_solver(std::string_view type, const ProblemLayout& 
 const std::vector<std::string_view>& solver_types();
 
 // H = M⁺ with the singular values <= threshold dropped (the thresholded pseudo-inverse of a VKC's
-// J_f), for M of at most kPinvMaxCols columns, by a one-sided Jacobi SVD. H must be cols x rows.
+// J_f), for M of at most kPinvMaxCols columns: from a pivoted QR where M has full column rank
+// with its smallest singular value certified above the threshold, else by a one-sided Jacobi
+// SVD. H must be cols x rows.
 // Allocation-free; false if M is too large or the SVD did not converge (H is then zero).
 inline constexpr int kPinvMaxCols = 8;
 bool pseudo_inverse(const Eigen::Ref<const Eigen::MatrixXd>& M, double threshold,
