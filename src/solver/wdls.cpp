@@ -274,23 +274,6 @@ double damping(double sigma_min, double d) noexcept {
   return 0.0;
 }
 
-// Whether A is square and diagonal, and then whether it is a I (a the first entry).
-enum class Diagonal { No, Yes, ScaledIdentity };
-Diagonal diagonal_kind(const Eigen::MatrixXd& A) noexcept {
-  if (A.rows() != A.cols()) return Diagonal::No;
-  const double a = A(0, 0);
-  const Eigen::Index n = A.rows();
-  bool scaled = true;
-  for (Eigen::Index j = 0; j < n; ++j) {
-    const double* c = A.col(j).data();
-    bool off = false;  // branch-free over a column: the whole matrix is read when it is diagonal
-    for (Eigen::Index i = 0; i < n; ++i) off |= c[i] != 0.0 && i != j;
-    if (off) return Diagonal::No;
-    scaled = scaled && c[j] == a;
-  }
-  return scaled ? Diagonal::ScaledIdentity : Diagonal::Yes;
-}
-
 }  // namespace
 
 struct WdlsSolver::Impl {
@@ -319,10 +302,102 @@ struct WdlsSolver::Impl {
     t.resize(n);
     delta.resize(n);
     rows.resize(static_cast<std::size_t>(m));
+    unit_col.resize(static_cast<std::size_t>(n));
+    rest_rows.resize(static_cast<std::size_t>(std::max(m, n)));
+    rest_cols.resize(static_cast<std::size_t>(n));
+    unit_flag.resize(static_cast<std::size_t>(n));
+    sel_col.resize(static_cast<std::size_t>(m));
+    row_of_joint.resize(static_cast<std::size_t>(n));
+    sel_gain.resize(m);
+    yb.resize(std::max(m, n));
+    tb.resize(n);
     detail::size_report(l, report);
   }
 
   Status solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd> qdot) noexcept;
+
+  // Whether every active row (rows[0..m)) of l.A has a single nonzero, in distinct columns:
+  // sel_col, sel_gain. Reads each active row once.
+  bool selection(const Level& l, int m) noexcept {
+    std::fill(row_of_joint.begin(), row_of_joint.end(), -1);
+    for (int a = 0; a < m; ++a) {
+      const int i = rows[static_cast<std::size_t>(a)];
+      int at = -1, nonzero = 0;
+      for (int j = 0; j < n; ++j)
+        if (l.A(i, j) != 0.0) ++nonzero, at = j;
+      if (nonzero != 1 || row_of_joint[static_cast<std::size_t>(at)] >= 0) return false;
+      row_of_joint[static_cast<std::size_t>(at)] = a;
+      sel_col[static_cast<std::size_t>(a)] = at;
+      sel_gain[a] = l.A(i, at);
+    }
+    return true;
+  }
+
+  // The last level a selection (see selection()), B = (ly / lq) diag(g) Z(j, :): q̇ += Z t / lq
+  // with t the Tikhonov solution of B t ≈ ly ẏc (λ given), split along the unit columns of Z.
+  // ydc holds ẏc on entry. False (nothing changed) when no unit column decouples or the rest
+  // needs the general path.
+  bool decoupled_last_level(int m, double ly0, double lq0, double lambda, int r,
+                            Eigen::Ref<Eigen::VectorXd> qdot) noexcept {
+    int u = 0;
+    for (int j = 0; j < n; ++j) unit_col[static_cast<std::size_t>(j)] = -1;
+    std::fill(unit_flag.begin(), unit_flag.end(), false);
+    for (int c = 0; c < r; ++c) {
+      const double* z = Z.col(c).data();
+      int at = -1, nonzero = 0;
+      for (int j = 0; j < n; ++j)
+        if (z[j] != 0.0) ++nonzero, at = j;
+      if (nonzero != 1 || std::abs(z[at]) != 1.0) continue;
+      bool alone = true;  // row `at` of Z is zero in the other columns
+      for (int c2 = 0; c2 < r; ++c2) alone = alone && (c2 == c || Z(at, c2) == 0.0);
+      if (!alone) continue;
+      unit_col[static_cast<std::size_t>(at)] = c;
+      unit_flag[static_cast<std::size_t>(c)] = true;
+      ++u;
+    }
+    if (u == 0) return false;
+    const double f = ly0 / lq0;
+    int mr = 0, cr = 0;
+    for (int a = 0; a < m; ++a)
+      if (unit_col[static_cast<std::size_t>(sel_col[static_cast<std::size_t>(a)])] < 0)
+        rest_rows[static_cast<std::size_t>(mr++)] = a;
+    for (int c = 0; c < r; ++c)
+      if (!unit_flag[static_cast<std::size_t>(c)]) rest_cols[static_cast<std::size_t>(cr++)] = c;
+    if (cr > 0) {
+      if (mr == 0) {
+        for (int b = 0; b < cr; ++b) t[rest_cols[static_cast<std::size_t>(b)]] = 0.0;
+      } else {
+        auto Bs = B.topLeftCorner(mr, cr);
+        for (int b = 0; b < cr; ++b)
+          for (int a = 0; a < mr; ++a) {
+            const int ra = rest_rows[static_cast<std::size_t>(a)];
+            Bs(a, b) = f * sel_gain[ra] *
+                       Z(sel_col[static_cast<std::size_t>(ra)], rest_cols[static_cast<std::size_t>(b)]);
+          }
+        for (int a = 0; a < mr; ++a) yb[a] = ly0 * ydc[rest_rows[static_cast<std::size_t>(a)]];
+        svd.qr(Bs);
+        if (!svd.factor_solve(yb.data(), lambda, 0.0, tb)) return false;
+        for (int b = 0; b < cr; ++b) t[rest_cols[static_cast<std::size_t>(b)]] = tb[b];
+      }
+    }
+    for (int j = 0; j < n; ++j) {
+      const int c = unit_col[static_cast<std::size_t>(j)];
+      if (c < 0) continue;
+      const int a = row_of_joint[static_cast<std::size_t>(j)];
+      if (a < 0) {  // no row on this joint: a zero column of B
+        t[c] = 0.0;
+        continue;
+      }
+      const double bj = f * sel_gain[a] * Z(j, c);
+      t[c] = bj * (ly0 * ydc[a]) / (bj * bj + lambda * lambda);
+    }
+    delta.noalias() = Z.leftCols(r) * t.head(r);
+    qdot += delta / lq0;
+    return true;
+  }
+  std::vector<int> unit_col, rest_rows, rest_cols, sel_col, row_of_joint;
+  std::vector<bool> unit_flag;
+  Eigen::VectorXd yb, tb, sel_gain;
 };
 
 Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd> qdot) noexcept {
@@ -392,18 +467,27 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     // A joint-space level on every joint with one weight (a posture or joint-trajectory task,
     // A = a I): B = b Z has orthonormal columns scaled by b = a ly / lq, so its SVD is known,
     // σ = |b| (r times), and the level is q̇ += Z (b / (b² + λ²)) Zᵀ Ly ẏc exactly.
-    const Diagonal diag = all_on && m == n ? diagonal_kind(l.A) : Diagonal::No;
-    if (uniform_lq && uniform_ly && diag == Diagonal::ScaledIdentity) {
-      const double b = l.A(0, 0) * ly[0] / lq[0];
+    // A joint-space level (posture, joint limits, joint trajectory): every active row a has one
+    // nonzero, gain g_a on joint j_a, the joints distinct. Then A Z = diag(g) Z(j, :).
+    const bool sel = selection(l, m);
+    bool sel_uniform = sel;
+    for (int a = 1; sel_uniform && a < m; ++a) sel_uniform = sel_gain[a] == sel_gain[0];
+    // On every joint with one gain and one weight (A = a I up to the order of the rows): B is b Z
+    // with orthonormal columns, b = a ly / lq, so its SVD is known, σ = |b| (r times), and the
+    // level is q̇ += Z (b / (b² + λ²)) Zᵀ Ly ẏc exactly.
+    if (uniform_lq && uniform_ly && sel_uniform && m == n) {
+      const double b = sel_gain[0] * ly[0] / lq[0];
       const double sigma_min = r < std::min(m, n) ? 0.0 : std::abs(b);
       const double lambda = damping(sigma_min, d);
       rep.sigma_min = sigma_min;
       rep.damping = lambda;
       const double g = b / (b * b + lambda * lambda);
+      auto yj = yb.head(n);  // ẏc by joint
+      for (int a = 0; a < m; ++a) yj[sel_col[static_cast<std::size_t>(a)]] = ydc[a];
       if (z_identity) {
-        for (int j = 0; j < n; ++j) delta[j] = g * ly[0] * ydc[j];
+        delta = (g * ly[0]) * yj;
       } else {
-        t.head(r).noalias() = Z.leftCols(r).transpose() * ydc.head(n);
+        t.head(r).noalias() = Z.leftCols(r).transpose() * yj;
         t.head(r) *= g * ly[0];
         delta.noalias() = Z.leftCols(r) * t.head(r);
       }
@@ -411,7 +495,18 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
       rep.qdot = qdot;
       if (k == last_level) continue;
       // A Z = a Z: every direction of Z is used unless |a| is below the threshold.
-      if (std::abs(l.A(0, 0)) > options.pinv_threshold) r = 0;
+      if (std::abs(sel_gain[0]) > options.pinv_threshold) r = 0;
+      continue;
+    }
+    // A joint-space last level with fewer directions left than rows (σ_min = 0 by the rule,
+    // λ = d / 2): joints that no higher level moved (a unit column e_j of Z whose row j is zero
+    // elsewhere) make B block diagonal: each is a 1 x 1 problem, the other joints and directions
+    // a small one.
+    if (sel && uniform_lq && uniform_ly && k == last_level && !z_identity &&
+        std::min(m, r) < std::min(m, n) &&
+        decoupled_last_level(m, ly[0], lq[0], damping(0.0, d), r, qdot)) {
+      rep.damping = damping(0.0, d);
+      rep.qdot = qdot;
       continue;
     }
     // B = Ly A Z Rᵀ with Lq⁻¹ Z = Q R. Uniform Lq = c I: Q = Z, R = I / c. Z = I: Q = I, R = Lq⁻¹.
@@ -424,8 +519,9 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     if (direct) {
     } else if (all_on && z_identity) {
       AZ.topRows(m) = l.A;
-    } else if (diag == Diagonal::Yes) {  // a joint-space level with per-joint gains
-      for (int i = 0; i < m; ++i) AZ.row(i).head(r) = l.A(i, i) * Z.row(i).head(r);
+    } else if (sel && !z_identity) {
+      for (int a = 0; a < m; ++a)
+        AZ.row(a).head(r) = sel_gain[a] * Z.row(sel_col[static_cast<std::size_t>(a)]).head(r);
     } else if (all_on) {
       AZ.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
     } else {

@@ -4,6 +4,7 @@
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -281,7 +282,7 @@ TEST(Wdls, JointsALevelDoesNotMoveMatchReference) {
 // numbers wherever they sit in the hierarchy, with and without damping (|a| around 1/bound_max).
 TEST(Wdls, ScaledIdentityLevelMatchesReference) {
   std::mt19937 rng(1107);
-  int shortcut_levels = 0, diagonal_levels = 0;
+  int shortcut_levels = 0, diagonal_levels = 0, untouched_joints = 0;
   for (int trial = 0; trial < 400; ++trial) {
     const int n = uniform_int(rng, 1, 9);
     const int nl = uniform_int(rng, 1, 4);
@@ -316,6 +317,18 @@ TEST(Wdls, ScaledIdentityLevelMatchesReference) {
       r.weight = p.weight(blocks[static_cast<std::size_t>(k)]);
     }
     if (p.joint_weight.isConstant(p.joint_weight[0])) ++shortcut_levels;
+    // Joints the levels above do not move (the other arm): unit directions of the null space,
+    // which a diagonal last level decouples from the rest.
+    if (at == nl - 1 && at > 0 && uniform_int(rng, 0, 1) == 0) {
+      for (int j = 0; j < n; ++j) {
+        if (uniform_int(rng, 0, 1) == 0) continue;
+        for (int k = 0; k < at; ++k) {
+          p.A(blocks[static_cast<std::size_t>(k)]).col(j).setZero();
+          ref[static_cast<std::size_t>(k)].A.col(j).setZero();
+        }
+      }
+      ++untouched_joints;
+    }
     WdlsSolver solver(layout);
     VectorXd qdot(n);
     ASSERT_TRUE(solver.solve(p, qdot).ok());
@@ -325,6 +338,7 @@ TEST(Wdls, ScaledIdentityLevelMatchesReference) {
   }
   EXPECT_GT(shortcut_levels, 100);  // uniform joint weights: the shortcut's condition
   EXPECT_GT(diagonal_levels, 80);
+  EXPECT_GT(untouched_joints, 40);
 }
 
 // Levels with chosen singular values around the damping zone (d/2 < σ_min < d, where λ depends
@@ -375,6 +389,83 @@ TEST(Wdls, DampingZoneLevelsMatchReferenceWithAndWithoutSweeps) {
   EXPECT_GT(without_sweeps, 300);
   EXPECT_GT(with_sweeps, 50);
   EXPECT_GT(tall, 50);
+}
+
+// Levels as the engine builds them: every level holds a block of every task (most switched
+// off), a task that leaves joints untouched (the other arm), joint-limit rows (one joint each,
+// a few active) and a posture with per-joint gains (joint weights as a change of variables),
+// its rows in any order. The joint-space levels take the solver's shortcuts (the a I closed
+// form, A Z from the selected rows of Z, the decoupled last level); all must give the
+// reference's numbers on the active rows.
+TEST(Wdls, JointSpaceLevelsAsTheEngineBuildsThemMatchReference) {
+  std::mt19937 rng(1017);
+  for (int trial = 0; trial < 400; ++trial) {
+    const int n = uniform_int(rng, 2, 12);
+    const int mt = uniform_int(rng, 1, std::min(6, n));
+    ProblemLayout layout(n, 3);
+    std::vector<int> task(3), post(3);
+    std::vector<std::vector<int>> limit(3);
+    for (int k = 0; k < 3; ++k) {
+      task[static_cast<std::size_t>(k)] = layout.add_block("task" + std::to_string(k), k, mt, RowKind::Equality);
+      for (int j = 0; j < n; ++j)
+        limit[static_cast<std::size_t>(k)].push_back(
+            layout.add_block("limit" + std::to_string(k) + "_" + std::to_string(j), k, 1, RowKind::Equality));
+      post[static_cast<std::size_t>(k)] = layout.add_block("post" + std::to_string(k), k, n, RowKind::Equality);
+    }
+    Problem p(layout);
+    for (int id = 0; id < static_cast<int>(layout.blocks().size()); ++id) {
+      p.A(id).setConstant(0.5);  // switched-off blocks hold stale values
+      p.set_active(id, false);
+    }
+    VectorXd gain(n);
+    for (int j = 0; j < n; ++j) gain[j] = uniform_int(rng, 0, 3) == 0 ? uniform(rng, 0.02, 0.5) : 1.0;
+    const bool uniform_post = uniform_int(rng, 0, 3) == 0;
+    if (uniform_post) gain.setConstant(gain[0]);
+    // The levels' order: task, limits, posture (the drawer's), or limits first.
+    const int lt = uniform_int(rng, 0, 2) == 0 ? 1 : 0, ll = 1 - lt, lp = 2;
+    MatrixXd At = random_rows(rng, mt, n, mt);
+    for (int j = 0; j < n; ++j)
+      if (uniform_int(rng, 0, 2) == 0) At.col(j).setZero();  // joints the task does not move
+    p.A(task[lt]) = At;
+    p.set_active(task[lt], true);
+    for (int i = 0; i < mt; ++i) p.ydot(task[lt])[i] = uniform(rng, -1.0, 1.0);
+    std::vector<RefLevel> ref(3);
+    ref[static_cast<std::size_t>(lt)] = {At, p.ydot(task[lt]), p.weight(task[lt])};
+    MatrixXd Al(0, n);
+    VectorXd yl(0), wl(0);
+    for (int j = 0; j < n; ++j) {
+      if (uniform_int(rng, 0, 3) != 0) continue;
+      const int b = limit[static_cast<std::size_t>(ll)][static_cast<std::size_t>(j)];
+      p.A(b).setZero();
+      p.A(b)(0, j) = gain[j];
+      p.ydot(b)[0] = uniform(rng, -1.0, 1.0);
+      p.weight(b)[0] = uniform(rng, 0.1, 1.0);
+      p.set_active(b, true);
+      Al.conservativeResize(Al.rows() + 1, n);
+      Al.row(Al.rows() - 1) = p.A(b).row(0);
+      yl.conservativeResize(yl.size() + 1);
+      yl[yl.size() - 1] = p.ydot(b)[0];
+      wl.conservativeResize(wl.size() + 1);
+      wl[wl.size() - 1] = p.weight(b)[0];
+    }
+    ref[static_cast<std::size_t>(ll)] = {Al, yl, wl};
+    std::vector<int> order(static_cast<std::size_t>(n));
+    for (int j = 0; j < n; ++j) order[static_cast<std::size_t>(j)] = j;
+    if (uniform_int(rng, 0, 1)) std::shuffle(order.begin(), order.end(), rng);
+    auto Ap = p.A(post[lp]);
+    Ap.setZero();
+    for (int i = 0; i < n; ++i) Ap(i, order[static_cast<std::size_t>(i)]) = gain[order[static_cast<std::size_t>(i)]];
+    for (int i = 0; i < n; ++i) p.ydot(post[lp])[i] = uniform(rng, -1.0, 1.0);
+    p.weight(post[lp]).setConstant(uniform(rng, 0.01, 1.0));
+    p.set_active(post[lp], true);
+    ref[static_cast<std::size_t>(lp)] = {Ap, p.ydot(post[lp]), p.weight(post[lp])};
+    WdlsSolver solver(layout);
+    VectorXd qdot(n);
+    ASSERT_TRUE(solver.solve(p, qdot).ok());
+    const VectorXd expected = reference_wdls(ref, p.joint_weight, 5.75);
+    ASSERT_LE((qdot - expected).lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, expected.norm()))
+        << "trial " << trial << "\nitasc " << qdot.transpose() << "\nref   " << expected.transpose();
+  }
 }
 
 // A lower level never changes what a higher level achieves beyond the 1e-9 threshold of the
