@@ -339,8 +339,8 @@ bool largest_eigenvalue(const double* __restrict K, int k_rt, double tol, int ma
     return true;
   }
   if (max_iter <= 0) return false;
-  // Unnormalised iterates (the caller keeps K's eigenvalues <= 1 and the iterations few, so
-  // nothing under- or overflows): the Rayleigh quotient and residual divide by xᵀx instead.
+  // Iterates scaled by the Rayleigh quotient instead of normalised: the quotient and the
+  // residual divide by xᵀx.
   const double* start = K + best * k;  // K e_best: the first power step
   for (int i = 0; i < k; ++i) x[i] = start[i];
   for (int it = 1; it <= max_iter; ++it) {
@@ -360,6 +360,9 @@ bool largest_eigenvalue(const double* __restrict K, int k_rt, double tol, int ma
         return true;
       }
     }
+    // Next iterate y / ρ: its norm stays that of x (no square root on the dependent path).
+    const double inv = xx / xy;
+    for (int i = 0; i < k; ++i) y[i] *= inv;
     std::swap(x, y);
   }
   return false;
@@ -403,15 +406,15 @@ bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt
     sigma = 1.0 / std::sqrt(theta);
     return true;
   }
-  // Power iteration on (K / trace K)⁴: eigenvalues (θᵢ / trace)⁴ <= 1, so the ratios that
-  // set its pace are raised to the fourth power and nothing overflows.
+  // Power iteration on (K / trace K)⁸: eigenvalues (θᵢ / trace)⁸ <= 1, so the ratios that
+  // set its pace are raised to the eighth power and nothing overflows.
   double tr = 0.0;
   for (int i = 0; i < k; ++i) tr += K[i * k + i];
   const double c = 1.0 / tr;
   for (int i = 0; i < k * k; ++i) K[i] *= c;
   double* A = K;
   double* B = Rinv;
-  for (int sq = 0; sq < 2; ++sq) {
+  for (int sq = 0; sq < 3; ++sq) {
     for (int j = 0; j < k; ++j)
       for (int i = j; i < k; ++i) {
         double v = 0.0;
@@ -421,7 +424,7 @@ bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt
     std::swap(A, B);
   }
   if (!largest_eigenvalue<kN>(A, k, 1e-14, 12, x, y, theta, iterations)) return false;
-  sigma = 1.0 / std::sqrt(tr * std::sqrt(std::sqrt(theta)));
+  sigma = 1.0 / std::sqrt(tr * std::sqrt(std::sqrt(std::sqrt(theta))));
   return true;
 }
 }  // namespace detail

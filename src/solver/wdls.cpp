@@ -486,10 +486,20 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
       for (int a = 0; a < m; ++a) yj[sel_col[static_cast<std::size_t>(a)]] = ydc[a];
       if (z_identity) {
         delta = (g * ly[0]) * yj;
-      } else {
-        t.head(r).noalias() = Z.leftCols(r).transpose() * yj;
-        t.head(r) *= g * ly[0];
-        delta.noalias() = Z.leftCols(r) * t.head(r);
+      } else {  // Z (g ly Zᵀ ẏc), as plain loops: r and n are small
+        const double c = g * ly[0];
+        for (int col = 0; col < r; ++col) {
+          const double* zc = Z.col(col).data();
+          double v = 0.0;
+          for (int j = 0; j < n; ++j) v += zc[j] * yj[j];
+          t[col] = c * v;
+        }
+        delta.setZero();
+        for (int col = 0; col < r; ++col) {
+          const double* zc = Z.col(col).data();
+          const double tc = t[col];
+          for (int j = 0; j < n; ++j) delta[j] += zc[j] * tc;
+        }
       }
       qdot += delta / lq[0];
       rep.qdot = qdot;
