@@ -146,16 +146,8 @@ bool pseudo_inverse(const Eigen::Ref<const Eigen::MatrixXd>& M, double threshold
     if (dense::triangular_sigma_min(T.data(), T.outerStride(), static_cast<int>(c), threshold,
                                     work, sigma, iterations) &&
         sigma > threshold) {
-      double rinv[kPinvMaxCols * kPinvMaxCols];  // R⁻¹, column-major, upper
-      for (Eigen::Index j = 0; j < c; ++j) {
-        double* cj = rinv + j * c;
-        cj[j] = 1.0 / T(j, j);
-        for (Eigen::Index i = j - 1; i >= 0; --i) {
-          double v = 0.0;
-          for (Eigen::Index p = i + 1; p <= j; ++p) v += T(i, p) * cj[p];
-          cj[i] = -v / T(i, i);
-        }
-      }
+      double rinv[kPinvMaxCols * kPinvMaxCols], dinv[kPinvMaxCols];  // R⁻¹, packed, upper
+      dense::upper_triangular_inverse(T.data(), T.outerStride(), static_cast<int>(c), rinv, dinv);
       double y[64];
       for (Eigen::Index j = 0; j < c; ++j) {
         for (Eigen::Index i = 0; i < r; ++i) y[i] = i >= j && i < c ? rinv[i * c + j] : 0.0;

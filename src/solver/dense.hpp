@@ -368,6 +368,25 @@ bool largest_eigenvalue(const double* __restrict K, int k_rt, double tol, int ma
   return false;
 }
 
+// Rinv (k x k, packed column-major, zero below the diagonal) = R⁻¹ for the upper triangle of
+// R (leading dimension ldr, nonzero diagonal); dinv: scratch of k.
+template <int kN>
+void upper_triangular_inverse(const double* __restrict R, Eigen::Index ldr, int k_rt,
+                              double* __restrict Rinv, double* __restrict dinv) noexcept {
+  const int k = kN > 0 ? kN : k_rt;
+  for (int i = 0; i < k; ++i) dinv[i] = 1.0 / R[i * ldr + i];  // multiplications on the chain
+  for (int j = 0; j < k; ++j) {
+    double* cj = Rinv + j * k;
+    for (int i = j + 1; i < k; ++i) cj[i] = 0.0;
+    cj[j] = dinv[j];
+    for (int i = j - 1; i >= 0; --i) {
+      double v = 0.0;
+      for (int p = i + 1; p <= j; ++p) v += R[p * ldr + i] * cj[p];
+      cj[i] = -v * dinv[i];
+    }
+  }
+}
+
 template <int kN>
 bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt, double floor,
                           double* __restrict work, double& sigma, int& iterations) noexcept {
@@ -379,18 +398,7 @@ bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt
   double* K = work + k * k;  // R⁻¹ R⁻ᵀ
   double* x = work + 2 * k * k;
   double* y = x + k;
-  double* dinv = y;  // 1 / r_ii: multiplications on the dependent path, not divisions
-  for (int i = 0; i < k; ++i) dinv[i] = 1.0 / R[i * ldr + i];
-  for (int j = 0; j < k; ++j) {
-    double* cj = Rinv + j * k;
-    for (int i = j + 1; i < k; ++i) cj[i] = 0.0;
-    cj[j] = dinv[j];
-    for (int i = j - 1; i >= 0; --i) {
-      double v = 0.0;
-      for (int p = i + 1; p <= j; ++p) v += R[p * ldr + i] * cj[p];
-      cj[i] = -v * dinv[i];
-    }
-  }
+  upper_triangular_inverse<kN>(R, ldr, k, Rinv, y);
   // Column j of K = Σ_{p >= j} (column p of R⁻¹) R⁻¹_jp: contiguous, unit-stride updates.
   for (int j = 0; j < k; ++j) {
     double* kj = K + j * k;
@@ -428,6 +436,12 @@ bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt
   return true;
 }
 }  // namespace detail
+
+// Rinv (packed k x k, zero below the diagonal) = R⁻¹ for the upper triangle of R.
+inline void upper_triangular_inverse(const double* R, Eigen::Index ldr, int k, double* Rinv,
+                                     double* dinv) noexcept {
+  detail::upper_triangular_inverse<0>(R, ldr, k, Rinv, dinv);
+}
 
 // Doubles of scratch triangular_sigma_min() needs for a k x k factor.
 constexpr Eigen::Index triangular_sigma_min_work(Eigen::Index k) { return 2 * k * k + 2 * k; }

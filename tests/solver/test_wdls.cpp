@@ -69,6 +69,20 @@ VectorXd reference_wdls(const std::vector<RefLevel>& levels, const VectorXd& wq_
   return qdot.cast<double>();
 }
 
+// WDLS on p agrees with the reference on the levels' active rows to 1e-12.
+::testing::AssertionResult solves_like_reference(const ProblemLayout& layout, const Problem& p,
+                                                 const std::vector<RefLevel>& ref) {
+  WdlsSolver solver(layout);
+  VectorXd qdot(p.joints());
+  const Status s = solver.solve(p, qdot);
+  if (!s.ok()) return ::testing::AssertionFailure() << "solve failed: " << s.reason;
+  const VectorXd expected = reference_wdls(ref, p.joint_weight, 5.75);
+  const double err = (qdot - expected).lpNorm<Eigen::Infinity>();
+  if (err <= 1e-12 * std::max(1.0, expected.norm())) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "error " << err << "\nitasc " << qdot.transpose()
+                                       << "\nref   " << expected.transpose();
+}
+
 // A random equality-only problem (levels 1-4, some rank-deficient, weights random, some blocks
 // inactive or with weight 0) and the matching reference levels (active rows only).
 struct RandomCase {
@@ -329,12 +343,7 @@ TEST(Wdls, ScaledIdentityLevelMatchesReference) {
       }
       ++untouched_joints;
     }
-    WdlsSolver solver(layout);
-    VectorXd qdot(n);
-    ASSERT_TRUE(solver.solve(p, qdot).ok());
-    const VectorXd expected = reference_wdls(ref, p.joint_weight, 5.75);
-    ASSERT_LE((qdot - expected).lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, expected.norm()))
-        << "trial " << trial << "\nitasc " << qdot.transpose() << "\nref   " << expected.transpose();
+    ASSERT_TRUE(solves_like_reference(layout, p, ref)) << "trial " << trial;
   }
   EXPECT_GT(shortcut_levels, 100);  // uniform joint weights: the shortcut's condition
   EXPECT_GT(diagonal_levels, 80);
@@ -459,12 +468,7 @@ TEST(Wdls, JointSpaceLevelsAsTheEngineBuildsThemMatchReference) {
     p.weight(post[lp]).setConstant(uniform(rng, 0.01, 1.0));
     p.set_active(post[lp], true);
     ref[static_cast<std::size_t>(lp)] = {Ap, p.ydot(post[lp]), p.weight(post[lp])};
-    WdlsSolver solver(layout);
-    VectorXd qdot(n);
-    ASSERT_TRUE(solver.solve(p, qdot).ok());
-    const VectorXd expected = reference_wdls(ref, p.joint_weight, 5.75);
-    ASSERT_LE((qdot - expected).lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, expected.norm()))
-        << "trial " << trial << "\nitasc " << qdot.transpose() << "\nref   " << expected.transpose();
+    ASSERT_TRUE(solves_like_reference(layout, p, ref)) << "trial " << trial;
   }
 }
 
