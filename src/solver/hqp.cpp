@@ -57,25 +57,32 @@ void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
 }
 
 // x <- L⁻¹ x and x <- L⁻ᵀ x for the lower-triangular factor L, by columns (contiguous memory;
-// dense::solve_lower walks L by rows).
-void solve_lower(const MatRef& L, VecRef x) noexcept {
-  const Eigen::Index k = L.rows();
-  double* __restrict xp = x.data();
-  for (Eigen::Index j = 0; j < k; ++j) {
-    const double* __restrict lj = L.col(j).data();
-    const double xj = xp[j] /= lj[j];
-    for (Eigen::Index i = j + 1; i < k; ++i) xp[i] -= xj * lj[i];
+// dense::solve_lower walks L by rows), on raw column-major storage (leading dimension ld): in the
+// hot loop of the active set an Eigen::Ref per call costs more than the arithmetic of these
+// sizes. lsolve starts at x's first nonzero: a working bound's row in Z = I is a unit vector.
+inline void lsolve(const double* __restrict L, Eigen::Index ld, Eigen::Index k,
+                   double* __restrict x) noexcept {
+  Eigen::Index j = 0;
+  while (j < k && x[j] == 0.0) ++j;
+  for (; j < k; ++j) {
+    const double* __restrict lj = L + j * ld;
+    const double xj = x[j] /= lj[j];
+    for (Eigen::Index i = j + 1; i < k; ++i) x[i] -= xj * lj[i];
   }
 }
-void solve_lower_transpose(const MatRef& L, VecRef x) noexcept {
-  const Eigen::Index k = L.rows();
-  double* __restrict xp = x.data();
+inline void ltsolve(const double* __restrict L, Eigen::Index ld, Eigen::Index k,
+                    double* __restrict x) noexcept {
   for (Eigen::Index i = k - 1; i >= 0; --i) {
-    const double* __restrict li = L.col(i).data();
-    double s = xp[i];
-    for (Eigen::Index p = i + 1; p < k; ++p) s -= li[p] * xp[p];
-    xp[i] = s / li[i];
+    const double* __restrict li = L + i * ld;
+    double s = x[i];
+    for (Eigen::Index p = i + 1; p < k; ++p) s -= li[p] * x[p];
+    x[i] = s / li[i];
   }
+}
+inline double dotp(const double* __restrict a, const double* __restrict b, int k) noexcept {
+  double s = 0.0;
+  for (int i = 0; i < k; ++i) s += a[i] * b[i];
+  return s;
 }
 
 // dense::pivoted_qr_nullspace with the reflections applied to Z by columns (contiguous) rather
@@ -84,45 +91,58 @@ void solve_lower_transpose(const MatRef& L, VecRef x) noexcept {
 // R above `threshold`).
 int nullspace_update(MatRef T, MatRef Z, double threshold, VecRef w) noexcept {
   const Eigen::Index r = T.rows(), c = T.cols(), n = Z.rows();
+  const Eigen::Index ldt = T.outerStride(), ldz = Z.outerStride();
+  double* const tp = T.data();
+  double* const zp = Z.data();
+  double* __restrict wv = w.data();
   const Eigen::Index steps = std::min(r, c);
   int rank = 0;
   for (Eigen::Index k = 0; k < steps; ++k) {
+    const Eigen::Index m = r - k;
     Eigen::Index best = k;
     double best_n = -1.0;
     for (Eigen::Index j = k; j < c; ++j) {
-      const double nj = T.col(j).tail(r - k).squaredNorm();
+      const double* __restrict tj = tp + j * ldt + k;
+      double nj = 0.0;
+      for (Eigen::Index i = 0; i < m; ++i) nj += tj[i] * tj[i];
       if (nj > best_n) best_n = nj, best = j;
     }
     if (std::sqrt(best_n) <= threshold) break;
-    if (best != k) T.col(k).swap(T.col(best));
-    double* __restrict x = T.col(k).data() + k;  // v = [1, x[1..m-1]]
-    const Eigen::Index m = r - k;
-    const double alpha = T.col(k).tail(m).norm();
+    if (best != k) {
+      double* __restrict a = tp + k * ldt;
+      double* __restrict b = tp + best * ldt;
+      for (Eigen::Index i = 0; i < r; ++i) std::swap(a[i], b[i]);
+    }
+    double* __restrict x = tp + k * ldt + k;  // v = [1, x[1..m-1]]
+    const double alpha = std::sqrt(best_n);
     const double beta = x[0] >= 0.0 ? -alpha : alpha;
     const double v0 = x[0] - beta;
     for (Eigen::Index i = 1; i < m; ++i) x[i] /= v0;
     const double tau = -v0 / beta;
     x[0] = beta;
     for (Eigen::Index j = k + 1; j < c; ++j) {
-      double* __restrict y = T.col(j).data() + k;
+      double* __restrict y = tp + j * ldt + k;
       double s = y[0];
       for (Eigen::Index i = 1; i < m; ++i) s += x[i] * y[i];
       s *= tau;
       y[0] -= s;
       for (Eigen::Index i = 1; i < m; ++i) y[i] -= s * x[i];
     }
-    // w = tau Z_k v, then Z_k -= w vᵀ (Z_k: columns k..r-1 of Z); Eigen's kernels vectorise.
-    auto wv = w.head(n);
-    wv = Z.col(k);
-    if (m > 1) {
-      const Eigen::Map<const Eigen::VectorXd> xt(x + 1, m - 1);
-      wv.noalias() += Z.middleCols(k + 1, m - 1) * xt;
-      wv *= tau;
-      Z.middleCols(k + 1, m - 1).noalias() -= wv * xt.transpose();
-    } else {
-      wv *= tau;
+    // w = tau Z_k v, then Z_k -= w vᵀ (Z_k: columns k..r-1 of Z).
+    double* __restrict zk = zp + k * ldz;
+    for (Eigen::Index i = 0; i < n; ++i) wv[i] = zk[i];
+    for (Eigen::Index j = 1; j < m; ++j) {
+      const double* __restrict zj = zp + (k + j) * ldz;
+      const double xj = x[j];
+      for (Eigen::Index i = 0; i < n; ++i) wv[i] += xj * zj[i];
     }
-    Z.col(k) -= wv;
+    for (Eigen::Index i = 0; i < n; ++i) wv[i] *= tau;
+    for (Eigen::Index i = 0; i < n; ++i) zk[i] -= wv[i];
+    for (Eigen::Index j = 1; j < m; ++j) {
+      double* __restrict zj = zp + (k + j) * ldz;
+      const double xj = x[j];
+      for (Eigen::Index i = 0; i < n; ++i) zj[i] -= wv[i] * xj;
+    }
     ++rank;
   }
   return rank;
@@ -141,8 +161,9 @@ struct HqpSolver::Impl {
   Eigen::MatrixXd Z;
   Eigen::VectorXd x, x_prev;
 
-  // Hard constraints: rows G (n + total), bounds, ids (joint j: j; row g: n + g).
-  Eigen::MatrixXd G, Gz;
+  // Hard constraints: rows G (n + total), bounds, ids (joint j: j; row g: n + g). Gt: their
+  // normals in Z coordinates, one column each (contiguous for the dot products of the loop).
+  Eigen::MatrixXd G, Gt;
   Eigen::VectorXd glo, ghi, gv;
   std::vector<int> gid;
   std::vector<int> pos_of_id;
@@ -161,6 +182,9 @@ struct HqpSolver::Impl {
   std::vector<signed char> wside;  // per hard position: 0 not in working set, ±1 side
   std::vector<std::uint8_t> hdep;  // per hard position: in the span of the working set
   std::vector<int> perm;           // row permutation of the pinned solve
+  Eigen::VectorXd zu0;             // the level's unconstrained minimiser without soft rows
+  bool zu0_valid = false;
+  const double* Lf = nullptr;      // the factor of the last EQP: H0 (no soft rows) or H
 
   // Warm start per level.
   std::vector<std::vector<int>> warm_ids;
@@ -181,7 +205,7 @@ struct HqpSolver::Impl {
     x.resize(n);
     x_prev.resize(n);
     G.resize(mh, n);
-    Gz.resize(mh, n);
+    Gt.resize(n, mh);
     glo.resize(mh);
     ghi.resize(mh);
     gv.resize(mh);
@@ -208,6 +232,7 @@ struct HqpSolver::Impl {
     z.resize(n);
     zs.resize(n);
     zu.resize(n);
+    zu0.resize(n);
     p.resize(n);
     lam.resize(n);
     tmp.resize(n);
@@ -240,7 +265,7 @@ struct HqpSolver::Impl {
   void classify_rows(int r, int ni, const Eigen::VectorXd& at) noexcept;
   int solve_level(int k, int r, int ni, Status& status) noexcept;
   double hard_value(int h, int r, const Eigen::VectorXd& at) const noexcept {
-    return gv[h] + Gz.row(h).head(r).dot(at.head(r));
+    return gv[h] + dotp(Gt.col(h).data(), at.data(), r);
   }
   double ineq_value(int i, int r, const Eigen::VectorXd& at) const noexcept {
     return cv[i] + Cz.row(i).head(r).dot(at.head(r));
@@ -250,44 +275,75 @@ struct HqpSolver::Impl {
 };
 
 // Equality-constrained QP with the current working set and soft rows:
-//   min ½ zᵀ H z + gᵀ z  s.t. Gz_w z = bound − gv (w in working set).
+//   min ½ zᵀ H z + gᵀ z  s.t. Gt_wᵀ z = bound − gv (w in working set).
 // zs, lam (per working-set slot) out.
 HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept {
   // Factor of the level's Hessian from the base (regularisation and equality rows) plus the soft
-  // rows, by Givens rotations: H = L Lᵀ, zu = L⁻ᵀ c the unconstrained minimiser.
-  auto Hm = H.topLeftCorner(r, r);
-  Hm = H0.topLeftCorner(r, r);
-  zu.head(r) = g0.head(r);
-  for (int i = 0; i < ni; ++i) {
-    const signed char s = soft[static_cast<std::size_t>(i)];
-    if (s == 0) continue;
-    const double sw = std::sqrt(cw[i]);
-    const double target = s > 0 ? cu[i] : cl[i];
-    tmpk.head(r) = sw * Cz.row(i).head(r).transpose();
-    givens_add_row(Hm, zu.head(r), tmpk.head(r), sw * (target - cv[i]));
+  // rows, by Givens rotations: H = L Lᵀ, zu = L⁻ᵀ c the unconstrained minimiser. Without soft
+  // rows it is the base factor itself, and its zu is the same for every iteration of the level.
+  bool any_soft = false;
+  for (int i = 0; i < ni && !any_soft; ++i) any_soft = soft[static_cast<std::size_t>(i)] != 0;
+  const Eigen::Index ld = H.outerStride();
+  if (!any_soft) {
+    Lf = H0.data();
+    if (!zu0_valid) {
+      zu0.head(r) = g0.head(r);
+      ltsolve(Lf, ld, r, zu0.data());
+      zu0_valid = true;
+    }
+    zu.head(r) = zu0.head(r);
+  } else {
+    auto Hm = H.topLeftCorner(r, r);
+    for (int c = 0; c < r; ++c) Hm.col(c).tail(r - c) = H0.col(c).segment(c, r - c);
+    zu.head(r) = g0.head(r);
+    for (int i = 0; i < ni; ++i) {
+      const signed char s = soft[static_cast<std::size_t>(i)];
+      if (s == 0) continue;
+      const double sw = std::sqrt(cw[i]);
+      const double target = s > 0 ? cu[i] : cl[i];
+      tmpk.head(r) = sw * Cz.row(i).head(r).transpose();
+      givens_add_row(Hm, zu.head(r), tmpk.head(r), sw * (target - cv[i]));
+    }
+    Lf = H.data();
+    ltsolve(Lf, ld, r, zu.data());
   }
-  solve_lower_transpose(Hm, zu.head(r));
   if (nw == 0) {
     zs.head(r) = zu.head(r);
     return Eqp::Ok;
   }
   if (nw == r) return solve_pinned(r) ? Eqp::Ok : Eqp::Singular;
   // Y = L⁻¹ Gwᵀ (r x nw), S = Yᵀ Y, λ = S⁻¹ (Gw zu − h), zs = zu − H⁻¹ Gwᵀ λ.
+  const Eigen::Index ldy = Y.outerStride(), lds = S.outerStride();
+  double* const yp = Y.data();
+  double* const sp = S.data();
+  double* __restrict lm = lam.data();
+  double* __restrict tv = tmp.data();
+  double* __restrict tk = tmpk.data();
+  const double* __restrict zup = zu.data();
   for (int a = 0; a < nw; ++a) {
     const int h = ws[static_cast<std::size_t>(a)];
-    Y.col(a).head(r) = Gz.row(h).head(r).transpose();
-    solve_lower(Hm, Y.col(a).head(r));
+    const double* __restrict gh = Gt.col(h).data();
+    double* __restrict ya = yp + a * ldy;
+    for (int j = 0; j < r; ++j) ya[j] = gh[j];
+    lsolve(Lf, ld, r, ya);
     const double bound = wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h];
-    lam[a] = Gz.row(h).head(r).dot(zu.head(r)) - (bound - gv[h]);
+    lm[a] = dotp(gh, zup, r) - (bound - gv[h]);
   }
+  for (int a = 0; a < nw; ++a)
+    for (int b = a; b < nw; ++b) sp[a * lds + b] = dotp(yp + a * ldy, yp + b * ldy, r);
   auto Sm = S.topLeftCorner(nw, nw);
-  Sm.noalias() = Y.topLeftCorner(r, nw).transpose() * Y.topLeftCorner(r, nw);
   if (!dense::cholesky(Sm)) return Eqp::Singular;
-  solve_lower(Sm, lam.head(nw));
-  solve_lower_transpose(Sm, lam.head(nw));
-  tmp.head(r).noalias() = Y.topLeftCorner(r, nw) * lam.head(nw);
-  solve_lower_transpose(Hm, tmp.head(r));
-  zs.head(r) = zu.head(r) - tmp.head(r);
+  lsolve(sp, lds, nw, lm);
+  ltsolve(sp, lds, nw, lm);
+  for (int j = 0; j < r; ++j) tv[j] = 0.0;
+  for (int a = 0; a < nw; ++a) {
+    const double* __restrict ya = yp + a * ldy;
+    const double la = lm[a];
+    for (int j = 0; j < r; ++j) tv[j] += ya[j] * la;
+  }
+  ltsolve(Lf, ld, r, tv);
+  double* __restrict zsp = zs.data();
+  for (int j = 0; j < r; ++j) zsp[j] = zup[j] - tv[j];
   // One step of iterative refinement on the working constraints: the damping makes H
   // ill-conditioned (cond ~ |A|² / damping²) and the range-space solve meets them only to
   // ~cond·eps; a working row a few 1e-9 off its bound would break the hard bounds' promise.
@@ -296,16 +352,21 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   for (int a = 0; a < nw; ++a) {
     const int h = ws[static_cast<std::size_t>(a)];
     const double rhs = (wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h]) - gv[h];
-    tmpk[a] = Gz.row(h).head(r).dot(zs.head(r)) - rhs;
-    accurate = accurate && std::abs(tmpk[a]) <= 1e-13 * (1.0 + std::abs(rhs));
+    tk[a] = dotp(Gt.col(h).data(), zsp, r) - rhs;
+    accurate = accurate && std::abs(tk[a]) <= 1e-13 * (1.0 + std::abs(rhs));
   }
   if (accurate) return Eqp::Ok;
-  solve_lower(Sm, tmpk.head(nw));
-  solve_lower_transpose(Sm, tmpk.head(nw));
-  lam.head(nw) += tmpk.head(nw);
-  tmp.head(r).noalias() = Y.topLeftCorner(r, nw) * tmpk.head(nw);
-  solve_lower_transpose(Hm, tmp.head(r));
-  zs.head(r) -= tmp.head(r);
+  lsolve(sp, lds, nw, tk);
+  ltsolve(sp, lds, nw, tk);
+  for (int a = 0; a < nw; ++a) lm[a] += tk[a];
+  for (int j = 0; j < r; ++j) tv[j] = 0.0;
+  for (int a = 0; a < nw; ++a) {
+    const double* __restrict ya = yp + a * ldy;
+    const double la = tk[a];
+    for (int j = 0; j < r; ++j) tv[j] += ya[j] * la;
+  }
+  ltsolve(Lf, ld, r, tv);
+  for (int j = 0; j < r; ++j) zsp[j] -= tv[j];
   return Eqp::Ok;
 }
 
@@ -318,7 +379,7 @@ bool HqpSolver::Impl::solve_pinned(int r) noexcept {
   auto M = S.topLeftCorner(r, r);
   for (int a = 0; a < r; ++a) {
     const int h = ws[static_cast<std::size_t>(a)];
-    M.row(a) = Gz.row(h).head(r);
+    M.row(a) = Gt.col(h).head(r).transpose();
     zs[a] = (wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h]) - gv[h];
   }
   // P M = L U, L unit lower, U upper, both in M; perm[a] = the row of M now at a.
@@ -346,8 +407,9 @@ bool HqpSolver::Impl::solve_pinned(int r) noexcept {
     tmp[i] /= M(i, i);
   }
   zs.head(r) = tmp.head(r);
-  // −H (z − zu) = −L Lᵀ (z − zu), with the factor of solve_eqp in H.
-  const auto Hm = H.topLeftCorner(r, r);
+  // −H (z − zu) = −L Lᵀ (z − zu), with the factor of solve_eqp (Lf).
+  const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> Hm(Lf, r, r,
+                                                                        Eigen::OuterStride<>(n));
   tmpk.head(r) = zs.head(r) - zu.head(r);
   for (int i = 0; i < r; ++i) tmp[i] = Hm.col(i).tail(r - i).dot(tmpk.segment(i, r - i));
   for (int i = r - 1; i >= 0; --i) {
@@ -373,7 +435,7 @@ bool HqpSolver::Impl::depends_on_working_set(int h, int r) noexcept {
   int q = 0;
   for (int a = 0; a <= ws_count; ++a) {
     const int row = a < ws_count ? ws[static_cast<std::size_t>(a)] : h;
-    Q.col(q) = Gz.row(row).head(r).transpose();
+    Q.col(q) = Gt.col(row).head(r);
     const double n0 = Q.col(q).norm();
     for (int pass = 0; pass < 2; ++pass)
       for (int b = 0; b < q; ++b) Q.col(q) -= Q.col(b).dot(Q.col(q)) * Q.col(b);
@@ -549,7 +611,7 @@ int HqpSolver::Impl::solve_level(int k, int r, int ni, Status& status) noexcept 
         for (int h = 0; h < nh; ++h) {
           if (wside[static_cast<std::size_t>(h)] != 0 || hdep[static_cast<std::size_t>(h)])
             continue;
-          const double s = Gz.row(h).head(r).dot(p.head(r));
+          const double s = dotp(Gt.col(h).data(), p.data(), r);
           if (std::abs(s) <= 1e-14 * pn) continue;
           const double v = hard_value(h, r, z);
           const double a = s > 0 ? (ghi[h] - v) / s : (glo[h] - v) / s;
@@ -561,7 +623,7 @@ int HqpSolver::Impl::solve_level(int k, int r, int ni, Status& status) noexcept 
         // ill-conditioned). Such a row (e.g. a task row repeating a q̇ bound, both at the bound)
         // must not enter: the working set would turn singular and cycle.
         if (block_hard && ws_count > 0 &&
-            std::abs(block_s) <= 1e-6 * Gz.row(block).head(r).norm() * p.head(r).norm() &&
+            std::abs(block_s) <= 1e-6 * Gt.col(block).head(r).norm() * p.head(r).norm() &&
             depends_on_working_set(block, r)) {
           hdep[static_cast<std::size_t>(block)] = 1;
           continue;
@@ -711,14 +773,15 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       // Hard constraints in Z coordinates, and where each id sits now.
       // The q̇ bounds come first (nb of them), the rows of higher levels after.
       if (z_identity)
-        Gz.topRows(nh) = G.topRows(nh);
+        Gt.leftCols(nh) = G.topRows(nh).transpose();
       else if (nh > nb)
-        Gz.block(nb, 0, nh - nb, r).noalias() = G.middleRows(nb, nh - nb) * Z.leftCols(r);
+        Gt.block(0, nb, r, nh - nb).noalias() =
+            Z.leftCols(r).transpose() * G.middleRows(nb, nh - nb).transpose();
       if (nh > nb) gv.segment(nb, nh - nb).noalias() = G.middleRows(nb, nh - nb) * x;
       for (int h = 0; h < nh; ++h) {
         const int id = gid[static_cast<std::size_t>(h)];
         if (id < n) {
-          if (!z_identity) Gz.row(h).head(r) = Z.row(id).head(r);
+          if (!z_identity) Gt.col(h).head(r) = Z.row(id).head(r).transpose();
           gv[h] = x[id];
         }
         pos_of_id[static_cast<std::size_t>(id)] = h;
@@ -742,6 +805,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         for (int c = 1; c < r; ++c) H0m.col(c).head(c).setZero();
       }
       g0.head(r).setZero();
+      zu0_valid = false;
       for (int a = 0; a < me; ++a) {
         tmpk.head(r) = De.row(a).head(r).transpose();
         givens_add_row(H0m, g0.head(r), tmpk.head(r), te[a]);
