@@ -85,16 +85,19 @@ inline double dotp(const double* __restrict a, const double* __restrict b, int k
   return s;
 }
 
-// dense::pivoted_qr_nullspace with the reflections applied to Z by columns (contiguous) rather
-// than row by row. Householder QR with column pivoting of T (r x c); Z (n x r) <- Z Q, so that
-// Z's columns rank..r-1 span Z·null(Tᵀ). w: n entries of scratch. Returns the rank (diagonal of
-// R above `threshold`).
-int nullspace_update(MatRef T, MatRef Z, double threshold, VecRef w) noexcept {
+// The null-space update of a level: Householder QR with column pivoting of T (r x c, T = the
+// level's fixed rows in Z coordinates, transposed) up to its rank (diagonal of R above
+// `threshold`); then Z's first r - rank columns <- Z Q[:, rank:r], an orthonormal basis of
+// Z·null(Tᵀ). Only those columns of Q are formed (from e_j by the reflectors), rather than
+// applying every reflector to all of Z: the columns Q[:, :rank] are dropped anyway. Z = I
+// (z_identity, n == r) takes Q's columns as they are. tau: r entries; Qs (r x r) and Ws
+// (n x r): scratch. Returns the rank.
+int nullspace_update(MatRef T, MatRef Z, bool z_identity, double threshold, VecRef tau, MatRef Qs,
+                     MatRef Ws) noexcept {
   const Eigen::Index r = T.rows(), c = T.cols(), n = Z.rows();
-  const Eigen::Index ldt = T.outerStride(), ldz = Z.outerStride();
+  const Eigen::Index ldt = T.outerStride();
   double* const tp = T.data();
-  double* const zp = Z.data();
-  double* __restrict wv = w.data();
+  double* __restrict tv = tau.data();
   const Eigen::Index steps = std::min(r, c);
   int rank = 0;
   for (Eigen::Index k = 0; k < steps; ++k) {
@@ -118,33 +121,53 @@ int nullspace_update(MatRef T, MatRef Z, double threshold, VecRef w) noexcept {
     const double beta = x[0] >= 0.0 ? -alpha : alpha;
     const double v0 = x[0] - beta;
     for (Eigen::Index i = 1; i < m; ++i) x[i] /= v0;
-    const double tau = -v0 / beta;
+    tv[k] = -v0 / beta;
     x[0] = beta;
     for (Eigen::Index j = k + 1; j < c; ++j) {
       double* __restrict y = tp + j * ldt + k;
       double s = y[0];
       for (Eigen::Index i = 1; i < m; ++i) s += x[i] * y[i];
-      s *= tau;
+      s *= tv[k];
       y[0] -= s;
       for (Eigen::Index i = 1; i < m; ++i) y[i] -= s * x[i];
     }
-    // w = tau Z_k v, then Z_k -= w vᵀ (Z_k: columns k..r-1 of Z).
-    double* __restrict zk = zp + k * ldz;
-    for (Eigen::Index i = 0; i < n; ++i) wv[i] = zk[i];
-    for (Eigen::Index j = 1; j < m; ++j) {
-      const double* __restrict zj = zp + (k + j) * ldz;
-      const double xj = x[j];
-      for (Eigen::Index i = 0; i < n; ++i) wv[i] += xj * zj[i];
-    }
-    for (Eigen::Index i = 0; i < n; ++i) wv[i] *= tau;
-    for (Eigen::Index i = 0; i < n; ++i) zk[i] -= wv[i];
-    for (Eigen::Index j = 1; j < m; ++j) {
-      double* __restrict zj = zp + (k + j) * ldz;
-      const double xj = x[j];
-      for (Eigen::Index i = 0; i < n; ++i) zj[i] -= wv[i] * xj;
-    }
     ++rank;
   }
+  if (rank == 0) return 0;
+  const Eigen::Index keep = r - rank;
+  // Q[:, rank + jj] = H_0 H_1 ... H_{rank-1} e_{rank + jj}.
+  const Eigen::Index ldq = z_identity ? Z.outerStride() : Qs.outerStride();
+  double* const qp = z_identity ? Z.data() : Qs.data();
+  for (Eigen::Index jj = 0; jj < keep; ++jj) {
+    double* __restrict q = qp + jj * ldq;
+    for (Eigen::Index i = 0; i < r; ++i) q[i] = 0.0;
+    q[rank + jj] = 1.0;
+    for (Eigen::Index k = rank - 1; k >= 0; --k) {
+      const double* __restrict v = tp + k * ldt + k;
+      const Eigen::Index m = r - k;
+      double s = q[k];
+      for (Eigen::Index i = 1; i < m; ++i) s += v[i] * q[k + i];
+      s *= tv[k];
+      q[k] -= s;
+      for (Eigen::Index i = 1; i < m; ++i) q[k + i] -= s * v[i];
+    }
+  }
+  if (z_identity) return rank;
+  // Ws = Z Q[:, rank:], then into Z's first columns.
+  const Eigen::Index ldz = Z.outerStride(), ldw = Ws.outerStride();
+  const double* const zp = Z.data();
+  double* const wp = Ws.data();
+  for (Eigen::Index jj = 0; jj < keep; ++jj) {
+    double* __restrict w = wp + jj * ldw;
+    const double* __restrict q = qp + jj * ldq;
+    for (Eigen::Index i = 0; i < n; ++i) w[i] = 0.0;
+    for (Eigen::Index p = 0; p < r; ++p) {
+      const double* __restrict zc = zp + p * ldz;
+      const double qv = q[p];
+      for (Eigen::Index i = 0; i < n; ++i) w[i] += qv * zc[i];
+    }
+  }
+  Z.leftCols(keep) = Ws.leftCols(keep);
   return rank;
 }
 
@@ -862,7 +885,9 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     // lower level is feasible, and none can degrade this one.
     int mf = 0;
     bool violated = false;
-    for (int a = 0; a < me; ++a) F.row(mf++) = l.A.row(eq_row[static_cast<std::size_t>(a)]);
+    const bool last = k + 1 == levels;  // no level below needs the null space or the rows
+    if (!last)
+      for (int a = 0; a < me; ++a) F.row(mf++) = l.A.row(eq_row[static_cast<std::size_t>(a)]);
     for (int a = 0; a < ni; ++a) {
       const int i = in_row[static_cast<std::size_t>(a)];
       const double v = l.A.row(i).dot(x);
@@ -870,8 +895,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       if (detail::outside(v, l.lower[i], l.upper[i]) != 0.0 &&
           std::abs(v - b) > options.feasibility_tolerance * (1.0 + std::abs(b))) {
         violated = true;
-        F.row(mf++) = l.A.row(i);
-      } else if (k + 1 < levels) {
+        if (!last) F.row(mf++) = l.A.row(i);
+      } else if (!last) {
         G.row(nh) = l.A.row(i);
         glo[nh] = std::min(l.lower[i], v);
         ghi[nh] = std::max(l.upper[i], v);
@@ -889,8 +914,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         T = F.topRows(mf).transpose();
       else
         T.noalias() = Z.leftCols(r).transpose() * F.topRows(mf).transpose();
-      const int rank = nullspace_update(T, Z.leftCols(r), options.rank_threshold, tmp);
-      for (int c = 0; c + rank < r; ++c) Z.col(c) = Z.col(c + rank);
+      const int rank = nullspace_update(T, Z.leftCols(r), z_identity, options.rank_threshold, tmp,
+                                        Y.topLeftCorner(r, r), S.topLeftCorner(n, r));
       r -= rank;
       z_identity = z_identity && rank == 0;
     }
