@@ -31,20 +31,37 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 using MatRef = Eigen::Ref<Eigen::MatrixXd>;
 using VecRef = Eigen::Ref<Eigen::VectorXd>;
 
+// Dispatch of a kernel templated on its size: kN > 0 fixes the size (1..8, a 7-joint arm's null
+// spaces and working sets) so that the short loops unroll; 0 takes it at run time.
+#define ITASC_HQP_DISPATCH(k, fn, ...) \
+  switch (k) {                         \
+    case 1: return fn<1>(__VA_ARGS__); \
+    case 2: return fn<2>(__VA_ARGS__); \
+    case 3: return fn<3>(__VA_ARGS__); \
+    case 4: return fn<4>(__VA_ARGS__); \
+    case 5: return fn<5>(__VA_ARGS__); \
+    case 6: return fn<6>(__VA_ARGS__); \
+    case 7: return fn<7>(__VA_ARGS__); \
+    case 8: return fn<8>(__VA_ARGS__); \
+    default: return fn<0>(__VA_ARGS__); \
+  }
+
 // dense::givens_add_row with the rotation written for speed: sqrt(a² + b²) instead of hypot
 // (the entries are far from overflow: L's diagonal is >= damping·sqrt(w_q), rows are task
 // Jacobians), and the plane rotation on unaliased columns so that it vectorises.
-void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
-  const Eigen::Index k = L.rows();
-  double* __restrict dd = d.data();
+template <int kN>
+void givens_raw(double* L, Eigen::Index ld, Eigen::Index k_rt, double* c,
+                double* __restrict dd, double t) noexcept {
+  const Eigen::Index k = kN > 0 ? kN : k_rt;
   for (Eigen::Index j = 0; j < k; ++j) {
     const double b = dd[j];
     if (b == 0.0) continue;
-    const double a = L(j, j);
+    double* __restrict lj = L + j * ld;
+    const double a = lj[j];
     const double rho = std::sqrt(a * a + b * b);
     const double cs = a / rho, sn = b / rho;
-    L(j, j) = rho;
-    double* __restrict lj = L.col(j).data();
+    lj[j] = rho;
+#pragma GCC unroll 8
     for (Eigen::Index i = j + 1; i < k; ++i) {
       const double x = lj[i], y = dd[i];
       lj[i] = cs * x + sn * y;
@@ -55,35 +72,61 @@ void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
     t = cs * t - sn * x;
   }
 }
+void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
+  const Eigen::Index k = L.rows(), ld = L.outerStride();
+  double* const lp = L.data();
+  double* const cp = c.data();
+  double* const dp = d.data();
+  ITASC_HQP_DISPATCH(k, givens_raw, lp, ld, k, cp, dp, t)
+}
 
 // x <- L⁻¹ x and x <- L⁻ᵀ x for the lower-triangular factor L, by columns (contiguous memory;
 // dense::solve_lower walks L by rows), on raw column-major storage (leading dimension ld): in the
 // hot loop of the active set an Eigen::Ref per call costs more than the arithmetic of these
 // sizes. lsolve starts at x's first nonzero: a working bound's row in Z = I is a unit vector.
-inline void lsolve(const double* __restrict L, Eigen::Index ld, Eigen::Index k,
-                   double* __restrict x) noexcept {
+template <int kN>
+void lsolve_raw(const double* __restrict L, Eigen::Index ld, Eigen::Index k_rt,
+                double* __restrict x) noexcept {
+  const Eigen::Index k = kN > 0 ? kN : k_rt;
   Eigen::Index j = 0;
   while (j < k && x[j] == 0.0) ++j;
   for (; j < k; ++j) {
     const double* __restrict lj = L + j * ld;
     const double xj = x[j] /= lj[j];
+#pragma GCC unroll 8
     for (Eigen::Index i = j + 1; i < k; ++i) x[i] -= xj * lj[i];
   }
 }
-inline void ltsolve(const double* __restrict L, Eigen::Index ld, Eigen::Index k,
-                    double* __restrict x) noexcept {
+template <int kN>
+void ltsolve_raw(const double* __restrict L, Eigen::Index ld, Eigen::Index k_rt,
+                 double* __restrict x) noexcept {
+  const Eigen::Index k = kN > 0 ? kN : k_rt;
   for (Eigen::Index i = k - 1; i >= 0; --i) {
     const double* __restrict li = L + i * ld;
     double s = x[i];
+#pragma GCC unroll 8
     for (Eigen::Index p = i + 1; p < k; ++p) s -= li[p] * x[p];
     x[i] = s / li[i];
   }
 }
-inline double dotp(const double* __restrict a, const double* __restrict b, int k) noexcept {
+template <int kN>
+double dotp_raw(const double* __restrict a, const double* __restrict b, int k_rt) noexcept {
+  const int k = kN > 0 ? kN : k_rt;
   double s = 0.0;
+#pragma GCC unroll 8
   for (int i = 0; i < k; ++i) s += a[i] * b[i];
   return s;
 }
+inline void lsolve(const double* L, Eigen::Index ld, Eigen::Index k, double* x) noexcept {
+  ITASC_HQP_DISPATCH(k, lsolve_raw, L, ld, k, x)
+}
+inline void ltsolve(const double* L, Eigen::Index ld, Eigen::Index k, double* x) noexcept {
+  ITASC_HQP_DISPATCH(k, ltsolve_raw, L, ld, k, x)
+}
+inline double dotp(const double* a, const double* b, int k) noexcept {
+  ITASC_HQP_DISPATCH(k, dotp_raw, a, b, k)
+}
+#undef ITASC_HQP_DISPATCH
 
 // The null-space update of a level: Householder QR with column pivoting of T (r x c, T = the
 // level's fixed rows in Z coordinates, transposed) up to its rank (diagonal of R above
@@ -189,6 +232,7 @@ struct HqpSolver::Impl {
   Eigen::MatrixXd G, Gt;
   Eigen::VectorXd glo, ghi, gv;
   std::vector<int> gid;
+  std::vector<int> unit;  // per hard position: j if its normal in Z coordinates is e_j, else -1
   std::vector<int> pos_of_id;
   int nh = 0;
 
@@ -233,6 +277,7 @@ struct HqpSolver::Impl {
     ghi.resize(mh);
     gv.resize(mh);
     gid.resize(static_cast<std::size_t>(mh));
+    unit.assign(static_cast<std::size_t>(mh), -1);
     pos_of_id.assign(static_cast<std::size_t>(mh), -1);
     De.resize(m, n);
     Cz.resize(m, n);
@@ -287,8 +332,13 @@ struct HqpSolver::Impl {
   bool hard_feasible(int r, const Eigen::VectorXd& at) const noexcept;
   void classify_rows(int r, int ni, const Eigen::VectorXd& at) noexcept;
   int solve_level(int k, int r, int ni, Status& status) noexcept;
+  // Gt.col(h)ᵀ v; a q̇ bound while Z = I has the unit normal e_j (unit[h] = j): v[j], exactly.
+  double gdot(int h, const double* v, int r) const noexcept {
+    const int u = unit[static_cast<std::size_t>(h)];
+    return u >= 0 ? v[u] : dotp(Gt.col(h).data(), v, r);
+  }
   double hard_value(int h, int r, const Eigen::VectorXd& at) const noexcept {
-    return gv[h] + dotp(Gt.col(h).data(), at.data(), r);
+    return gv[h] + gdot(h, at.data(), r);
   }
   double ineq_value(int i, int r, const Eigen::VectorXd& at) const noexcept {
     return cv[i] + Cz.row(i).head(r).dot(at.head(r));
@@ -350,7 +400,7 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
     for (int j = 0; j < r; ++j) ya[j] = gh[j];
     lsolve(Lf, ld, r, ya);
     const double bound = wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h];
-    lm[a] = dotp(gh, zup, r) - (bound - gv[h]);
+    lm[a] = gdot(h, zup, r) - (bound - gv[h]);
   }
   for (int a = 0; a < nw; ++a)
     for (int b = a; b < nw; ++b) sp[a * lds + b] = dotp(yp + a * ldy, yp + b * ldy, r);
@@ -375,7 +425,7 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   for (int a = 0; a < nw; ++a) {
     const int h = ws[static_cast<std::size_t>(a)];
     const double rhs = (wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h]) - gv[h];
-    tk[a] = dotp(Gt.col(h).data(), zsp, r) - rhs;
+    tk[a] = gdot(h, zsp, r) - rhs;
     accurate = accurate && std::abs(tk[a]) <= 1e-13 * (1.0 + std::abs(rhs));
   }
   if (accurate) return Eqp::Ok;
@@ -634,7 +684,7 @@ int HqpSolver::Impl::solve_level(int k, int r, int ni, Status& status) noexcept 
         for (int h = 0; h < nh; ++h) {
           if (wside[static_cast<std::size_t>(h)] != 0 || hdep[static_cast<std::size_t>(h)])
             continue;
-          const double s = dotp(Gt.col(h).data(), p.data(), r);
+          const double s = gdot(h, p.data(), r);
           if (std::abs(s) <= 1e-14 * pn) continue;
           const double v = hard_value(h, r, z);
           const double a = s > 0 ? (ghi[h] - v) / s : (glo[h] - v) / s;
@@ -803,6 +853,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       if (nh > nb) gv.segment(nb, nh - nb).noalias() = G.middleRows(nb, nh - nb) * x;
       for (int h = 0; h < nh; ++h) {
         const int id = gid[static_cast<std::size_t>(h)];
+        unit[static_cast<std::size_t>(h)] = z_identity && id < n ? id : -1;
         if (id < n) {
           if (!z_identity) Gt.col(h).head(r) = Z.row(id).head(r).transpose();
           gv[h] = x[id];
