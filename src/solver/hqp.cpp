@@ -31,20 +31,37 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 using MatRef = Eigen::Ref<Eigen::MatrixXd>;
 using VecRef = Eigen::Ref<Eigen::VectorXd>;
 
+// Dispatch of a kernel templated on its size: kN > 0 fixes the size (1..8, a 7-joint arm's null
+// spaces and working sets) so that the short loops unroll; 0 takes it at run time.
+#define ITASC_HQP_DISPATCH(k, fn, ...) \
+  switch (k) {                         \
+    case 1: return fn<1>(__VA_ARGS__); \
+    case 2: return fn<2>(__VA_ARGS__); \
+    case 3: return fn<3>(__VA_ARGS__); \
+    case 4: return fn<4>(__VA_ARGS__); \
+    case 5: return fn<5>(__VA_ARGS__); \
+    case 6: return fn<6>(__VA_ARGS__); \
+    case 7: return fn<7>(__VA_ARGS__); \
+    case 8: return fn<8>(__VA_ARGS__); \
+    default: return fn<0>(__VA_ARGS__); \
+  }
+
 // dense::givens_add_row with the rotation written for speed: sqrt(a² + b²) instead of hypot
 // (the entries are far from overflow: L's diagonal is >= damping·sqrt(w_q), rows are task
 // Jacobians), and the plane rotation on unaliased columns so that it vectorises.
-void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
-  const Eigen::Index k = L.rows();
-  double* __restrict dd = d.data();
+template <int kN>
+void givens_raw(double* L, Eigen::Index ld, Eigen::Index k_rt, double* c,
+                double* __restrict dd, double t) noexcept {
+  const Eigen::Index k = kN > 0 ? kN : k_rt;
   for (Eigen::Index j = 0; j < k; ++j) {
     const double b = dd[j];
     if (b == 0.0) continue;
-    const double a = L(j, j);
+    double* __restrict lj = L + j * ld;
+    const double a = lj[j];
     const double rho = std::sqrt(a * a + b * b);
     const double cs = a / rho, sn = b / rho;
-    L(j, j) = rho;
-    double* __restrict lj = L.col(j).data();
+    lj[j] = rho;
+#pragma GCC unroll 8
     for (Eigen::Index i = j + 1; i < k; ++i) {
       const double x = lj[i], y = dd[i];
       lj[i] = cs * x + sn * y;
@@ -55,76 +72,145 @@ void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
     t = cs * t - sn * x;
   }
 }
+void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
+  const Eigen::Index k = L.rows(), ld = L.outerStride();
+  double* const lp = L.data();
+  double* const cp = c.data();
+  double* const dp = d.data();
+  ITASC_HQP_DISPATCH(k, givens_raw, lp, ld, k, cp, dp, t)
+}
 
 // x <- L⁻¹ x and x <- L⁻ᵀ x for the lower-triangular factor L, by columns (contiguous memory;
-// dense::solve_lower walks L by rows).
-void solve_lower(const MatRef& L, VecRef x) noexcept {
-  const Eigen::Index k = L.rows();
-  double* __restrict xp = x.data();
-  for (Eigen::Index j = 0; j < k; ++j) {
-    const double* __restrict lj = L.col(j).data();
-    const double xj = xp[j] /= lj[j];
-    for (Eigen::Index i = j + 1; i < k; ++i) xp[i] -= xj * lj[i];
+// dense::solve_lower walks L by rows), on raw column-major storage (leading dimension ld): in the
+// hot loop of the active set an Eigen::Ref per call costs more than the arithmetic of these
+// sizes. lsolve starts at x's first nonzero: a working bound's row in Z = I is a unit vector.
+template <int kN>
+void lsolve_raw(const double* __restrict L, Eigen::Index ld, Eigen::Index k_rt,
+                double* __restrict x) noexcept {
+  const Eigen::Index k = kN > 0 ? kN : k_rt;
+  Eigen::Index j = 0;
+  while (j < k && x[j] == 0.0) ++j;
+  for (; j < k; ++j) {
+    const double* __restrict lj = L + j * ld;
+    const double xj = x[j] /= lj[j];
+#pragma GCC unroll 8
+    for (Eigen::Index i = j + 1; i < k; ++i) x[i] -= xj * lj[i];
   }
 }
-void solve_lower_transpose(const MatRef& L, VecRef x) noexcept {
-  const Eigen::Index k = L.rows();
-  double* __restrict xp = x.data();
+template <int kN>
+void ltsolve_raw(const double* __restrict L, Eigen::Index ld, Eigen::Index k_rt,
+                 double* __restrict x) noexcept {
+  const Eigen::Index k = kN > 0 ? kN : k_rt;
   for (Eigen::Index i = k - 1; i >= 0; --i) {
-    const double* __restrict li = L.col(i).data();
-    double s = xp[i];
-    for (Eigen::Index p = i + 1; p < k; ++p) s -= li[p] * xp[p];
-    xp[i] = s / li[i];
+    const double* __restrict li = L + i * ld;
+    double s = x[i];
+#pragma GCC unroll 8
+    for (Eigen::Index p = i + 1; p < k; ++p) s -= li[p] * x[p];
+    x[i] = s / li[i];
   }
 }
+template <int kN>
+double dotp_raw(const double* __restrict a, const double* __restrict b, int k_rt) noexcept {
+  const int k = kN > 0 ? kN : k_rt;
+  double s = 0.0;
+#pragma GCC unroll 8
+  for (int i = 0; i < k; ++i) s += a[i] * b[i];
+  return s;
+}
+inline void lsolve(const double* L, Eigen::Index ld, Eigen::Index k, double* x) noexcept {
+  ITASC_HQP_DISPATCH(k, lsolve_raw, L, ld, k, x)
+}
+inline void ltsolve(const double* L, Eigen::Index ld, Eigen::Index k, double* x) noexcept {
+  ITASC_HQP_DISPATCH(k, ltsolve_raw, L, ld, k, x)
+}
+inline double dotp(const double* a, const double* b, int k) noexcept {
+  ITASC_HQP_DISPATCH(k, dotp_raw, a, b, k)
+}
+#undef ITASC_HQP_DISPATCH
 
-// dense::pivoted_qr_nullspace with the reflections applied to Z by columns (contiguous) rather
-// than row by row. Householder QR with column pivoting of T (r x c); Z (n x r) <- Z Q, so that
-// Z's columns rank..r-1 span Z·null(Tᵀ). w: n entries of scratch. Returns the rank (diagonal of
-// R above `threshold`).
-int nullspace_update(MatRef T, MatRef Z, double threshold, VecRef w) noexcept {
+// The null-space update of a level: Householder QR with column pivoting of T (r x c, T = the
+// level's fixed rows in Z coordinates, transposed) up to its rank (diagonal of R above
+// `threshold`); then Z's first r - rank columns <- Z Q[:, rank:r], an orthonormal basis of
+// Z·null(Tᵀ). Only those columns of Q are formed (from e_j by the reflectors), rather than
+// applying every reflector to all of Z: the columns Q[:, :rank] are dropped anyway. Z = I
+// (z_identity, n == r) takes Q's columns as they are. tau: r entries; Qs (r x r) and Ws
+// (n x r): scratch. Returns the rank.
+int nullspace_update(MatRef T, MatRef Z, bool z_identity, double threshold, VecRef tau, MatRef Qs,
+                     MatRef Ws) noexcept {
   const Eigen::Index r = T.rows(), c = T.cols(), n = Z.rows();
+  const Eigen::Index ldt = T.outerStride();
+  double* const tp = T.data();
+  double* __restrict tv = tau.data();
   const Eigen::Index steps = std::min(r, c);
   int rank = 0;
   for (Eigen::Index k = 0; k < steps; ++k) {
+    const Eigen::Index m = r - k;
     Eigen::Index best = k;
     double best_n = -1.0;
     for (Eigen::Index j = k; j < c; ++j) {
-      const double nj = T.col(j).tail(r - k).squaredNorm();
+      const double* __restrict tj = tp + j * ldt + k;
+      double nj = 0.0;
+      for (Eigen::Index i = 0; i < m; ++i) nj += tj[i] * tj[i];
       if (nj > best_n) best_n = nj, best = j;
     }
     if (std::sqrt(best_n) <= threshold) break;
-    if (best != k) T.col(k).swap(T.col(best));
-    double* __restrict x = T.col(k).data() + k;  // v = [1, x[1..m-1]]
-    const Eigen::Index m = r - k;
-    const double alpha = T.col(k).tail(m).norm();
+    if (best != k) {
+      double* __restrict a = tp + k * ldt;
+      double* __restrict b = tp + best * ldt;
+      for (Eigen::Index i = 0; i < r; ++i) std::swap(a[i], b[i]);
+    }
+    double* __restrict x = tp + k * ldt + k;  // v = [1, x[1..m-1]]
+    const double alpha = std::sqrt(best_n);
     const double beta = x[0] >= 0.0 ? -alpha : alpha;
     const double v0 = x[0] - beta;
     for (Eigen::Index i = 1; i < m; ++i) x[i] /= v0;
-    const double tau = -v0 / beta;
+    tv[k] = -v0 / beta;
     x[0] = beta;
     for (Eigen::Index j = k + 1; j < c; ++j) {
-      double* __restrict y = T.col(j).data() + k;
+      double* __restrict y = tp + j * ldt + k;
       double s = y[0];
       for (Eigen::Index i = 1; i < m; ++i) s += x[i] * y[i];
-      s *= tau;
+      s *= tv[k];
       y[0] -= s;
       for (Eigen::Index i = 1; i < m; ++i) y[i] -= s * x[i];
     }
-    // w = tau Z_k v, then Z_k -= w vᵀ (Z_k: columns k..r-1 of Z); Eigen's kernels vectorise.
-    auto wv = w.head(n);
-    wv = Z.col(k);
-    if (m > 1) {
-      const Eigen::Map<const Eigen::VectorXd> xt(x + 1, m - 1);
-      wv.noalias() += Z.middleCols(k + 1, m - 1) * xt;
-      wv *= tau;
-      Z.middleCols(k + 1, m - 1).noalias() -= wv * xt.transpose();
-    } else {
-      wv *= tau;
-    }
-    Z.col(k) -= wv;
     ++rank;
   }
+  if (rank == 0) return 0;
+  const Eigen::Index keep = r - rank;
+  // Q[:, rank + jj] = H_0 H_1 ... H_{rank-1} e_{rank + jj}.
+  const Eigen::Index ldq = z_identity ? Z.outerStride() : Qs.outerStride();
+  double* const qp = z_identity ? Z.data() : Qs.data();
+  for (Eigen::Index jj = 0; jj < keep; ++jj) {
+    double* __restrict q = qp + jj * ldq;
+    for (Eigen::Index i = 0; i < r; ++i) q[i] = 0.0;
+    q[rank + jj] = 1.0;
+    for (Eigen::Index k = rank - 1; k >= 0; --k) {
+      const double* __restrict v = tp + k * ldt + k;
+      const Eigen::Index m = r - k;
+      double s = q[k];
+      for (Eigen::Index i = 1; i < m; ++i) s += v[i] * q[k + i];
+      s *= tv[k];
+      q[k] -= s;
+      for (Eigen::Index i = 1; i < m; ++i) q[k + i] -= s * v[i];
+    }
+  }
+  if (z_identity) return rank;
+  // Ws = Z Q[:, rank:], then into Z's first columns.
+  const Eigen::Index ldz = Z.outerStride(), ldw = Ws.outerStride();
+  const double* const zp = Z.data();
+  double* const wp = Ws.data();
+  for (Eigen::Index jj = 0; jj < keep; ++jj) {
+    double* __restrict w = wp + jj * ldw;
+    const double* __restrict q = qp + jj * ldq;
+    for (Eigen::Index i = 0; i < n; ++i) w[i] = 0.0;
+    for (Eigen::Index p = 0; p < r; ++p) {
+      const double* __restrict zc = zp + p * ldz;
+      const double qv = q[p];
+      for (Eigen::Index i = 0; i < n; ++i) w[i] += qv * zc[i];
+    }
+  }
+  Z.leftCols(keep) = Ws.leftCols(keep);
   return rank;
 }
 
@@ -141,10 +227,12 @@ struct HqpSolver::Impl {
   Eigen::MatrixXd Z;
   Eigen::VectorXd x, x_prev;
 
-  // Hard constraints: rows G (n + total), bounds, ids (joint j: j; row g: n + g).
-  Eigen::MatrixXd G, Gz;
+  // Hard constraints: rows G (n + total), bounds, ids (joint j: j; row g: n + g). Gt: their
+  // normals in Z coordinates, one column each (contiguous for the dot products of the loop).
+  Eigen::MatrixXd G, Gt;
   Eigen::VectorXd glo, ghi, gv;
   std::vector<int> gid;
+  std::vector<int> unit;  // per hard position: j if its normal in Z coordinates is e_j, else -1
   std::vector<int> pos_of_id;
   int nh = 0;
 
@@ -161,6 +249,9 @@ struct HqpSolver::Impl {
   std::vector<signed char> wside;  // per hard position: 0 not in working set, ±1 side
   std::vector<std::uint8_t> hdep;  // per hard position: in the span of the working set
   std::vector<int> perm;           // row permutation of the pinned solve
+  Eigen::VectorXd zu0;             // the level's unconstrained minimiser without soft rows
+  bool zu0_valid = false;
+  const double* Lf = nullptr;      // the factor of the last EQP: H0 (no soft rows) or H
 
   // Warm start per level.
   std::vector<std::vector<int>> warm_ids;
@@ -181,11 +272,12 @@ struct HqpSolver::Impl {
     x.resize(n);
     x_prev.resize(n);
     G.resize(mh, n);
-    Gz.resize(mh, n);
+    Gt.resize(n, mh);
     glo.resize(mh);
     ghi.resize(mh);
     gv.resize(mh);
     gid.resize(static_cast<std::size_t>(mh));
+    unit.assign(static_cast<std::size_t>(mh), -1);
     pos_of_id.assign(static_cast<std::size_t>(mh), -1);
     De.resize(m, n);
     Cz.resize(m, n);
@@ -208,6 +300,7 @@ struct HqpSolver::Impl {
     z.resize(n);
     zs.resize(n);
     zu.resize(n);
+    zu0.resize(n);
     p.resize(n);
     lam.resize(n);
     tmp.resize(n);
@@ -239,8 +332,13 @@ struct HqpSolver::Impl {
   bool hard_feasible(int r, const Eigen::VectorXd& at) const noexcept;
   void classify_rows(int r, int ni, const Eigen::VectorXd& at) noexcept;
   int solve_level(int k, int r, int ni, Status& status) noexcept;
+  // Gt.col(h)ᵀ v; a q̇ bound while Z = I has the unit normal e_j (unit[h] = j): v[j], exactly.
+  double gdot(int h, const double* v, int r) const noexcept {
+    const int u = unit[static_cast<std::size_t>(h)];
+    return u >= 0 ? v[u] : dotp(Gt.col(h).data(), v, r);
+  }
   double hard_value(int h, int r, const Eigen::VectorXd& at) const noexcept {
-    return gv[h] + Gz.row(h).head(r).dot(at.head(r));
+    return gv[h] + gdot(h, at.data(), r);
   }
   double ineq_value(int i, int r, const Eigen::VectorXd& at) const noexcept {
     return cv[i] + Cz.row(i).head(r).dot(at.head(r));
@@ -250,44 +348,75 @@ struct HqpSolver::Impl {
 };
 
 // Equality-constrained QP with the current working set and soft rows:
-//   min ½ zᵀ H z + gᵀ z  s.t. Gz_w z = bound − gv (w in working set).
+//   min ½ zᵀ H z + gᵀ z  s.t. Gt_wᵀ z = bound − gv (w in working set).
 // zs, lam (per working-set slot) out.
 HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept {
   // Factor of the level's Hessian from the base (regularisation and equality rows) plus the soft
-  // rows, by Givens rotations: H = L Lᵀ, zu = L⁻ᵀ c the unconstrained minimiser.
-  auto Hm = H.topLeftCorner(r, r);
-  Hm = H0.topLeftCorner(r, r);
-  zu.head(r) = g0.head(r);
-  for (int i = 0; i < ni; ++i) {
-    const signed char s = soft[static_cast<std::size_t>(i)];
-    if (s == 0) continue;
-    const double sw = std::sqrt(cw[i]);
-    const double target = s > 0 ? cu[i] : cl[i];
-    tmpk.head(r) = sw * Cz.row(i).head(r).transpose();
-    givens_add_row(Hm, zu.head(r), tmpk.head(r), sw * (target - cv[i]));
+  // rows, by Givens rotations: H = L Lᵀ, zu = L⁻ᵀ c the unconstrained minimiser. Without soft
+  // rows it is the base factor itself, and its zu is the same for every iteration of the level.
+  bool any_soft = false;
+  for (int i = 0; i < ni && !any_soft; ++i) any_soft = soft[static_cast<std::size_t>(i)] != 0;
+  const Eigen::Index ld = H.outerStride();
+  if (!any_soft) {
+    Lf = H0.data();
+    if (!zu0_valid) {
+      zu0.head(r) = g0.head(r);
+      ltsolve(Lf, ld, r, zu0.data());
+      zu0_valid = true;
+    }
+    zu.head(r) = zu0.head(r);
+  } else {
+    auto Hm = H.topLeftCorner(r, r);
+    for (int c = 0; c < r; ++c) Hm.col(c).tail(r - c) = H0.col(c).segment(c, r - c);
+    zu.head(r) = g0.head(r);
+    for (int i = 0; i < ni; ++i) {
+      const signed char s = soft[static_cast<std::size_t>(i)];
+      if (s == 0) continue;
+      const double sw = std::sqrt(cw[i]);
+      const double target = s > 0 ? cu[i] : cl[i];
+      tmpk.head(r) = sw * Cz.row(i).head(r).transpose();
+      givens_add_row(Hm, zu.head(r), tmpk.head(r), sw * (target - cv[i]));
+    }
+    Lf = H.data();
+    ltsolve(Lf, ld, r, zu.data());
   }
-  solve_lower_transpose(Hm, zu.head(r));
   if (nw == 0) {
     zs.head(r) = zu.head(r);
     return Eqp::Ok;
   }
   if (nw == r) return solve_pinned(r) ? Eqp::Ok : Eqp::Singular;
   // Y = L⁻¹ Gwᵀ (r x nw), S = Yᵀ Y, λ = S⁻¹ (Gw zu − h), zs = zu − H⁻¹ Gwᵀ λ.
+  const Eigen::Index ldy = Y.outerStride(), lds = S.outerStride();
+  double* const yp = Y.data();
+  double* const sp = S.data();
+  double* __restrict lm = lam.data();
+  double* __restrict tv = tmp.data();
+  double* __restrict tk = tmpk.data();
+  const double* __restrict zup = zu.data();
   for (int a = 0; a < nw; ++a) {
     const int h = ws[static_cast<std::size_t>(a)];
-    Y.col(a).head(r) = Gz.row(h).head(r).transpose();
-    solve_lower(Hm, Y.col(a).head(r));
+    const double* __restrict gh = Gt.col(h).data();
+    double* __restrict ya = yp + a * ldy;
+    for (int j = 0; j < r; ++j) ya[j] = gh[j];
+    lsolve(Lf, ld, r, ya);
     const double bound = wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h];
-    lam[a] = Gz.row(h).head(r).dot(zu.head(r)) - (bound - gv[h]);
+    lm[a] = gdot(h, zup, r) - (bound - gv[h]);
   }
+  for (int a = 0; a < nw; ++a)
+    for (int b = a; b < nw; ++b) sp[a * lds + b] = dotp(yp + a * ldy, yp + b * ldy, r);
   auto Sm = S.topLeftCorner(nw, nw);
-  Sm.noalias() = Y.topLeftCorner(r, nw).transpose() * Y.topLeftCorner(r, nw);
   if (!dense::cholesky(Sm)) return Eqp::Singular;
-  solve_lower(Sm, lam.head(nw));
-  solve_lower_transpose(Sm, lam.head(nw));
-  tmp.head(r).noalias() = Y.topLeftCorner(r, nw) * lam.head(nw);
-  solve_lower_transpose(Hm, tmp.head(r));
-  zs.head(r) = zu.head(r) - tmp.head(r);
+  lsolve(sp, lds, nw, lm);
+  ltsolve(sp, lds, nw, lm);
+  for (int j = 0; j < r; ++j) tv[j] = 0.0;
+  for (int a = 0; a < nw; ++a) {
+    const double* __restrict ya = yp + a * ldy;
+    const double la = lm[a];
+    for (int j = 0; j < r; ++j) tv[j] += ya[j] * la;
+  }
+  ltsolve(Lf, ld, r, tv);
+  double* __restrict zsp = zs.data();
+  for (int j = 0; j < r; ++j) zsp[j] = zup[j] - tv[j];
   // One step of iterative refinement on the working constraints: the damping makes H
   // ill-conditioned (cond ~ |A|² / damping²) and the range-space solve meets them only to
   // ~cond·eps; a working row a few 1e-9 off its bound would break the hard bounds' promise.
@@ -296,16 +425,21 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   for (int a = 0; a < nw; ++a) {
     const int h = ws[static_cast<std::size_t>(a)];
     const double rhs = (wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h]) - gv[h];
-    tmpk[a] = Gz.row(h).head(r).dot(zs.head(r)) - rhs;
-    accurate = accurate && std::abs(tmpk[a]) <= 1e-13 * (1.0 + std::abs(rhs));
+    tk[a] = gdot(h, zsp, r) - rhs;
+    accurate = accurate && std::abs(tk[a]) <= 1e-13 * (1.0 + std::abs(rhs));
   }
   if (accurate) return Eqp::Ok;
-  solve_lower(Sm, tmpk.head(nw));
-  solve_lower_transpose(Sm, tmpk.head(nw));
-  lam.head(nw) += tmpk.head(nw);
-  tmp.head(r).noalias() = Y.topLeftCorner(r, nw) * tmpk.head(nw);
-  solve_lower_transpose(Hm, tmp.head(r));
-  zs.head(r) -= tmp.head(r);
+  lsolve(sp, lds, nw, tk);
+  ltsolve(sp, lds, nw, tk);
+  for (int a = 0; a < nw; ++a) lm[a] += tk[a];
+  for (int j = 0; j < r; ++j) tv[j] = 0.0;
+  for (int a = 0; a < nw; ++a) {
+    const double* __restrict ya = yp + a * ldy;
+    const double la = tk[a];
+    for (int j = 0; j < r; ++j) tv[j] += ya[j] * la;
+  }
+  ltsolve(Lf, ld, r, tv);
+  for (int j = 0; j < r; ++j) zsp[j] -= tv[j];
   return Eqp::Ok;
 }
 
@@ -318,7 +452,7 @@ bool HqpSolver::Impl::solve_pinned(int r) noexcept {
   auto M = S.topLeftCorner(r, r);
   for (int a = 0; a < r; ++a) {
     const int h = ws[static_cast<std::size_t>(a)];
-    M.row(a) = Gz.row(h).head(r);
+    M.row(a) = Gt.col(h).head(r).transpose();
     zs[a] = (wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h]) - gv[h];
   }
   // P M = L U, L unit lower, U upper, both in M; perm[a] = the row of M now at a.
@@ -346,8 +480,9 @@ bool HqpSolver::Impl::solve_pinned(int r) noexcept {
     tmp[i] /= M(i, i);
   }
   zs.head(r) = tmp.head(r);
-  // −H (z − zu) = −L Lᵀ (z − zu), with the factor of solve_eqp in H.
-  const auto Hm = H.topLeftCorner(r, r);
+  // −H (z − zu) = −L Lᵀ (z − zu), with the factor of solve_eqp (Lf).
+  const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> Hm(Lf, r, r,
+                                                                        Eigen::OuterStride<>(n));
   tmpk.head(r) = zs.head(r) - zu.head(r);
   for (int i = 0; i < r; ++i) tmp[i] = Hm.col(i).tail(r - i).dot(tmpk.segment(i, r - i));
   for (int i = r - 1; i >= 0; --i) {
@@ -373,7 +508,7 @@ bool HqpSolver::Impl::depends_on_working_set(int h, int r) noexcept {
   int q = 0;
   for (int a = 0; a <= ws_count; ++a) {
     const int row = a < ws_count ? ws[static_cast<std::size_t>(a)] : h;
-    Q.col(q) = Gz.row(row).head(r).transpose();
+    Q.col(q) = Gt.col(row).head(r);
     const double n0 = Q.col(q).norm();
     for (int pass = 0; pass < 2; ++pass)
       for (int b = 0; b < q; ++b) Q.col(q) -= Q.col(b).dot(Q.col(q)) * Q.col(b);
@@ -549,7 +684,7 @@ int HqpSolver::Impl::solve_level(int k, int r, int ni, Status& status) noexcept 
         for (int h = 0; h < nh; ++h) {
           if (wside[static_cast<std::size_t>(h)] != 0 || hdep[static_cast<std::size_t>(h)])
             continue;
-          const double s = Gz.row(h).head(r).dot(p.head(r));
+          const double s = gdot(h, p.data(), r);
           if (std::abs(s) <= 1e-14 * pn) continue;
           const double v = hard_value(h, r, z);
           const double a = s > 0 ? (ghi[h] - v) / s : (glo[h] - v) / s;
@@ -561,7 +696,7 @@ int HqpSolver::Impl::solve_level(int k, int r, int ni, Status& status) noexcept 
         // ill-conditioned). Such a row (e.g. a task row repeating a q̇ bound, both at the bound)
         // must not enter: the working set would turn singular and cycle.
         if (block_hard && ws_count > 0 &&
-            std::abs(block_s) <= 1e-6 * Gz.row(block).head(r).norm() * p.head(r).norm() &&
+            std::abs(block_s) <= 1e-6 * Gt.col(block).head(r).norm() * p.head(r).norm() &&
             depends_on_working_set(block, r)) {
           hdep[static_cast<std::size_t>(block)] = 1;
           continue;
@@ -711,14 +846,16 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       // Hard constraints in Z coordinates, and where each id sits now.
       // The q̇ bounds come first (nb of them), the rows of higher levels after.
       if (z_identity)
-        Gz.topRows(nh) = G.topRows(nh);
+        Gt.leftCols(nh) = G.topRows(nh).transpose();
       else if (nh > nb)
-        Gz.block(nb, 0, nh - nb, r).noalias() = G.middleRows(nb, nh - nb) * Z.leftCols(r);
+        Gt.block(0, nb, r, nh - nb).noalias() =
+            Z.leftCols(r).transpose() * G.middleRows(nb, nh - nb).transpose();
       if (nh > nb) gv.segment(nb, nh - nb).noalias() = G.middleRows(nb, nh - nb) * x;
       for (int h = 0; h < nh; ++h) {
         const int id = gid[static_cast<std::size_t>(h)];
+        unit[static_cast<std::size_t>(h)] = z_identity && id < n ? id : -1;
         if (id < n) {
-          if (!z_identity) Gz.row(h).head(r) = Z.row(id).head(r);
+          if (!z_identity) Gt.col(h).head(r) = Z.row(id).head(r).transpose();
           gv[h] = x[id];
         }
         pos_of_id[static_cast<std::size_t>(id)] = h;
@@ -742,6 +879,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         for (int c = 1; c < r; ++c) H0m.col(c).head(c).setZero();
       }
       g0.head(r).setZero();
+      zu0_valid = false;
       for (int a = 0; a < me; ++a) {
         tmpk.head(r) = De.row(a).head(r).transpose();
         givens_add_row(H0m, g0.head(r), tmpk.head(r), te[a]);
@@ -798,7 +936,9 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     // lower level is feasible, and none can degrade this one.
     int mf = 0;
     bool violated = false;
-    for (int a = 0; a < me; ++a) F.row(mf++) = l.A.row(eq_row[static_cast<std::size_t>(a)]);
+    const bool last = k + 1 == levels;  // no level below needs the null space or the rows
+    if (!last)
+      for (int a = 0; a < me; ++a) F.row(mf++) = l.A.row(eq_row[static_cast<std::size_t>(a)]);
     for (int a = 0; a < ni; ++a) {
       const int i = in_row[static_cast<std::size_t>(a)];
       const double v = l.A.row(i).dot(x);
@@ -806,8 +946,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       if (detail::outside(v, l.lower[i], l.upper[i]) != 0.0 &&
           std::abs(v - b) > options.feasibility_tolerance * (1.0 + std::abs(b))) {
         violated = true;
-        F.row(mf++) = l.A.row(i);
-      } else if (k + 1 < levels) {
+        if (!last) F.row(mf++) = l.A.row(i);
+      } else if (!last) {
         G.row(nh) = l.A.row(i);
         glo[nh] = std::min(l.lower[i], v);
         ghi[nh] = std::max(l.upper[i], v);
@@ -825,8 +965,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         T = F.topRows(mf).transpose();
       else
         T.noalias() = Z.leftCols(r).transpose() * F.topRows(mf).transpose();
-      const int rank = nullspace_update(T, Z.leftCols(r), options.rank_threshold, tmp);
-      for (int c = 0; c + rank < r; ++c) Z.col(c) = Z.col(c + rank);
+      const int rank = nullspace_update(T, Z.leftCols(r), z_identity, options.rank_threshold, tmp,
+                                        Y.topLeftCorner(r, r), S.topLeftCorner(n, r));
       r -= rank;
       z_identity = z_identity && rank == 0;
     }
