@@ -464,9 +464,6 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     for (int a = 0; a < m; ++a) s += ly[a] * ly[a] * ydc[a] * ydc[a];
     rep.residual_norm_before = std::sqrt(s);
 
-    // A joint-space level on every joint with one weight (a posture or joint-trajectory task,
-    // A = a I): B = b Z has orthonormal columns scaled by b = a ly / lq, so its SVD is known,
-    // σ = |b| (r times), and the level is q̇ += Z (b / (b² + λ²)) Zᵀ Ly ẏc exactly.
     // A joint-space level (posture, joint limits, joint trajectory): every active row a has one
     // nonzero, gain g_a on joint j_a, the joints distinct. Then A Z = diag(g) Z(j, :).
     const bool sel = selection(l, m);
@@ -527,6 +524,7 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     enum class QKind { Z, Identity, Dense } qkind = QKind::Identity;
     // A Z for the active rows.
     if (direct) {
+      // nothing to form
     } else if (all_on && z_identity) {
       AZ.topRows(m) = l.A;
     } else if (sel && !z_identity) {
@@ -544,6 +542,7 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
       }
     }
     if (direct) {
+      // qkind Identity
     } else if (uniform_lq) {
       qkind = z_identity ? QKind::Identity : QKind::Z;
       for (int a = 0; a < m; ++a) Bm.row(a) = (ly[a] / lq[0]) * AZ.row(a).head(r);
