@@ -225,7 +225,7 @@ struct HqpSolver::Impl {
 
   // Null-space basis and current point.
   Eigen::MatrixXd Z;
-  Eigen::VectorXd x, x_prev;
+  Eigen::VectorXd x;
 
   // Hard constraints: rows G (n + total), bounds, ids (joint j: j; row g: n + g). Gt: their
   // normals in Z coordinates, one column each (contiguous for the dot products of the loop).
@@ -250,6 +250,9 @@ struct HqpSolver::Impl {
   std::vector<std::uint8_t> hdep;  // per hard position: in the span of the working set
   std::vector<int> perm;           // row permutation of the pinned solve
   Eigen::VectorXd zu0;             // the level's unconstrained minimiser without soft rows
+  Eigen::MatrixXd Yc;              // per hard position: L⁻¹ g with the base factor (no soft rows)
+  std::vector<std::uint8_t> yc_valid;
+  std::vector<const double*> ycol;  // per working-set slot: its column of L⁻¹ Gwᵀ
   bool zu0_valid = false;
   const double* Lf = nullptr;      // the factor of the last EQP: H0 (no soft rows) or H
 
@@ -270,7 +273,6 @@ struct HqpSolver::Impl {
     const int m = std::max(1, l.max_rows());
     Z.resize(n, n);
     x.resize(n);
-    x_prev.resize(n);
     G.resize(mh, n);
     Gt.resize(n, mh);
     glo.resize(mh);
@@ -301,6 +303,9 @@ struct HqpSolver::Impl {
     zs.resize(n);
     zu.resize(n);
     zu0.resize(n);
+    Yc.resize(n, mh);
+    yc_valid.assign(static_cast<std::size_t>(mh), 0);
+    ycol.assign(static_cast<std::size_t>(n), nullptr);
     p.resize(n);
     lam.resize(n);
     tmp.resize(n);
@@ -393,24 +398,32 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   double* __restrict tv = tmp.data();
   double* __restrict tk = tmpk.data();
   const double* __restrict zup = zu.data();
+  // Without soft rows L is the level's base factor: a hard row's L⁻¹ g is kept for the level's
+  // later iterations (a constraint leaves and enters the working set again, or stays).
   for (int a = 0; a < nw; ++a) {
     const int h = ws[static_cast<std::size_t>(a)];
-    const double* __restrict gh = Gt.col(h).data();
-    double* __restrict ya = yp + a * ldy;
-    for (int j = 0; j < r; ++j) ya[j] = gh[j];
-    lsolve(Lf, ld, r, ya);
+    const auto hu = static_cast<std::size_t>(h);
+    double* ya = any_soft ? yp + a * ldy : Yc.col(h).data();
+    if (any_soft || !yc_valid[hu]) {
+      const double* __restrict gh = Gt.col(h).data();
+      for (int j = 0; j < r; ++j) ya[j] = gh[j];
+      lsolve(Lf, ld, r, ya);
+      if (!any_soft) yc_valid[hu] = 1;
+    }
+    ycol[static_cast<std::size_t>(a)] = ya;
     const double bound = wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h];
     lm[a] = gdot(h, zup, r) - (bound - gv[h]);
   }
   for (int a = 0; a < nw; ++a)
-    for (int b = a; b < nw; ++b) sp[a * lds + b] = dotp(yp + a * ldy, yp + b * ldy, r);
+    for (int b = a; b < nw; ++b)
+      sp[a * lds + b] = dotp(ycol[static_cast<std::size_t>(a)], ycol[static_cast<std::size_t>(b)], r);
   auto Sm = S.topLeftCorner(nw, nw);
   if (!dense::cholesky(Sm)) return Eqp::Singular;
   lsolve(sp, lds, nw, lm);
   ltsolve(sp, lds, nw, lm);
   for (int j = 0; j < r; ++j) tv[j] = 0.0;
   for (int a = 0; a < nw; ++a) {
-    const double* __restrict ya = yp + a * ldy;
+    const double* __restrict ya = ycol[static_cast<std::size_t>(a)];
     const double la = lm[a];
     for (int j = 0; j < r; ++j) tv[j] += ya[j] * la;
   }
@@ -434,7 +447,7 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   for (int a = 0; a < nw; ++a) lm[a] += tk[a];
   for (int j = 0; j < r; ++j) tv[j] = 0.0;
   for (int a = 0; a < nw; ++a) {
-    const double* __restrict ya = yp + a * ldy;
+    const double* __restrict ya = ycol[static_cast<std::size_t>(a)];
     const double la = tk[a];
     for (int j = 0; j < r; ++j) tv[j] += ya[j] * la;
   }
@@ -807,8 +820,6 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     rep.code = StatusCode::Ok;
     rep.bound_multiplier.setZero();
     rep.row_multiplier.setZero();
-    rep.residual_norm_before = detail::level_residual_norm(l, x);
-    x_prev = x;
 
     // This level's rows, reduced to Z coordinates (one product for all of them, in F's storage:
     // F is only filled once the level is solved).
@@ -840,6 +851,16 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         ++me;
       }
     }
+
+    // sqrt(Σ w r²) at x from the rows just reduced (te = √w (ẏ − a x)); the rows left out have no
+    // weight or no finite bound, so no residual.
+    double rn = 0.0;
+    for (int a = 0; a < me; ++a) rn += te[a] * te[a];
+    for (int a = 0; a < ni; ++a) {
+      const double o = detail::outside(cv[a], cl[a], cu[a]);
+      rn += cw[a] * o * o;
+    }
+    rep.residual_norm_before = std::sqrt(rn);
 
     bool level_has_rows = me + ni > 0;
     if (level_has_rows && r > 0) {
@@ -880,6 +901,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       }
       g0.head(r).setZero();
       zu0_valid = false;
+      std::fill(yc_valid.begin(), yc_valid.begin() + nh, 0);
       for (int a = 0; a < me; ++a) {
         tmpk.head(r) = De.row(a).head(r).transpose();
         givens_add_row(H0m, g0.head(r), tmpk.head(r), te[a]);

@@ -261,6 +261,45 @@ TEST(Hqp, KktHoldsWhenAConflictingLevelPinsTheNextOne) {
 
 // A level's optimum is not degraded by the levels below it: solving only levels 0..k gives the
 // same residual at every level <= k as solving all of them.
+// Each level reports sqrt(Σ w r²) over its rows at the q̇ the higher levels left to it (the
+// solver derives it from the rows it reduces; here from the definition), also for rows switched
+// off or without weight (no residual) and inequality rows inside their bounds.
+TEST(Hqp, ResidualBeforeIsThatOfTheHigherLevelsVelocity) {
+  std::mt19937 rng(41);
+  for (int trial = 0; trial < 300; ++trial) {
+    Case c = random_case(rng);
+    Problem& p = *c.problem;
+    for (int k = 0; k < p.levels(); ++k) {
+      Level& l = p.level(k);
+      for (int i = 0; i < l.A.rows(); ++i) {
+        if (uniform_int(rng, 0, 6) == 0) l.active[static_cast<std::size_t>(i)] = 0;
+        if (uniform_int(rng, 0, 6) == 0) l.weight[i] = 0.0;
+      }
+    }
+    HqpSolver solver(c.layout);
+    VectorXd q(p.joints());
+    solver.solve(p, q);
+    const Report& rep = solver.report();
+    for (int k = 0; k < p.levels(); ++k) {
+      const Level& l = p.level(k);
+      const VectorXd& prev =
+          k == 0 ? rep.qdot_start : rep.levels[static_cast<std::size_t>(k - 1)].qdot;
+      double s = 0.0;
+      for (int i = 0; i < l.A.rows(); ++i) {
+        if (!l.active[static_cast<std::size_t>(i)]) continue;
+        const double v = l.A.row(i).dot(prev);
+        const double r = l.kind[static_cast<std::size_t>(i)] == RowKind::Inequality
+                             ? outside(v, l.lower[i], l.upper[i])
+                             : v - l.ydot[i];
+        s += l.weight[i] * r * r;
+      }
+      ASSERT_NEAR(rep.levels[static_cast<std::size_t>(k)].residual_norm_before, std::sqrt(s),
+                  1e-12 * (1.0 + std::sqrt(s)))
+          << "trial " << trial << " level " << k;
+    }
+  }
+}
+
 TEST(Hqp, LowerLevelsDoNotDegradeHigherOnes) {
   std::mt19937 rng(77);
   for (int trial = 0; trial < 1000; ++trial) {
