@@ -339,8 +339,8 @@ bool largest_eigenvalue(const double* __restrict K, int k_rt, double tol, int ma
     return true;
   }
   if (max_iter <= 0) return false;
-  // Unnormalised iterates (the caller keeps K's eigenvalues <= 1 and the iterations few, so
-  // nothing under- or overflows): the Rayleigh quotient and residual divide by xᵀx instead.
+  // Iterates scaled by the Rayleigh quotient instead of normalised: the quotient and the
+  // residual divide by xᵀx.
   const double* start = K + best * k;  // K e_best: the first power step
   for (int i = 0; i < k; ++i) x[i] = start[i];
   for (int it = 1; it <= max_iter; ++it) {
@@ -360,9 +360,31 @@ bool largest_eigenvalue(const double* __restrict K, int k_rt, double tol, int ma
         return true;
       }
     }
+    // Next iterate y / ρ: its norm stays that of x (no square root on the dependent path).
+    const double inv = xx / xy;
+    for (int i = 0; i < k; ++i) y[i] *= inv;
     std::swap(x, y);
   }
   return false;
+}
+
+// Rinv (k x k, packed column-major, zero below the diagonal) = R⁻¹ for the upper triangle of
+// R (leading dimension ldr, nonzero diagonal); dinv: scratch of k.
+template <int kN>
+void upper_triangular_inverse(const double* __restrict R, Eigen::Index ldr, int k_rt,
+                              double* __restrict Rinv, double* __restrict dinv) noexcept {
+  const int k = kN > 0 ? kN : k_rt;
+  for (int i = 0; i < k; ++i) dinv[i] = 1.0 / R[i * ldr + i];  // multiplications on the chain
+  for (int j = 0; j < k; ++j) {
+    double* cj = Rinv + j * k;
+    for (int i = j + 1; i < k; ++i) cj[i] = 0.0;
+    cj[j] = dinv[j];
+    for (int i = j - 1; i >= 0; --i) {
+      double v = 0.0;
+      for (int p = i + 1; p <= j; ++p) v += R[p * ldr + i] * cj[p];
+      cj[i] = -v * dinv[i];
+    }
+  }
 }
 
 template <int kN>
@@ -376,18 +398,7 @@ bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt
   double* K = work + k * k;  // R⁻¹ R⁻ᵀ
   double* x = work + 2 * k * k;
   double* y = x + k;
-  double* dinv = y;  // 1 / r_ii: multiplications on the dependent path, not divisions
-  for (int i = 0; i < k; ++i) dinv[i] = 1.0 / R[i * ldr + i];
-  for (int j = 0; j < k; ++j) {
-    double* cj = Rinv + j * k;
-    for (int i = j + 1; i < k; ++i) cj[i] = 0.0;
-    cj[j] = dinv[j];
-    for (int i = j - 1; i >= 0; --i) {
-      double v = 0.0;
-      for (int p = i + 1; p <= j; ++p) v += R[p * ldr + i] * cj[p];
-      cj[i] = -v * dinv[i];
-    }
-  }
+  upper_triangular_inverse<kN>(R, ldr, k, Rinv, y);
   // Column j of K = Σ_{p >= j} (column p of R⁻¹) R⁻¹_jp: contiguous, unit-stride updates.
   for (int j = 0; j < k; ++j) {
     double* kj = K + j * k;
@@ -403,15 +414,15 @@ bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt
     sigma = 1.0 / std::sqrt(theta);
     return true;
   }
-  // Power iteration on (K / trace K)⁴: eigenvalues (θᵢ / trace)⁴ <= 1, so the ratios that
-  // set its pace are raised to the fourth power and nothing overflows.
+  // Power iteration on (K / trace K)⁸: eigenvalues (θᵢ / trace)⁸ <= 1, so the ratios that
+  // set its pace are raised to the eighth power and nothing overflows.
   double tr = 0.0;
   for (int i = 0; i < k; ++i) tr += K[i * k + i];
   const double c = 1.0 / tr;
   for (int i = 0; i < k * k; ++i) K[i] *= c;
   double* A = K;
   double* B = Rinv;
-  for (int sq = 0; sq < 2; ++sq) {
+  for (int sq = 0; sq < 3; ++sq) {
     for (int j = 0; j < k; ++j)
       for (int i = j; i < k; ++i) {
         double v = 0.0;
@@ -421,10 +432,16 @@ bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt
     std::swap(A, B);
   }
   if (!largest_eigenvalue<kN>(A, k, 1e-14, 12, x, y, theta, iterations)) return false;
-  sigma = 1.0 / std::sqrt(tr * std::sqrt(std::sqrt(theta)));
+  sigma = 1.0 / std::sqrt(tr * std::sqrt(std::sqrt(std::sqrt(theta))));
   return true;
 }
 }  // namespace detail
+
+// Rinv (packed k x k, zero below the diagonal) = R⁻¹ for the upper triangle of R.
+inline void upper_triangular_inverse(const double* R, Eigen::Index ldr, int k, double* Rinv,
+                                     double* dinv) noexcept {
+  detail::upper_triangular_inverse<0>(R, ldr, k, Rinv, dinv);
+}
 
 // Doubles of scratch triangular_sigma_min() needs for a k x k factor.
 constexpr Eigen::Index triangular_sigma_min_work(Eigen::Index k) { return 2 * k * k + 2 * k; }
