@@ -250,7 +250,7 @@ struct HqpSolver::Impl {
   std::vector<std::uint8_t> hdep;  // per hard position: in the span of the working set
   std::vector<int> perm;           // row permutation of the pinned solve
   Eigen::VectorXd zu0;             // the level's unconstrained minimiser without soft rows
-  Eigen::MatrixXd Yc;              // per hard position: L⁻¹ g with the base factor (no soft rows)
+  Eigen::MatrixXd Yc, Wc;  // per hard position: L⁻¹ g and H⁻¹ g with the base factor (no soft rows)
   std::vector<std::uint8_t> yc_valid;
   std::vector<const double*> ycol;  // per working-set slot: its column of L⁻¹ Gwᵀ
   bool zu0_valid = false;
@@ -304,6 +304,7 @@ struct HqpSolver::Impl {
     zu.resize(n);
     zu0.resize(n);
     Yc.resize(n, mh);
+    Wc.resize(n, mh);
     yc_valid.assign(static_cast<std::size_t>(mh), 0);
     ycol.assign(static_cast<std::size_t>(n), nullptr);
     p.resize(n);
@@ -331,6 +332,7 @@ struct HqpSolver::Impl {
  private:
   enum class Eqp { Ok, Singular };
   Eqp solve_eqp(int r, int nw, int ni) noexcept;
+  void hinv_gw(int r, int nw, bool any_soft, const double* v, double* __restrict out) noexcept;
   bool kkt_holds(int r, int nw, int ni) noexcept;
   bool depends_on_working_set(int h, int r) noexcept;
   bool solve_pinned(int r) noexcept;
@@ -408,7 +410,12 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
       const double* __restrict gh = Gt.col(h).data();
       for (int j = 0; j < r; ++j) ya[j] = gh[j];
       lsolve(Lf, ld, r, ya);
-      if (!any_soft) yc_valid[hu] = 1;
+      if (!any_soft) {
+        double* __restrict wh = Wc.col(h).data();
+        for (int j = 0; j < r; ++j) wh[j] = ya[j];
+        ltsolve(Lf, ld, r, wh);
+        yc_valid[hu] = 1;
+      }
     }
     ycol[static_cast<std::size_t>(a)] = ya;
     const double bound = wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h];
@@ -421,13 +428,7 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   if (!dense::cholesky(Sm)) return Eqp::Singular;
   lsolve(sp, lds, nw, lm);
   ltsolve(sp, lds, nw, lm);
-  for (int j = 0; j < r; ++j) tv[j] = 0.0;
-  for (int a = 0; a < nw; ++a) {
-    const double* __restrict ya = ycol[static_cast<std::size_t>(a)];
-    const double la = lm[a];
-    for (int j = 0; j < r; ++j) tv[j] += ya[j] * la;
-  }
-  ltsolve(Lf, ld, r, tv);
+  hinv_gw(r, nw, any_soft, lm, tv);
   double* __restrict zsp = zs.data();
   for (int j = 0; j < r; ++j) zsp[j] = zup[j] - tv[j];
   // One step of iterative refinement on the working constraints: the damping makes H
@@ -445,15 +446,23 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   lsolve(sp, lds, nw, tk);
   ltsolve(sp, lds, nw, tk);
   for (int a = 0; a < nw; ++a) lm[a] += tk[a];
-  for (int j = 0; j < r; ++j) tv[j] = 0.0;
-  for (int a = 0; a < nw; ++a) {
-    const double* __restrict ya = ycol[static_cast<std::size_t>(a)];
-    const double la = tk[a];
-    for (int j = 0; j < r; ++j) tv[j] += ya[j] * la;
-  }
-  ltsolve(Lf, ld, r, tv);
+  hinv_gw(r, nw, any_soft, tk, tv);
   for (int j = 0; j < r; ++j) zsp[j] -= tv[j];
   return Eqp::Ok;
+}
+
+// out = H⁻¹ Gwᵀ v = L⁻ᵀ Y v; without soft rows from the kept columns H⁻¹ g of the working set.
+void HqpSolver::Impl::hinv_gw(int r, int nw, bool any_soft, const double* v,
+                              double* __restrict out) noexcept {
+  for (int j = 0; j < r; ++j) out[j] = 0.0;
+  for (int a = 0; a < nw; ++a) {
+    const double* __restrict ya =
+        any_soft ? ycol[static_cast<std::size_t>(a)]
+                 : Wc.col(ws[static_cast<std::size_t>(a)]).data();
+    const double va = v[a];
+    for (int j = 0; j < r; ++j) out[j] += ya[j] * va;
+  }
+  if (any_soft) ltsolve(Lf, H.outerStride(), r, out);
 }
 
 // The working set pins z (r constraints in r dimensions): z solves Gw z = h directly and
@@ -517,6 +526,16 @@ bool HqpSolver::Impl::solve_pinned(int r) noexcept {
 // Whether hard row h (in Z coordinates) lies in the span of the working set's rows, relative to
 // rank_threshold. Modified Gram-Schmidt, twice, in the scratch Y (free between EQP solves).
 bool HqpSolver::Impl::depends_on_working_set(int h, int r) noexcept {
+  // Unit normals (q̇ bounds while Z = I) are orthonormal: dependent only on the same one.
+  if (const int u = unit[static_cast<std::size_t>(h)]; u >= 0) {
+    bool all_unit = true, same = false;
+    for (int a = 0; a < ws_count; ++a) {
+      const int ua = unit[static_cast<std::size_t>(ws[static_cast<std::size_t>(a)])];
+      all_unit = all_unit && ua >= 0;
+      same = same || ua == u;
+    }
+    if (all_unit) return same;
+  }
   auto Q = Y.topLeftCorner(r, ws_count + 1);
   int q = 0;
   for (int a = 0; a <= ws_count; ++a) {
