@@ -237,8 +237,8 @@ struct HqpSolver::Impl {
   int nh = 0;
 
   // Level rows, reduced: equality (weighted) and inequality (unweighted).
-  Eigen::MatrixXd De, Cz, F, Tq;
-  Eigen::VectorXd te, cv, cl, cu, cw;
+  Eigen::MatrixXd Dt, Cz, F, Tq;  // Dt: the weighted equality rows, one column each
+  Eigen::VectorXd ax, te, cv, cl, cu, cw;
   std::vector<int> eq_row, in_row;
   std::vector<signed char> soft;  // per inequality row of the level: 0 free, +1 upper, -1 lower
 
@@ -281,7 +281,8 @@ struct HqpSolver::Impl {
     gid.resize(static_cast<std::size_t>(mh));
     unit.assign(static_cast<std::size_t>(mh), -1);
     pos_of_id.assign(static_cast<std::size_t>(mh), -1);
-    De.resize(m, n);
+    Dt.resize(n, m);
+    ax.resize(m);
     Cz.resize(m, n);
     F.resize(m, n);
     Tq.resize(n, m);
@@ -816,8 +817,6 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
   nh = 0;
   for (int j = 0; j < n; ++j) {
     if (!std::isfinite(problem.qdot_min[j]) && !std::isfinite(problem.qdot_max[j])) continue;
-    G.row(nh).setZero();
-    G(nh, j) = 1.0;
     glo[nh] = problem.qdot_min[j];
     ghi[nh] = problem.qdot_max[j];
     gid[static_cast<std::size_t>(nh)] = j;
@@ -840,10 +839,31 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     rep.bound_multiplier.setZero();
     rep.row_multiplier.setZero();
 
-    // This level's rows, reduced to Z coordinates (one product for all of them, in F's storage:
-    // F is only filled once the level is solved).
+    // This level's rows at x and reduced to Z coordinates (F = A Z, in F's storage: F is only
+    // filled once the level is solved), by columns of A.
     const int m = static_cast<int>(l.A.rows());
-    if (!z_identity && m > 0) F.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
+    {
+      const double* const ap = l.A.data();
+      const Eigen::Index lda = l.A.outerStride();
+      double* __restrict axp = ax.data();
+      for (int i = 0; i < m; ++i) axp[i] = 0.0;
+      for (int j = 0; j < n; ++j) {
+        const double* __restrict aj = ap + j * lda;
+        const double xj = x[j];
+        for (int i = 0; i < m; ++i) axp[i] += aj[i] * xj;
+      }
+      if (!z_identity) {
+        for (int c = 0; c < r; ++c) {
+          double* __restrict fc = F.col(c).data();
+          for (int i = 0; i < m; ++i) fc[i] = 0.0;
+          for (int j = 0; j < n; ++j) {
+            const double* __restrict aj = ap + j * lda;
+            const double zjc = Z(j, c);
+            for (int i = 0; i < m; ++i) fc[i] += aj[i] * zjc;
+          }
+        }
+      }
+    }
     int me = 0, ni = 0;
     for (int i = 0; i < m; ++i) {
       if (!detail::row_on(l, i) || l.weight[i] == 0.0) continue;
@@ -855,7 +875,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
           Cz.row(ni) = l.A.row(i);
         else
           Cz.row(ni).head(r) = F.row(i).head(r);
-        cv[ni] = l.A.row(i).dot(x);
+        cv[ni] = ax[i];
         cl[ni] = l.lower[i];
         cu[ni] = l.upper[i];
         cw[ni] = l.weight[i];
@@ -863,10 +883,10 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       } else {
         eq_row[static_cast<std::size_t>(me)] = i;
         if (z_identity)
-          De.row(me) = sw * l.A.row(i);
+          Dt.col(me) = sw * l.A.row(i).transpose();
         else
-          De.row(me).head(r) = sw * F.row(i).head(r);
-        te[me] = sw * (l.ydot[i] - l.A.row(i).dot(x));
+          Dt.col(me).head(r) = sw * F.row(i).head(r).transpose();
+        te[me] = sw * (l.ydot[i] - ax[i]);
         ++me;
       }
     }
@@ -885,9 +905,17 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     if (level_has_rows && r > 0) {
       // Hard constraints in Z coordinates, and where each id sits now.
       // The q̇ bounds come first (nb of them), the rows of higher levels after.
-      if (z_identity)
-        Gt.leftCols(nh) = G.topRows(nh).transpose();
-      else if (nh > nb)
+      if (z_identity) {
+        for (int h = 0; h < nh; ++h) {
+          const int id = gid[static_cast<std::size_t>(h)];
+          if (id < n) {
+            Gt.col(h).setZero();
+            Gt(id, h) = 1.0;
+          } else {
+            Gt.col(h) = G.row(h).transpose();
+          }
+        }
+      } else if (nh > nb)
         Gt.block(0, nb, r, nh - nb).noalias() =
             Z.leftCols(r).transpose() * G.middleRows(nb, nh - nb).transpose();
       if (nh > nb) gv.segment(nb, nh - nb).noalias() = G.middleRows(nb, nh - nb) * x;
@@ -921,10 +949,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       g0.head(r).setZero();
       zu0_valid = false;
       std::fill(yc_valid.begin(), yc_valid.begin() + nh, 0);
-      for (int a = 0; a < me; ++a) {
-        tmpk.head(r) = De.row(a).head(r).transpose();
-        givens_add_row(H0m, g0.head(r), tmpk.head(r), te[a]);
-      }
+      for (int a = 0; a < me; ++a) givens_add_row(H0m, g0.head(r), Dt.col(a).head(r), te[a]);
       Status ls;
       rep.iterations = solve_level(k, r, ni, ls);
       rep.code = ls.code;
@@ -957,10 +982,16 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       warm_valid[ku] = ls.ok() ? 1 : 0;
       for (int h = 0; h < nh; ++h)
         pos_of_id[static_cast<std::size_t>(gid[static_cast<std::size_t>(h)])] = -1;
-      if (z_identity)
+      if (z_identity) {
         x += z.head(n);
-      else
-        x.noalias() += Z.leftCols(r) * z.head(r);
+      } else {
+        double* __restrict xp = x.data();
+        for (int c = 0; c < r; ++c) {
+          const double* __restrict zc = Z.col(c).data();
+          const double zv = z[c];
+          for (int j = 0; j < n; ++j) xp[j] += zc[j] * zv;
+        }
+      }
       // Keep the hard bounds exact against rounding.
       for (int j = 0; j < n; ++j) x[j] = std::clamp(x[j], problem.qdot_min[j], problem.qdot_max[j]);
     }
