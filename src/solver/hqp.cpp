@@ -840,9 +840,13 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     rep.row_multiplier.setZero();
 
     // This level's rows at x and reduced to Z coordinates (F = A Z, in F's storage: F is only
-    // filled once the level is solved), by columns of A.
+    // filled once the level is solved): by columns of A for an arm's sizes, where a call of
+    // Eigen's blocked kernels costs more than the arithmetic; by those kernels beyond.
     const int m = static_cast<int>(l.A.rows());
-    {
+    if (m * n > 128) {
+      ax.head(m).noalias() = l.A * x;
+      if (!z_identity && m > 0) F.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
+    } else {
       const double* const ap = l.A.data();
       const Eigen::Index lda = l.A.outerStride();
       double* __restrict axp = ax.data();
