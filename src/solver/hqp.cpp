@@ -237,8 +237,8 @@ struct HqpSolver::Impl {
   int nh = 0;
 
   // Level rows, reduced: equality (weighted) and inequality (unweighted).
-  Eigen::MatrixXd De, Cz, F, Tq;
-  Eigen::VectorXd te, cv, cl, cu, cw;
+  Eigen::MatrixXd Dt, Cz, F, Tq;  // Dt: the weighted equality rows, one column each
+  Eigen::VectorXd ax, te, cv, cl, cu, cw;
   std::vector<int> eq_row, in_row;
   std::vector<signed char> soft;  // per inequality row of the level: 0 free, +1 upper, -1 lower
 
@@ -250,7 +250,7 @@ struct HqpSolver::Impl {
   std::vector<std::uint8_t> hdep;  // per hard position: in the span of the working set
   std::vector<int> perm;           // row permutation of the pinned solve
   Eigen::VectorXd zu0;             // the level's unconstrained minimiser without soft rows
-  Eigen::MatrixXd Yc;              // per hard position: L⁻¹ g with the base factor (no soft rows)
+  Eigen::MatrixXd Yc, Wc;  // per hard position: L⁻¹ g and H⁻¹ g with the base factor (no soft rows)
   std::vector<std::uint8_t> yc_valid;
   std::vector<const double*> ycol;  // per working-set slot: its column of L⁻¹ Gwᵀ
   bool zu0_valid = false;
@@ -281,7 +281,8 @@ struct HqpSolver::Impl {
     gid.resize(static_cast<std::size_t>(mh));
     unit.assign(static_cast<std::size_t>(mh), -1);
     pos_of_id.assign(static_cast<std::size_t>(mh), -1);
-    De.resize(m, n);
+    Dt.resize(n, m);
+    ax.resize(m);
     Cz.resize(m, n);
     F.resize(m, n);
     Tq.resize(n, m);
@@ -304,6 +305,7 @@ struct HqpSolver::Impl {
     zu.resize(n);
     zu0.resize(n);
     Yc.resize(n, mh);
+    Wc.resize(n, mh);
     yc_valid.assign(static_cast<std::size_t>(mh), 0);
     ycol.assign(static_cast<std::size_t>(n), nullptr);
     p.resize(n);
@@ -331,6 +333,7 @@ struct HqpSolver::Impl {
  private:
   enum class Eqp { Ok, Singular };
   Eqp solve_eqp(int r, int nw, int ni) noexcept;
+  void hinv_gw(int r, int nw, bool any_soft, const double* v, double* __restrict out) noexcept;
   bool kkt_holds(int r, int nw, int ni) noexcept;
   bool depends_on_working_set(int h, int r) noexcept;
   bool solve_pinned(int r) noexcept;
@@ -408,7 +411,12 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
       const double* __restrict gh = Gt.col(h).data();
       for (int j = 0; j < r; ++j) ya[j] = gh[j];
       lsolve(Lf, ld, r, ya);
-      if (!any_soft) yc_valid[hu] = 1;
+      if (!any_soft) {
+        double* __restrict wh = Wc.col(h).data();
+        for (int j = 0; j < r; ++j) wh[j] = ya[j];
+        ltsolve(Lf, ld, r, wh);
+        yc_valid[hu] = 1;
+      }
     }
     ycol[static_cast<std::size_t>(a)] = ya;
     const double bound = wside[static_cast<std::size_t>(h)] > 0 ? ghi[h] : glo[h];
@@ -421,13 +429,7 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   if (!dense::cholesky(Sm)) return Eqp::Singular;
   lsolve(sp, lds, nw, lm);
   ltsolve(sp, lds, nw, lm);
-  for (int j = 0; j < r; ++j) tv[j] = 0.0;
-  for (int a = 0; a < nw; ++a) {
-    const double* __restrict ya = ycol[static_cast<std::size_t>(a)];
-    const double la = lm[a];
-    for (int j = 0; j < r; ++j) tv[j] += ya[j] * la;
-  }
-  ltsolve(Lf, ld, r, tv);
+  hinv_gw(r, nw, any_soft, lm, tv);
   double* __restrict zsp = zs.data();
   for (int j = 0; j < r; ++j) zsp[j] = zup[j] - tv[j];
   // One step of iterative refinement on the working constraints: the damping makes H
@@ -445,15 +447,23 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   lsolve(sp, lds, nw, tk);
   ltsolve(sp, lds, nw, tk);
   for (int a = 0; a < nw; ++a) lm[a] += tk[a];
-  for (int j = 0; j < r; ++j) tv[j] = 0.0;
-  for (int a = 0; a < nw; ++a) {
-    const double* __restrict ya = ycol[static_cast<std::size_t>(a)];
-    const double la = tk[a];
-    for (int j = 0; j < r; ++j) tv[j] += ya[j] * la;
-  }
-  ltsolve(Lf, ld, r, tv);
+  hinv_gw(r, nw, any_soft, tk, tv);
   for (int j = 0; j < r; ++j) zsp[j] -= tv[j];
   return Eqp::Ok;
+}
+
+// out = H⁻¹ Gwᵀ v = L⁻ᵀ Y v; without soft rows from the kept columns H⁻¹ g of the working set.
+void HqpSolver::Impl::hinv_gw(int r, int nw, bool any_soft, const double* v,
+                              double* __restrict out) noexcept {
+  for (int j = 0; j < r; ++j) out[j] = 0.0;
+  for (int a = 0; a < nw; ++a) {
+    const double* __restrict ya =
+        any_soft ? ycol[static_cast<std::size_t>(a)]
+                 : Wc.col(ws[static_cast<std::size_t>(a)]).data();
+    const double va = v[a];
+    for (int j = 0; j < r; ++j) out[j] += ya[j] * va;
+  }
+  if (any_soft) ltsolve(Lf, H.outerStride(), r, out);
 }
 
 // The working set pins z (r constraints in r dimensions): z solves Gw z = h directly and
@@ -517,6 +527,16 @@ bool HqpSolver::Impl::solve_pinned(int r) noexcept {
 // Whether hard row h (in Z coordinates) lies in the span of the working set's rows, relative to
 // rank_threshold. Modified Gram-Schmidt, twice, in the scratch Y (free between EQP solves).
 bool HqpSolver::Impl::depends_on_working_set(int h, int r) noexcept {
+  // Unit normals (q̇ bounds while Z = I) are orthonormal: dependent only on the same one.
+  if (const int u = unit[static_cast<std::size_t>(h)]; u >= 0) {
+    bool all_unit = true, same = false;
+    for (int a = 0; a < ws_count; ++a) {
+      const int ua = unit[static_cast<std::size_t>(ws[static_cast<std::size_t>(a)])];
+      all_unit = all_unit && ua >= 0;
+      same = same || ua == u;
+    }
+    if (all_unit) return same;
+  }
   auto Q = Y.topLeftCorner(r, ws_count + 1);
   int q = 0;
   for (int a = 0; a <= ws_count; ++a) {
@@ -797,8 +817,6 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
   nh = 0;
   for (int j = 0; j < n; ++j) {
     if (!std::isfinite(problem.qdot_min[j]) && !std::isfinite(problem.qdot_max[j])) continue;
-    G.row(nh).setZero();
-    G(nh, j) = 1.0;
     glo[nh] = problem.qdot_min[j];
     ghi[nh] = problem.qdot_max[j];
     gid[static_cast<std::size_t>(nh)] = j;
@@ -821,10 +839,35 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     rep.bound_multiplier.setZero();
     rep.row_multiplier.setZero();
 
-    // This level's rows, reduced to Z coordinates (one product for all of them, in F's storage:
-    // F is only filled once the level is solved).
+    // This level's rows at x and reduced to Z coordinates (F = A Z, in F's storage: F is only
+    // filled once the level is solved): by columns of A for an arm's sizes, where a call of
+    // Eigen's blocked kernels costs more than the arithmetic; by those kernels beyond.
     const int m = static_cast<int>(l.A.rows());
-    if (!z_identity && m > 0) F.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
+    if (m * n > 128) {
+      ax.head(m).noalias() = l.A * x;
+      if (!z_identity && m > 0) F.topLeftCorner(m, r).noalias() = l.A * Z.leftCols(r);
+    } else {
+      const double* const ap = l.A.data();
+      const Eigen::Index lda = l.A.outerStride();
+      double* __restrict axp = ax.data();
+      for (int i = 0; i < m; ++i) axp[i] = 0.0;
+      for (int j = 0; j < n; ++j) {
+        const double* __restrict aj = ap + j * lda;
+        const double xj = x[j];
+        for (int i = 0; i < m; ++i) axp[i] += aj[i] * xj;
+      }
+      if (!z_identity) {
+        for (int c = 0; c < r; ++c) {
+          double* __restrict fc = F.col(c).data();
+          for (int i = 0; i < m; ++i) fc[i] = 0.0;
+          for (int j = 0; j < n; ++j) {
+            const double* __restrict aj = ap + j * lda;
+            const double zjc = Z(j, c);
+            for (int i = 0; i < m; ++i) fc[i] += aj[i] * zjc;
+          }
+        }
+      }
+    }
     int me = 0, ni = 0;
     for (int i = 0; i < m; ++i) {
       if (!detail::row_on(l, i) || l.weight[i] == 0.0) continue;
@@ -836,7 +879,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
           Cz.row(ni) = l.A.row(i);
         else
           Cz.row(ni).head(r) = F.row(i).head(r);
-        cv[ni] = l.A.row(i).dot(x);
+        cv[ni] = ax[i];
         cl[ni] = l.lower[i];
         cu[ni] = l.upper[i];
         cw[ni] = l.weight[i];
@@ -844,10 +887,10 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       } else {
         eq_row[static_cast<std::size_t>(me)] = i;
         if (z_identity)
-          De.row(me) = sw * l.A.row(i);
+          Dt.col(me) = sw * l.A.row(i).transpose();
         else
-          De.row(me).head(r) = sw * F.row(i).head(r);
-        te[me] = sw * (l.ydot[i] - l.A.row(i).dot(x));
+          Dt.col(me).head(r) = sw * F.row(i).head(r).transpose();
+        te[me] = sw * (l.ydot[i] - ax[i]);
         ++me;
       }
     }
@@ -866,9 +909,17 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     if (level_has_rows && r > 0) {
       // Hard constraints in Z coordinates, and where each id sits now.
       // The q̇ bounds come first (nb of them), the rows of higher levels after.
-      if (z_identity)
-        Gt.leftCols(nh) = G.topRows(nh).transpose();
-      else if (nh > nb)
+      if (z_identity) {
+        for (int h = 0; h < nh; ++h) {
+          const int id = gid[static_cast<std::size_t>(h)];
+          if (id < n) {
+            Gt.col(h).setZero();
+            Gt(id, h) = 1.0;
+          } else {
+            Gt.col(h) = G.row(h).transpose();
+          }
+        }
+      } else if (nh > nb)
         Gt.block(0, nb, r, nh - nb).noalias() =
             Z.leftCols(r).transpose() * G.middleRows(nb, nh - nb).transpose();
       if (nh > nb) gv.segment(nb, nh - nb).noalias() = G.middleRows(nb, nh - nb) * x;
@@ -902,10 +953,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       g0.head(r).setZero();
       zu0_valid = false;
       std::fill(yc_valid.begin(), yc_valid.begin() + nh, 0);
-      for (int a = 0; a < me; ++a) {
-        tmpk.head(r) = De.row(a).head(r).transpose();
-        givens_add_row(H0m, g0.head(r), tmpk.head(r), te[a]);
-      }
+      for (int a = 0; a < me; ++a) givens_add_row(H0m, g0.head(r), Dt.col(a).head(r), te[a]);
       Status ls;
       rep.iterations = solve_level(k, r, ni, ls);
       rep.code = ls.code;
@@ -938,10 +986,16 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       warm_valid[ku] = ls.ok() ? 1 : 0;
       for (int h = 0; h < nh; ++h)
         pos_of_id[static_cast<std::size_t>(gid[static_cast<std::size_t>(h)])] = -1;
-      if (z_identity)
+      if (z_identity) {
         x += z.head(n);
-      else
-        x.noalias() += Z.leftCols(r) * z.head(r);
+      } else {
+        double* __restrict xp = x.data();
+        for (int c = 0; c < r; ++c) {
+          const double* __restrict zc = Z.col(c).data();
+          const double zv = z[c];
+          for (int j = 0; j < n; ++j) xp[j] += zc[j] * zv;
+        }
+      }
       // Keep the hard bounds exact against rounding.
       for (int j = 0; j < n; ++j) x[j] = std::clamp(x[j], problem.qdot_min[j], problem.qdot_max[j]);
     }
