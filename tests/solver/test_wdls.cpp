@@ -4,6 +4,7 @@
 
 #include <Eigen/QR>
 #include <Eigen/SVD>
+#include <unsupported/Eigen/MatrixFunctions>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -470,6 +471,71 @@ TEST(Wdls, JointSpaceLevelsAsTheEngineBuildsThemMatchReference) {
     ref[static_cast<std::size_t>(lp)] = {Ap, p.ydot(post[lp]), p.weight(post[lp])};
     ASSERT_TRUE(solves_like_reference(layout, p, ref)) << "trial " << trial;
   }
+}
+
+// A 6-row task driven through a singularity and out again, σ_min sweeping 0.4 -> 0 -> 0.4 across
+// both damping boundaries (d and d/2) while the singular directions turn: at every step the
+// solver matches the reference (whichever path it takes: certified factor, sweeps near the
+// singularity), the task's q̇ stays within bound_max ‖ẏ‖, and q̇ changes continuously (the
+// damping rule is continuous in σ_min: no jump where the solver switches paths) except where
+// the rank itself changes.
+TEST(Wdls, PassingThroughASingularityIsSmoothBoundedAndMatchesReference) {
+  std::mt19937 rng(2718);
+  const int n = 7, m = 6;
+  ProblemLayout layout(n, 2);
+  const int task = layout.add_block("task", 0, m, RowKind::Equality);
+  const int post = layout.add_block("posture", 1, n, RowKind::Equality);
+  Problem p(layout);
+  auto orthogonal = [&](int s) {
+    MatrixXd G(s, s);
+    for (int j = 0; j < s; ++j)
+      for (int i = 0; i < s; ++i) G(i, j) = uniform(rng, -1.0, 1.0);
+    return MatrixXd(Eigen::HouseholderQR<MatrixXd>(G).householderQ());
+  };
+  const MatrixXd U = orthogonal(m), V0 = orthogonal(n);
+  MatrixXd Wg = MatrixXd::Zero(n, n);  // a skew generator: V turns as the arm moves
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < j; ++i) Wg(i, j) = uniform(rng, -0.5, 0.5), Wg(j, i) = -Wg(i, j);
+  VectorXd sv(m);
+  sv << 2.0, 1.4, 1.0, 0.7, 0.5, 0.4;
+  for (int i = 0; i < m; ++i) p.ydot(task)[i] = uniform(rng, -1.0, 1.0);
+  p.A(post).setIdentity();
+  for (int i = 0; i < n; ++i) p.ydot(post)[i] = uniform(rng, -1.0, 1.0);
+  p.weight(post).setConstant(0.1);
+  WdlsSolver solver(layout);
+  VectorXd qdot(n), prev(n);
+  const int steps = 2000;
+  double largest_step = 0.0, prev_sigma = 1.0;
+  int with_sweeps = 0, rank_change_steps = 0;
+  for (int k = 0; k <= steps; ++k) {
+    const double s = static_cast<double>(k) / steps;  // σ_min = 0.4 |1 − 2 s|
+    sv[m - 1] = 0.4 * std::abs(1.0 - 2.0 * s);
+    const MatrixXd V = (V0 * (s * Wg).exp()).leftCols(m);
+    p.A(task) = U * sv.asDiagonal() * V.transpose();
+    ASSERT_TRUE(solver.solve(p, qdot).ok()) << "step " << k;
+    std::vector<RefLevel> ref{{p.A(task), p.ydot(task), p.weight(task)},
+                              {p.A(post), p.ydot(post), p.weight(post)}};
+    const VectorXd expected = reference_wdls(ref, p.joint_weight, 5.75);
+    ASSERT_LE((qdot - expected).lpNorm<Eigen::Infinity>(), 1e-12 * std::max(1.0, expected.norm()))
+        << "step " << k << " sigma_min " << sv[m - 1];
+    const VectorXd task_part = solver.report().levels[0].qdot;
+    ASSERT_LE(task_part.norm(), 5.75 * p.ydot(task).norm() + 1e-12) << "step " << k;
+    // Where the task's rank changes (σ_min at or below pinv_threshold on one side), the original
+    // algorithm's undamped projector P gains or loses a direction for the posture: a jump there
+    // is the formula's, not the solver's.
+    const bool rank_changes = std::min(sv[m - 1], prev_sigma) <= 1e-9;
+    if (k > 0 && !rank_changes) largest_step = std::max(largest_step, (qdot - prev).norm());
+    if (k > 0 && rank_changes) ++rank_change_steps;
+    prev = qdot;
+    prev_sigma = sv[m - 1];
+    with_sweeps += solver.report().iterations > 0 ? 1 : 0;
+  }
+  // Steps of 4e-4 in σ_min and in the rotation: a continuous q̇ moves by little per step (a jump
+  // of the damping or of the null space would be of order ‖q̇‖).
+  EXPECT_LT(largest_step, 0.05);
+  EXPECT_EQ(rank_change_steps, 2);  // into and out of the exact singularity
+  EXPECT_GT(with_sweeps, 0);            // the fallback took the steps around σ_min = 0
+  EXPECT_LT(with_sweeps, steps / 2);    // the factor certified the rest
 }
 
 // A lower level never changes what a higher level achieves beyond the 1e-9 threshold of the
