@@ -387,6 +387,23 @@ void upper_triangular_inverse(const double* __restrict R, Eigen::Index ldr, int 
   }
 }
 
+// B = A² for symmetric k x k A (packed), entry by entry as dot products of A's columns, each
+// summed in two halves (shorter dependency chains).
+template <int kN>
+void symmetric_square(const double* __restrict A, int k_rt, double* __restrict B) noexcept {
+  const int k = kN > 0 ? kN : k_rt;
+  for (int j = 0; j < k; ++j)
+    for (int i = j; i < k; ++i) {
+      const double* a = A + i * k;
+      const double* b = A + j * k;
+      double v0 = 0.0, v1 = 0.0;
+      int p = 0;
+      for (; p + 1 < k; p += 2) v0 += a[p] * b[p], v1 += a[p + 1] * b[p + 1];
+      if (p < k) v0 += a[p] * b[p];
+      B[j * k + i] = B[i * k + j] = v0 + v1;
+    }
+}
+
 template <int kN>
 bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt, double floor,
                           double* __restrict work, double& sigma, int& iterations) noexcept {
@@ -423,12 +440,7 @@ bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt
   double* A = K;
   double* B = Rinv;
   for (int sq = 0; sq < 3; ++sq) {
-    for (int j = 0; j < k; ++j)
-      for (int i = j; i < k; ++i) {
-        double v = 0.0;
-        for (int p = 0; p < k; ++p) v += A[i * k + p] * A[j * k + p];
-        B[j * k + i] = B[i * k + j] = v;
-      }
+    symmetric_square<kN>(A, k, B);
     std::swap(A, B);
   }
   if (!largest_eigenvalue<kN>(A, k, 1e-14, 12, x, y, theta, iterations)) return false;
