@@ -59,7 +59,8 @@ void givens_raw(double* L, Eigen::Index ld, Eigen::Index k_rt, double* c,
     double* __restrict lj = L + j * ld;
     const double a = lj[j];
     const double rho = std::sqrt(a * a + b * b);
-    const double cs = a / rho, sn = b / rho;
+    const double inv = 1.0 / rho;
+    const double cs = a * inv, sn = b * inv;
     lj[j] = rho;
 #pragma GCC unroll 8
     for (Eigen::Index i = j + 1; i < k; ++i) {
@@ -86,27 +87,27 @@ void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
 // sizes. lsolve starts at x's first nonzero: a working bound's row in Z = I is a unit vector.
 template <int kN>
 void lsolve_raw(const double* __restrict L, Eigen::Index ld, Eigen::Index k_rt,
-                double* __restrict x) noexcept {
+                const double* __restrict inv, double* __restrict x) noexcept {
   const Eigen::Index k = kN > 0 ? kN : k_rt;
   Eigen::Index j = 0;
   while (j < k && x[j] == 0.0) ++j;
   for (; j < k; ++j) {
     const double* __restrict lj = L + j * ld;
-    const double xj = x[j] /= lj[j];
+    const double xj = x[j] *= inv[j];
 #pragma GCC unroll 8
     for (Eigen::Index i = j + 1; i < k; ++i) x[i] -= xj * lj[i];
   }
 }
 template <int kN>
 void ltsolve_raw(const double* __restrict L, Eigen::Index ld, Eigen::Index k_rt,
-                 double* __restrict x) noexcept {
+                 const double* __restrict inv, double* __restrict x) noexcept {
   const Eigen::Index k = kN > 0 ? kN : k_rt;
   for (Eigen::Index i = k - 1; i >= 0; --i) {
     const double* __restrict li = L + i * ld;
     double s = x[i];
 #pragma GCC unroll 8
     for (Eigen::Index p = i + 1; p < k; ++p) s -= li[p] * x[p];
-    x[i] = s / li[i];
+    x[i] = s * inv[i];
   }
 }
 template <int kN>
@@ -117,11 +118,18 @@ double dotp_raw(const double* __restrict a, const double* __restrict b, int k_rt
   for (int i = 0; i < k; ++i) s += a[i] * b[i];
   return s;
 }
-inline void lsolve(const double* L, Eigen::Index ld, Eigen::Index k, double* x) noexcept {
-  ITASC_HQP_DISPATCH(k, lsolve_raw, L, ld, k, x)
+// inv: the reciprocals of L's diagonal (computed once per factor: the divisions, independent
+// there, would otherwise sit on the substitution's dependency chain).
+inline void lsolve(const double* L, Eigen::Index ld, Eigen::Index k, const double* inv,
+                   double* x) noexcept {
+  ITASC_HQP_DISPATCH(k, lsolve_raw, L, ld, k, inv, x)
 }
-inline void ltsolve(const double* L, Eigen::Index ld, Eigen::Index k, double* x) noexcept {
-  ITASC_HQP_DISPATCH(k, ltsolve_raw, L, ld, k, x)
+inline void ltsolve(const double* L, Eigen::Index ld, Eigen::Index k, const double* inv,
+                    double* x) noexcept {
+  ITASC_HQP_DISPATCH(k, ltsolve_raw, L, ld, k, inv, x)
+}
+inline void diag_inverse(const double* L, Eigen::Index ld, Eigen::Index k, double* inv) noexcept {
+  for (Eigen::Index j = 0; j < k; ++j) inv[j] = 1.0 / L[j * ld + j];
 }
 inline double dotp(const double* a, const double* b, int k) noexcept {
   ITASC_HQP_DISPATCH(k, dotp_raw, a, b, k)
@@ -255,6 +263,8 @@ struct HqpSolver::Impl {
   std::vector<const double*> ycol;  // per working-set slot: its column of L⁻¹ Gwᵀ
   bool zu0_valid = false;
   const double* Lf = nullptr;      // the factor of the last EQP: H0 (no soft rows) or H
+  const double* Ld = nullptr;      // the reciprocals of its diagonal: dinv0 or dinv
+  Eigen::VectorXd dinv0, dinv, sinv;
 
   // Warm start per level.
   std::vector<std::vector<int>> warm_ids;
@@ -304,6 +314,9 @@ struct HqpSolver::Impl {
     zs.resize(n);
     zu.resize(n);
     zu0.resize(n);
+    dinv0.resize(n);
+    dinv.resize(n);
+    sinv.resize(n);
     Yc.resize(n, mh);
     Wc.resize(n, mh);
     yc_valid.assign(static_cast<std::size_t>(mh), 0);
@@ -367,9 +380,11 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   const Eigen::Index ld = H.outerStride();
   if (!any_soft) {
     Lf = H0.data();
+    Ld = dinv0.data();
     if (!zu0_valid) {
       zu0.head(r) = g0.head(r);
-      ltsolve(Lf, ld, r, zu0.data());
+      diag_inverse(Lf, ld, r, dinv0.data());
+      ltsolve(Lf, ld, r, dinv0.data(), zu0.data());
       zu0_valid = true;
     }
     zu.head(r) = zu0.head(r);
@@ -386,7 +401,9 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
       givens_add_row(Hm, zu.head(r), tmpk.head(r), sw * (target - cv[i]));
     }
     Lf = H.data();
-    ltsolve(Lf, ld, r, zu.data());
+    Ld = dinv.data();
+    diag_inverse(Lf, ld, r, dinv.data());
+    ltsolve(Lf, ld, r, dinv.data(), zu.data());
   }
   if (nw == 0) {
     zs.head(r) = zu.head(r);
@@ -410,11 +427,11 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
     if (any_soft || !yc_valid[hu]) {
       const double* __restrict gh = Gt.col(h).data();
       for (int j = 0; j < r; ++j) ya[j] = gh[j];
-      lsolve(Lf, ld, r, ya);
+      lsolve(Lf, ld, r, Ld, ya);
       if (!any_soft) {
         double* __restrict wh = Wc.col(h).data();
         for (int j = 0; j < r; ++j) wh[j] = ya[j];
-        ltsolve(Lf, ld, r, wh);
+        ltsolve(Lf, ld, r, Ld, wh);
         yc_valid[hu] = 1;
       }
     }
@@ -427,8 +444,9 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
       sp[a * lds + b] = dotp(ycol[static_cast<std::size_t>(a)], ycol[static_cast<std::size_t>(b)], r);
   auto Sm = S.topLeftCorner(nw, nw);
   if (!dense::cholesky(Sm)) return Eqp::Singular;
-  lsolve(sp, lds, nw, lm);
-  ltsolve(sp, lds, nw, lm);
+  diag_inverse(sp, lds, nw, sinv.data());
+  lsolve(sp, lds, nw, sinv.data(), lm);
+  ltsolve(sp, lds, nw, sinv.data(), lm);
   hinv_gw(r, nw, any_soft, lm, tv);
   double* __restrict zsp = zs.data();
   for (int j = 0; j < r; ++j) zsp[j] = zup[j] - tv[j];
@@ -444,8 +462,8 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
     accurate = accurate && std::abs(tk[a]) <= 1e-13 * (1.0 + std::abs(rhs));
   }
   if (accurate) return Eqp::Ok;
-  lsolve(sp, lds, nw, tk);
-  ltsolve(sp, lds, nw, tk);
+  lsolve(sp, lds, nw, sinv.data(), tk);
+  ltsolve(sp, lds, nw, sinv.data(), tk);
   for (int a = 0; a < nw; ++a) lm[a] += tk[a];
   hinv_gw(r, nw, any_soft, tk, tv);
   for (int j = 0; j < r; ++j) zsp[j] -= tv[j];
@@ -463,7 +481,7 @@ void HqpSolver::Impl::hinv_gw(int r, int nw, bool any_soft, const double* v,
     const double va = v[a];
     for (int j = 0; j < r; ++j) out[j] += ya[j] * va;
   }
-  if (any_soft) ltsolve(Lf, H.outerStride(), r, out);
+  if (any_soft) ltsolve(Lf, H.outerStride(), r, Ld, out);
 }
 
 // The working set pins z (r constraints in r dimensions): z solves Gw z = h directly and
