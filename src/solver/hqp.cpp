@@ -81,6 +81,43 @@ void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
   ITASC_HQP_DISPATCH(k, givens_raw, lp, ld, k, cp, dp, t)
 }
 
+// L (r x r lower, L Lᵀ the Hessian so far) and c (r) absorb the rows b_a of B (mb x r, leading
+// dimension ldb) with targets t_a at once: Householder QR of [Lᵀ; B] with right-hand side
+// [c; t]. Lᵀ is upper triangular, so column j's reflector mixes row j with B's rows only. The
+// same orthogonal update as Givens rotations row by row, with one square root and two
+// independent divisions per column instead of per row and column (their latency dominated the
+// level setup). L keeps a positive diagonal; B and t are destroyed.
+void householder_add_rows(double* L, Eigen::Index ldl, int r, double* B, Eigen::Index ldb, int mb,
+                          double* c, double* __restrict t) noexcept {
+  for (int j = 0; j < r; ++j) {
+    double* __restrict bj = B + j * ldb;
+    double sigma = 0.0;
+    for (int a = 0; a < mb; ++a) sigma += bj[a] * bj[a];
+    if (sigma == 0.0) continue;
+    double* __restrict lj = L + j * ldl;  // lj[i] = L(i, j) = row j, column i of Lᵀ
+    const double x0 = lj[j];
+    const double beta = std::sqrt(x0 * x0 + sigma);
+    const double v0 = x0 > 0.0 ? -sigma / (x0 + beta) : x0 - beta;  // x0 − beta, no cancellation
+    const double iv = 1.0 / v0;
+    const double tau = -v0 / beta;
+    for (int a = 0; a < mb; ++a) bj[a] *= iv;  // the reflector u = [1; b_j / v0]
+    lj[j] = beta;
+    for (int i = j + 1; i < r; ++i) {
+      double* __restrict bi = B + i * ldb;
+      double s = lj[i];
+      for (int a = 0; a < mb; ++a) s += bj[a] * bi[a];
+      s *= tau;
+      lj[i] -= s;
+      for (int a = 0; a < mb; ++a) bi[a] -= s * bj[a];
+    }
+    double s = c[j];
+    for (int a = 0; a < mb; ++a) s += bj[a] * t[a];
+    s *= tau;
+    c[j] -= s;
+    for (int a = 0; a < mb; ++a) t[a] -= s * bj[a];
+  }
+}
+
 // x <- L⁻¹ x and x <- L⁻ᵀ x for the lower-triangular factor L, by columns (contiguous memory;
 // dense::solve_lower walks L by rows), on raw column-major storage (leading dimension ld): in the
 // hot loop of the active set an Eigen::Ref per call costs more than the arithmetic of these
@@ -245,7 +282,7 @@ struct HqpSolver::Impl {
   int nh = 0;
 
   // Level rows, reduced: equality (weighted) and inequality (unweighted).
-  Eigen::MatrixXd Dt, Cz, F, Tq;  // Dt: the weighted equality rows, one column each
+  Eigen::MatrixXd De, Cz, F, Tq;
   Eigen::VectorXd ax, te, cv, cl, cu, cw;
   std::vector<int> eq_row, in_row;
   std::vector<signed char> soft;  // per inequality row of the level: 0 free, +1 upper, -1 lower
@@ -291,7 +328,7 @@ struct HqpSolver::Impl {
     gid.resize(static_cast<std::size_t>(mh));
     unit.assign(static_cast<std::size_t>(mh), -1);
     pos_of_id.assign(static_cast<std::size_t>(mh), -1);
-    Dt.resize(n, m);
+    De.resize(m, n);
     ax.resize(m);
     Cz.resize(m, n);
     F.resize(m, n);
@@ -905,9 +942,9 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       } else {
         eq_row[static_cast<std::size_t>(me)] = i;
         if (z_identity)
-          Dt.col(me) = sw * l.A.row(i).transpose();
+          De.row(me) = sw * l.A.row(i);
         else
-          Dt.col(me).head(r) = sw * F.row(i).head(r).transpose();
+          De.row(me).head(r) = sw * F.row(i).head(r);
         te[me] = sw * (l.ydot[i] - ax[i]);
         ++me;
       }
@@ -971,7 +1008,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       g0.head(r).setZero();
       zu0_valid = false;
       std::fill(yc_valid.begin(), yc_valid.begin() + nh, 0);
-      for (int a = 0; a < me; ++a) givens_add_row(H0m, g0.head(r), Dt.col(a).head(r), te[a]);
+      householder_add_rows(H0m.data(), H0.outerStride(), r, De.data(), De.outerStride(), me,
+                           g0.data(), te.data());
       Status ls;
       rep.iterations = solve_level(k, r, ni, ls);
       rep.code = ls.code;
