@@ -198,17 +198,18 @@ int nullspace_update(MatRef T, MatRef Z, bool z_identity, double threshold, VecR
       for (Eigen::Index i = 0; i < m; ++i) nj += tj[i] * tj[i];
       if (nj > best_n) best_n = nj, best = j;
     }
-    if (std::sqrt(best_n) <= threshold) break;
+    const double alpha = std::sqrt(best_n);
+    if (alpha <= threshold) break;
     if (best != k) {
       double* __restrict a = tp + k * ldt;
       double* __restrict b = tp + best * ldt;
       for (Eigen::Index i = 0; i < r; ++i) std::swap(a[i], b[i]);
     }
     double* __restrict x = tp + k * ldt + k;  // v = [1, x[1..m-1]]
-    const double alpha = std::sqrt(best_n);
     const double beta = x[0] >= 0.0 ? -alpha : alpha;
     const double v0 = x[0] - beta;
-    for (Eigen::Index i = 1; i < m; ++i) x[i] /= v0;
+    const double iv = 1.0 / v0;
+    for (Eigen::Index i = 1; i < m; ++i) x[i] *= iv;
     tv[k] = -v0 / beta;
     x[0] = beta;
     for (Eigen::Index j = k + 1; j < c; ++j) {
@@ -878,7 +879,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     ++nh;
   }
   const int nb = nh;
-  Z.setIdentity();
+  // Z = I from here on while z_identity holds: nothing reads Z then (every use is guarded), so it
+  // is not written either.
   const bool uniform_wq = (problem.joint_weight.array() == problem.joint_weight[0]).all();
   int r = n;
   bool z_identity = true;
@@ -1069,8 +1071,16 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     int mf = 0;
     bool violated = false;
     const bool last = k + 1 == levels;  // no level below needs the null space or the rows
+    // The fixed rows: into T's columns directly while Z = I, else into F for T = (F Z)ᵀ.
+    const auto fix_row = [&](int i) {
+      if (z_identity)
+        Tq.col(mf).head(n) = l.A.row(i).transpose();
+      else
+        F.row(mf) = l.A.row(i);
+      ++mf;
+    };
     if (!last)
-      for (int a = 0; a < me; ++a) F.row(mf++) = l.A.row(eq_row[static_cast<std::size_t>(a)]);
+      for (int a = 0; a < me; ++a) fix_row(eq_row[static_cast<std::size_t>(a)]);
     for (int a = 0; a < ni; ++a) {
       const int i = in_row[static_cast<std::size_t>(a)];
       const double v = l.A.row(i).dot(x);
@@ -1078,7 +1088,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       if (detail::outside(v, l.lower[i], l.upper[i]) != 0.0 &&
           std::abs(v - b) > options.feasibility_tolerance * (1.0 + std::abs(b))) {
         violated = true;
-        if (!last) F.row(mf++) = l.A.row(i);
+        if (!last) fix_row(i);
       } else if (!last) {
         G.row(nh) = l.A.row(i);
         glo[nh] = std::min(l.lower[i], v);
@@ -1093,10 +1103,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
                 "bounds; q̇ minimises their weighted violation"};
     if (mf > 0 && r > 0 && k + 1 < levels) {
       auto T = Tq.topLeftCorner(r, mf);
-      if (z_identity)
-        T = F.topRows(mf).transpose();
-      else
-        T.noalias() = Z.leftCols(r).transpose() * F.topRows(mf).transpose();
+      if (!z_identity) T.noalias() = Z.leftCols(r).transpose() * F.topRows(mf).transpose();
       const int rank = nullspace_update(T, Z.leftCols(r), z_identity, options.rank_threshold, tmp,
                                         Y.topLeftCorner(r, r), S.topLeftCorner(n, r));
       r -= rank;
