@@ -33,6 +33,7 @@ using VecRef = Eigen::Ref<Eigen::VectorXd>;
 
 // Dispatch of a kernel templated on its size: kN > 0 fixes the size (1..8, a 7-joint arm's null
 // spaces and working sets) so that the short loops unroll; 0 takes it at run time.
+// clang-format off
 #define ITASC_HQP_DISPATCH(k, fn, ...) \
   switch (k) {                         \
     case 1: return fn<1>(__VA_ARGS__); \
@@ -45,13 +46,14 @@ using VecRef = Eigen::Ref<Eigen::VectorXd>;
     case 8: return fn<8>(__VA_ARGS__); \
     default: return fn<0>(__VA_ARGS__); \
   }
+// clang-format on
 
 // dense::givens_add_row with the rotation written for speed: sqrt(a² + b²) instead of hypot
 // (the entries are far from overflow: L's diagonal is >= damping·sqrt(w_q), rows are task
 // Jacobians), and the plane rotation on unaliased columns so that it vectorises.
 template <int kN>
-void givens_raw(double* L, Eigen::Index ld, Eigen::Index k_rt, double* c,
-                double* __restrict dd, double t) noexcept {
+void givens_raw(double* L, Eigen::Index ld, Eigen::Index k_rt, double* c, double* __restrict dd,
+                double t) noexcept {
   const Eigen::Index k = kN > 0 ? kN : k_rt;
   for (Eigen::Index j = 0; j < k; ++j) {
     const double b = dd[j];
@@ -300,8 +302,8 @@ struct HqpSolver::Impl {
   std::vector<std::uint8_t> yc_valid;
   std::vector<const double*> ycol;  // per working-set slot: its column of L⁻¹ Gwᵀ
   bool zu0_valid = false;
-  const double* Lf = nullptr;      // the factor of the last EQP: H0 (no soft rows) or H
-  const double* Ld = nullptr;      // the reciprocals of its diagonal: dinv0 or dinv
+  const double* Lf = nullptr;  // the factor of the last EQP: H0 (no soft rows) or H
+  const double* Ld = nullptr;  // the reciprocals of its diagonal: dinv0 or dinv
   Eigen::VectorXd dinv0, dinv, sinv;
 
   // Warm start per level.
@@ -479,7 +481,8 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   }
   for (int a = 0; a < nw; ++a)
     for (int b = a; b < nw; ++b)
-      sp[a * lds + b] = dotp(ycol[static_cast<std::size_t>(a)], ycol[static_cast<std::size_t>(b)], r);
+      sp[a * lds + b] =
+          dotp(ycol[static_cast<std::size_t>(a)], ycol[static_cast<std::size_t>(b)], r);
   auto Sm = S.topLeftCorner(nw, nw);
   if (!dense::cholesky(Sm)) return Eqp::Singular;
   diag_inverse(sp, lds, nw, sinv.data());
@@ -513,9 +516,8 @@ void HqpSolver::Impl::hinv_gw(int r, int nw, bool any_soft, const double* v,
                               double* __restrict out) noexcept {
   for (int j = 0; j < r; ++j) out[j] = 0.0;
   for (int a = 0; a < nw; ++a) {
-    const double* __restrict ya =
-        any_soft ? ycol[static_cast<std::size_t>(a)]
-                 : Wc.col(ws[static_cast<std::size_t>(a)]).data();
+    const double* __restrict ya = any_soft ? ycol[static_cast<std::size_t>(a)]
+                                           : Wc.col(ws[static_cast<std::size_t>(a)]).data();
     const double va = v[a];
     for (int j = 0; j < r; ++j) out[j] += ya[j] * va;
   }
@@ -561,7 +563,7 @@ bool HqpSolver::Impl::solve_pinned(int r) noexcept {
   zs.head(r) = tmp.head(r);
   // −H (z − zu) = −L Lᵀ (z − zu), with the factor of solve_eqp (Lf).
   const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> Hm(Lf, r, r,
-                                                                        Eigen::OuterStride<>(n));
+                                                                      Eigen::OuterStride<>(n));
   tmpk.head(r) = zs.head(r) - zu.head(r);
   for (int i = 0; i < r; ++i) tmp[i] = Hm.col(i).tail(r - i).dot(tmpk.segment(i, r - i));
   for (int i = r - 1; i >= 0; --i) {
@@ -989,7 +991,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         }
         pos_of_id[static_cast<std::size_t>(id)] = h;
       }
-      // Base factor: L0 L0ᵀ = μ² ZᵀWqZ, then the equality rows by Givens (H0 = L, g0 = c).
+      // Base factor: L0 L0ᵀ = μ² ZᵀWqZ, then the equality rows by one Householder QR
+      // (H0 = L, g0 = c).
       auto H0m = H0.topLeftCorner(r, r);
       H0m.setZero();
       if (z_identity || uniform_wq) {
