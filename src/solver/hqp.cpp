@@ -33,6 +33,7 @@ using VecRef = Eigen::Ref<Eigen::VectorXd>;
 
 // Dispatch of a kernel templated on its size: kN > 0 fixes the size (1..8, a 7-joint arm's null
 // spaces and working sets) so that the short loops unroll; 0 takes it at run time.
+// clang-format off
 #define ITASC_HQP_DISPATCH(k, fn, ...) \
   switch (k) {                         \
     case 1: return fn<1>(__VA_ARGS__); \
@@ -45,13 +46,14 @@ using VecRef = Eigen::Ref<Eigen::VectorXd>;
     case 8: return fn<8>(__VA_ARGS__); \
     default: return fn<0>(__VA_ARGS__); \
   }
+// clang-format on
 
 // dense::givens_add_row with the rotation written for speed: sqrt(a² + b²) instead of hypot
 // (the entries are far from overflow: L's diagonal is >= damping·sqrt(w_q), rows are task
 // Jacobians), and the plane rotation on unaliased columns so that it vectorises.
 template <int kN>
-void givens_raw(double* L, Eigen::Index ld, Eigen::Index k_rt, double* c,
-                double* __restrict dd, double t) noexcept {
+void givens_raw(double* L, Eigen::Index ld, Eigen::Index k_rt, double* c, double* __restrict dd,
+                double t) noexcept {
   const Eigen::Index k = kN > 0 ? kN : k_rt;
   for (Eigen::Index j = 0; j < k; ++j) {
     const double b = dd[j];
@@ -59,7 +61,8 @@ void givens_raw(double* L, Eigen::Index ld, Eigen::Index k_rt, double* c,
     double* __restrict lj = L + j * ld;
     const double a = lj[j];
     const double rho = std::sqrt(a * a + b * b);
-    const double cs = a / rho, sn = b / rho;
+    const double inv = 1.0 / rho;
+    const double cs = a * inv, sn = b * inv;
     lj[j] = rho;
 #pragma GCC unroll 8
     for (Eigen::Index i = j + 1; i < k; ++i) {
@@ -80,33 +83,70 @@ void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
   ITASC_HQP_DISPATCH(k, givens_raw, lp, ld, k, cp, dp, t)
 }
 
+// L (r x r lower, L Lᵀ the Hessian so far) and c (r) absorb the rows b_a of B (mb x r, leading
+// dimension ldb) with targets t_a at once: Householder QR of [Lᵀ; B] with right-hand side
+// [c; t]. Lᵀ is upper triangular, so column j's reflector mixes row j with B's rows only. The
+// same orthogonal update as Givens rotations row by row, with one square root and two
+// independent divisions per column instead of per row and column (their latency dominated the
+// level setup). L keeps a positive diagonal; B and t are destroyed.
+void householder_add_rows(double* L, Eigen::Index ldl, int r, double* B, Eigen::Index ldb, int mb,
+                          double* c, double* __restrict t) noexcept {
+  for (int j = 0; j < r; ++j) {
+    double* __restrict bj = B + j * ldb;
+    double sigma = 0.0;
+    for (int a = 0; a < mb; ++a) sigma += bj[a] * bj[a];
+    if (sigma == 0.0) continue;
+    double* __restrict lj = L + j * ldl;  // lj[i] = L(i, j) = row j, column i of Lᵀ
+    const double x0 = lj[j];
+    const double beta = std::sqrt(x0 * x0 + sigma);
+    const double v0 = x0 > 0.0 ? -sigma / (x0 + beta) : x0 - beta;  // x0 − beta, no cancellation
+    const double iv = 1.0 / v0;
+    const double tau = -v0 / beta;
+    for (int a = 0; a < mb; ++a) bj[a] *= iv;  // the reflector u = [1; b_j / v0]
+    lj[j] = beta;
+    for (int i = j + 1; i < r; ++i) {
+      double* __restrict bi = B + i * ldb;
+      double s = lj[i];
+      for (int a = 0; a < mb; ++a) s += bj[a] * bi[a];
+      s *= tau;
+      lj[i] -= s;
+      for (int a = 0; a < mb; ++a) bi[a] -= s * bj[a];
+    }
+    double s = c[j];
+    for (int a = 0; a < mb; ++a) s += bj[a] * t[a];
+    s *= tau;
+    c[j] -= s;
+    for (int a = 0; a < mb; ++a) t[a] -= s * bj[a];
+  }
+}
+
 // x <- L⁻¹ x and x <- L⁻ᵀ x for the lower-triangular factor L, by columns (contiguous memory;
 // dense::solve_lower walks L by rows), on raw column-major storage (leading dimension ld): in the
 // hot loop of the active set an Eigen::Ref per call costs more than the arithmetic of these
 // sizes. lsolve starts at x's first nonzero: a working bound's row in Z = I is a unit vector.
 template <int kN>
 void lsolve_raw(const double* __restrict L, Eigen::Index ld, Eigen::Index k_rt,
-                double* __restrict x) noexcept {
+                const double* __restrict inv, double* __restrict x) noexcept {
   const Eigen::Index k = kN > 0 ? kN : k_rt;
   Eigen::Index j = 0;
   while (j < k && x[j] == 0.0) ++j;
   for (; j < k; ++j) {
     const double* __restrict lj = L + j * ld;
-    const double xj = x[j] /= lj[j];
+    const double xj = x[j] *= inv[j];
 #pragma GCC unroll 8
     for (Eigen::Index i = j + 1; i < k; ++i) x[i] -= xj * lj[i];
   }
 }
 template <int kN>
 void ltsolve_raw(const double* __restrict L, Eigen::Index ld, Eigen::Index k_rt,
-                 double* __restrict x) noexcept {
+                 const double* __restrict inv, double* __restrict x) noexcept {
   const Eigen::Index k = kN > 0 ? kN : k_rt;
   for (Eigen::Index i = k - 1; i >= 0; --i) {
     const double* __restrict li = L + i * ld;
     double s = x[i];
 #pragma GCC unroll 8
     for (Eigen::Index p = i + 1; p < k; ++p) s -= li[p] * x[p];
-    x[i] = s / li[i];
+    x[i] = s * inv[i];
   }
 }
 template <int kN>
@@ -117,11 +157,18 @@ double dotp_raw(const double* __restrict a, const double* __restrict b, int k_rt
   for (int i = 0; i < k; ++i) s += a[i] * b[i];
   return s;
 }
-inline void lsolve(const double* L, Eigen::Index ld, Eigen::Index k, double* x) noexcept {
-  ITASC_HQP_DISPATCH(k, lsolve_raw, L, ld, k, x)
+// inv: the reciprocals of L's diagonal (computed once per factor: the divisions, independent
+// there, would otherwise sit on the substitution's dependency chain).
+inline void lsolve(const double* L, Eigen::Index ld, Eigen::Index k, const double* inv,
+                   double* x) noexcept {
+  ITASC_HQP_DISPATCH(k, lsolve_raw, L, ld, k, inv, x)
 }
-inline void ltsolve(const double* L, Eigen::Index ld, Eigen::Index k, double* x) noexcept {
-  ITASC_HQP_DISPATCH(k, ltsolve_raw, L, ld, k, x)
+inline void ltsolve(const double* L, Eigen::Index ld, Eigen::Index k, const double* inv,
+                    double* x) noexcept {
+  ITASC_HQP_DISPATCH(k, ltsolve_raw, L, ld, k, inv, x)
+}
+inline void diag_inverse(const double* L, Eigen::Index ld, Eigen::Index k, double* inv) noexcept {
+  for (Eigen::Index j = 0; j < k; ++j) inv[j] = 1.0 / L[j * ld + j];
 }
 inline double dotp(const double* a, const double* b, int k) noexcept {
   ITASC_HQP_DISPATCH(k, dotp_raw, a, b, k)
@@ -153,17 +200,18 @@ int nullspace_update(MatRef T, MatRef Z, bool z_identity, double threshold, VecR
       for (Eigen::Index i = 0; i < m; ++i) nj += tj[i] * tj[i];
       if (nj > best_n) best_n = nj, best = j;
     }
-    if (std::sqrt(best_n) <= threshold) break;
+    const double alpha = std::sqrt(best_n);
+    if (alpha <= threshold) break;
     if (best != k) {
       double* __restrict a = tp + k * ldt;
       double* __restrict b = tp + best * ldt;
       for (Eigen::Index i = 0; i < r; ++i) std::swap(a[i], b[i]);
     }
     double* __restrict x = tp + k * ldt + k;  // v = [1, x[1..m-1]]
-    const double alpha = std::sqrt(best_n);
     const double beta = x[0] >= 0.0 ? -alpha : alpha;
     const double v0 = x[0] - beta;
-    for (Eigen::Index i = 1; i < m; ++i) x[i] /= v0;
+    const double iv = 1.0 / v0;
+    for (Eigen::Index i = 1; i < m; ++i) x[i] *= iv;
     tv[k] = -v0 / beta;
     x[0] = beta;
     for (Eigen::Index j = k + 1; j < c; ++j) {
@@ -237,7 +285,7 @@ struct HqpSolver::Impl {
   int nh = 0;
 
   // Level rows, reduced: equality (weighted) and inequality (unweighted).
-  Eigen::MatrixXd Dt, Cz, F, Tq;  // Dt: the weighted equality rows, one column each
+  Eigen::MatrixXd De, Cz, F, Tq;
   Eigen::VectorXd ax, te, cv, cl, cu, cw;
   std::vector<int> eq_row, in_row;
   std::vector<signed char> soft;  // per inequality row of the level: 0 free, +1 upper, -1 lower
@@ -254,7 +302,9 @@ struct HqpSolver::Impl {
   std::vector<std::uint8_t> yc_valid;
   std::vector<const double*> ycol;  // per working-set slot: its column of L⁻¹ Gwᵀ
   bool zu0_valid = false;
-  const double* Lf = nullptr;      // the factor of the last EQP: H0 (no soft rows) or H
+  const double* Lf = nullptr;  // the factor of the last EQP: H0 (no soft rows) or H
+  const double* Ld = nullptr;  // the reciprocals of its diagonal: dinv0 or dinv
+  Eigen::VectorXd dinv0, dinv, sinv;
 
   // Warm start per level.
   std::vector<std::vector<int>> warm_ids;
@@ -281,7 +331,7 @@ struct HqpSolver::Impl {
     gid.resize(static_cast<std::size_t>(mh));
     unit.assign(static_cast<std::size_t>(mh), -1);
     pos_of_id.assign(static_cast<std::size_t>(mh), -1);
-    Dt.resize(n, m);
+    De.resize(m, n);
     ax.resize(m);
     Cz.resize(m, n);
     F.resize(m, n);
@@ -304,6 +354,9 @@ struct HqpSolver::Impl {
     zs.resize(n);
     zu.resize(n);
     zu0.resize(n);
+    dinv0.resize(n);
+    dinv.resize(n);
+    sinv.resize(n);
     Yc.resize(n, mh);
     Wc.resize(n, mh);
     yc_valid.assign(static_cast<std::size_t>(mh), 0);
@@ -367,9 +420,11 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   const Eigen::Index ld = H.outerStride();
   if (!any_soft) {
     Lf = H0.data();
+    Ld = dinv0.data();
     if (!zu0_valid) {
       zu0.head(r) = g0.head(r);
-      ltsolve(Lf, ld, r, zu0.data());
+      diag_inverse(Lf, ld, r, dinv0.data());
+      ltsolve(Lf, ld, r, dinv0.data(), zu0.data());
       zu0_valid = true;
     }
     zu.head(r) = zu0.head(r);
@@ -386,7 +441,9 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
       givens_add_row(Hm, zu.head(r), tmpk.head(r), sw * (target - cv[i]));
     }
     Lf = H.data();
-    ltsolve(Lf, ld, r, zu.data());
+    Ld = dinv.data();
+    diag_inverse(Lf, ld, r, dinv.data());
+    ltsolve(Lf, ld, r, dinv.data(), zu.data());
   }
   if (nw == 0) {
     zs.head(r) = zu.head(r);
@@ -410,11 +467,11 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
     if (any_soft || !yc_valid[hu]) {
       const double* __restrict gh = Gt.col(h).data();
       for (int j = 0; j < r; ++j) ya[j] = gh[j];
-      lsolve(Lf, ld, r, ya);
+      lsolve(Lf, ld, r, Ld, ya);
       if (!any_soft) {
         double* __restrict wh = Wc.col(h).data();
         for (int j = 0; j < r; ++j) wh[j] = ya[j];
-        ltsolve(Lf, ld, r, wh);
+        ltsolve(Lf, ld, r, Ld, wh);
         yc_valid[hu] = 1;
       }
     }
@@ -424,11 +481,13 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
   }
   for (int a = 0; a < nw; ++a)
     for (int b = a; b < nw; ++b)
-      sp[a * lds + b] = dotp(ycol[static_cast<std::size_t>(a)], ycol[static_cast<std::size_t>(b)], r);
+      sp[a * lds + b] =
+          dotp(ycol[static_cast<std::size_t>(a)], ycol[static_cast<std::size_t>(b)], r);
   auto Sm = S.topLeftCorner(nw, nw);
   if (!dense::cholesky(Sm)) return Eqp::Singular;
-  lsolve(sp, lds, nw, lm);
-  ltsolve(sp, lds, nw, lm);
+  diag_inverse(sp, lds, nw, sinv.data());
+  lsolve(sp, lds, nw, sinv.data(), lm);
+  ltsolve(sp, lds, nw, sinv.data(), lm);
   hinv_gw(r, nw, any_soft, lm, tv);
   double* __restrict zsp = zs.data();
   for (int j = 0; j < r; ++j) zsp[j] = zup[j] - tv[j];
@@ -444,8 +503,8 @@ HqpSolver::Impl::Eqp HqpSolver::Impl::solve_eqp(int r, int nw, int ni) noexcept 
     accurate = accurate && std::abs(tk[a]) <= 1e-13 * (1.0 + std::abs(rhs));
   }
   if (accurate) return Eqp::Ok;
-  lsolve(sp, lds, nw, tk);
-  ltsolve(sp, lds, nw, tk);
+  lsolve(sp, lds, nw, sinv.data(), tk);
+  ltsolve(sp, lds, nw, sinv.data(), tk);
   for (int a = 0; a < nw; ++a) lm[a] += tk[a];
   hinv_gw(r, nw, any_soft, tk, tv);
   for (int j = 0; j < r; ++j) zsp[j] -= tv[j];
@@ -457,13 +516,12 @@ void HqpSolver::Impl::hinv_gw(int r, int nw, bool any_soft, const double* v,
                               double* __restrict out) noexcept {
   for (int j = 0; j < r; ++j) out[j] = 0.0;
   for (int a = 0; a < nw; ++a) {
-    const double* __restrict ya =
-        any_soft ? ycol[static_cast<std::size_t>(a)]
-                 : Wc.col(ws[static_cast<std::size_t>(a)]).data();
+    const double* __restrict ya = any_soft ? ycol[static_cast<std::size_t>(a)]
+                                           : Wc.col(ws[static_cast<std::size_t>(a)]).data();
     const double va = v[a];
     for (int j = 0; j < r; ++j) out[j] += ya[j] * va;
   }
-  if (any_soft) ltsolve(Lf, H.outerStride(), r, out);
+  if (any_soft) ltsolve(Lf, H.outerStride(), r, Ld, out);
 }
 
 // The working set pins z (r constraints in r dimensions): z solves Gw z = h directly and
@@ -505,7 +563,7 @@ bool HqpSolver::Impl::solve_pinned(int r) noexcept {
   zs.head(r) = tmp.head(r);
   // −H (z − zu) = −L Lᵀ (z − zu), with the factor of solve_eqp (Lf).
   const Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>> Hm(Lf, r, r,
-                                                                        Eigen::OuterStride<>(n));
+                                                                      Eigen::OuterStride<>(n));
   tmpk.head(r) = zs.head(r) - zu.head(r);
   for (int i = 0; i < r; ++i) tmp[i] = Hm.col(i).tail(r - i).dot(tmpk.segment(i, r - i));
   for (int i = r - 1; i >= 0; --i) {
@@ -823,7 +881,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     ++nh;
   }
   const int nb = nh;
-  Z.setIdentity();
+  // Z = I from here on while z_identity holds: nothing reads Z then (every use is guarded), so it
+  // is not written either.
   const bool uniform_wq = (problem.joint_weight.array() == problem.joint_weight[0]).all();
   int r = n;
   bool z_identity = true;
@@ -887,9 +946,9 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       } else {
         eq_row[static_cast<std::size_t>(me)] = i;
         if (z_identity)
-          Dt.col(me) = sw * l.A.row(i).transpose();
+          De.row(me) = sw * l.A.row(i);
         else
-          Dt.col(me).head(r) = sw * F.row(i).head(r).transpose();
+          De.row(me).head(r) = sw * F.row(i).head(r);
         te[me] = sw * (l.ydot[i] - ax[i]);
         ++me;
       }
@@ -932,7 +991,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
         }
         pos_of_id[static_cast<std::size_t>(id)] = h;
       }
-      // Base factor: L0 L0ᵀ = μ² ZᵀWqZ, then the equality rows by Givens (H0 = L, g0 = c).
+      // Base factor: L0 L0ᵀ = μ² ZᵀWqZ, then the equality rows by one Householder QR
+      // (H0 = L, g0 = c).
       auto H0m = H0.topLeftCorner(r, r);
       H0m.setZero();
       if (z_identity || uniform_wq) {
@@ -953,7 +1013,8 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       g0.head(r).setZero();
       zu0_valid = false;
       std::fill(yc_valid.begin(), yc_valid.begin() + nh, 0);
-      for (int a = 0; a < me; ++a) givens_add_row(H0m, g0.head(r), Dt.col(a).head(r), te[a]);
+      householder_add_rows(H0m.data(), H0.outerStride(), r, De.data(), De.outerStride(), me,
+                           g0.data(), te.data());
       Status ls;
       rep.iterations = solve_level(k, r, ni, ls);
       rep.code = ls.code;
@@ -1013,8 +1074,16 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
     int mf = 0;
     bool violated = false;
     const bool last = k + 1 == levels;  // no level below needs the null space or the rows
+    // The fixed rows: into T's columns directly while Z = I, else into F for T = (F Z)ᵀ.
+    const auto fix_row = [&](int i) {
+      if (z_identity)
+        Tq.col(mf).head(n) = l.A.row(i).transpose();
+      else
+        F.row(mf) = l.A.row(i);
+      ++mf;
+    };
     if (!last)
-      for (int a = 0; a < me; ++a) F.row(mf++) = l.A.row(eq_row[static_cast<std::size_t>(a)]);
+      for (int a = 0; a < me; ++a) fix_row(eq_row[static_cast<std::size_t>(a)]);
     for (int a = 0; a < ni; ++a) {
       const int i = in_row[static_cast<std::size_t>(a)];
       const double v = l.A.row(i).dot(x);
@@ -1022,7 +1091,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
       if (detail::outside(v, l.lower[i], l.upper[i]) != 0.0 &&
           std::abs(v - b) > options.feasibility_tolerance * (1.0 + std::abs(b))) {
         violated = true;
-        if (!last) F.row(mf++) = l.A.row(i);
+        if (!last) fix_row(i);
       } else if (!last) {
         G.row(nh) = l.A.row(i);
         glo[nh] = std::min(l.lower[i], v);
@@ -1037,10 +1106,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
                 "bounds; q̇ minimises their weighted violation"};
     if (mf > 0 && r > 0 && k + 1 < levels) {
       auto T = Tq.topLeftCorner(r, mf);
-      if (z_identity)
-        T = F.topRows(mf).transpose();
-      else
-        T.noalias() = Z.leftCols(r).transpose() * F.topRows(mf).transpose();
+      if (!z_identity) T.noalias() = Z.leftCols(r).transpose() * F.topRows(mf).transpose();
       const int rank = nullspace_update(T, Z.leftCols(r), z_identity, options.rank_threshold, tmp,
                                         Y.topLeftCorner(r, r), S.topLeftCorner(n, r));
       r -= rank;
