@@ -26,6 +26,12 @@ struct ItascRun {
   double cpu_seconds = 0;  // of the child: a busy machine stretches wall time, not this
 };
 
+#ifdef __SANITIZE_ADDRESS__
+constexpr double kCpuSecondsPerCase = 4.0;
+#else
+constexpr double kCpuSecondsPerCase = 1.0;
+#endif
+
 double children_cpu_seconds() {
   rusage u{};
   getrusage(RUSAGE_CHILDREN, &u);
@@ -87,8 +93,9 @@ class Corpus : public ::testing::TestWithParam<std::string> {
     const bool errors = expected->find("err@") != std::string::npos ||
                         expected->find("\"severity\":\"err\"") != std::string::npos;
     EXPECT_EQ(r.status, errors ? 1 : 0) << "itasc " << args;
-    // Hostile models included: every case ends within a second of computing.
-    EXPECT_LT(r.cpu_seconds, 1.0) << "itasc " << args;
+    // Hostile models included: every case ends within a second of computing (the sanitizer
+    // flavour runs the same work 3-5x slower: 0.8 s for the largest hostile model here).
+    EXPECT_LT(r.cpu_seconds, kCpuSecondsPerCase) << "itasc " << args;
   }
 };
 
