@@ -14,8 +14,9 @@ using VecRef = Eigen::Ref<Eigen::VectorXd>;
 // Householder QR with column pivoting of T (rows >= cols), in place: T Π = Q R. R is left in
 // the upper triangle, the reflectors H_k = I − τ_k v vᵀ (v[0] = 1 implicit) below it, perm[k]
 // is the original column now at k. Pivoting puts the large columns first, which both reveals
-// rank and makes the Jacobi sweeps on R converge in fewer sweeps.
-inline void householder_qr(MatRef T, VecRef tau, int* perm) noexcept {
+// rank and makes the Jacobi sweeps on R converge in fewer sweeps. pivot = false: Π = I (a factor
+// whose smallest singular value is certified does not need the ordering).
+inline void householder_qr(MatRef T, VecRef tau, int* perm, bool pivot = true) noexcept {
   const Eigen::Index rows = T.rows(), cols = T.cols();
   // Remaining column norms², downdated after each step (n² −= r_kj²) and recomputed where the
   // downdate has cancelled most of the value (LAPACK's safeguard); beyond kMax: recomputed.
@@ -24,12 +25,12 @@ inline void householder_qr(MatRef T, VecRef tau, int* perm) noexcept {
   const bool carry = cols <= kMax;
   for (Eigen::Index j = 0; j < cols; ++j) {
     perm[j] = static_cast<int>(j);
-    if (carry) nrm[j] = orig[j] = T.col(j).squaredNorm();
+    if (carry && pivot) nrm[j] = orig[j] = T.col(j).squaredNorm();
   }
   for (Eigen::Index k = 0; k < cols; ++k) {
     Eigen::Index best = k;
     double best_n = -1.0;
-    for (Eigen::Index j = k; j < cols; ++j) {
+    for (Eigen::Index j = k; pivot && j < cols; ++j) {
       if (carry && k > 0) {
         const double r = T(k - 1, j);
         nrm[j] -= r * r;

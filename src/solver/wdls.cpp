@@ -52,7 +52,8 @@ struct QrSvd {
   int rows() const noexcept { return wide ? r : m; }
 
   // The QR of B's tall orientation, the first step of both paths.
-  void qr(const Eigen::Ref<const Eigen::MatrixXd>& B, double scale = 1.0) noexcept {
+  void qr(const Eigen::Ref<const Eigen::MatrixXd>& B, double scale = 1.0,
+          bool pivot = true) noexcept {
     m = static_cast<int>(B.rows());
     r = static_cast<int>(B.cols());
     wide = m <= r;
@@ -62,7 +63,7 @@ struct QrSvd {
       Tm = scale * B.transpose();
     else
       Tm = scale * B;
-    dense::householder_qr(Tm, tau.head(k), perm.data());
+    dense::householder_qr(Tm, tau.head(k), perm.data(), pivot);
   }
 
   // B = qr() then the sweeps; y (m entries, or null) is the right-hand side damped_solve() will
@@ -576,10 +577,11 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     // beyond min(m, r) are exactly zero here.
     const int p = std::min(m, r);
     const bool all_sv = p >= std::min(m, n);
+    // Unpivoted first: the certified path does not need the ordering; the sweeps do (below).
     if (direct)
-      svd.qr(l.A, ly[0] / lq[0]);
+      svd.qr(l.A, ly[0] / lq[0], false);
     else
-      svd.qr(Bm);
+      svd.qr(Bm, 1.0, false);
     double sk = 0.0;
     int power = 0;
     bool solved = false;
@@ -598,6 +600,10 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     if (!solved) {
       sigma_min = 0.0;
       full_rank = true;
+      if (direct)
+        svd.qr(l.A, ly[0] / lq[0]);
+      else
+        svd.qr(Bm);
       const int sweeps = svd.sweeps(ydc.data());
       if (sweeps < 0) {
         rep.qdot = qdot;
