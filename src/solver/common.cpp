@@ -142,9 +142,8 @@ bool pseudo_inverse(const Eigen::Ref<const Eigen::MatrixXd>& M, double threshold
     double work[dense::triangular_sigma_min_work(kPinvMaxCols)];
     dense::householder_qr(T, tau, perm);
     double sigma = 0.0;
-    int iterations = 0;
     if (dense::triangular_sigma_min(T.data(), T.outerStride(), static_cast<int>(c), threshold,
-                                    work, sigma, iterations) &&
+                                    work, sigma) &&
         sigma > threshold) {
       double rinv[kPinvMaxCols * kPinvMaxCols], dinv[kPinvMaxCols];  // R⁻¹, packed, upper
       dense::upper_triangular_inverse(T.data(), T.outerStride(), static_cast<int>(c), rinv, dinv);

@@ -318,10 +318,8 @@ namespace detail {
 // eigenvalues nearly equal). x, y: scratch of k entries.
 template <int kN>
 bool largest_eigenvalue(const double* __restrict K, int k_rt, double tol, int max_iter,
-                        double* x, double* y, double& theta,
-                        int& iterations) noexcept {
+                        double* x, double* y, double& theta) noexcept {
   const int k = kN > 0 ? kN : k_rt;
-  iterations = 0;
   int best = 0;
   double trace = 0.0, top = 0.0;
   for (int i = 0; i < k; ++i) {
@@ -345,7 +343,6 @@ bool largest_eigenvalue(const double* __restrict K, int k_rt, double tol, int ma
   const double* start = K + best * k;  // K e_best: the first power step
   for (int i = 0; i < k; ++i) x[i] = start[i];
   for (int it = 1; it <= max_iter; ++it) {
-    iterations = it;
     for (int i = 0; i < k; ++i) y[i] = K[i] * x[0];
     for (int j = 1; j < k; ++j)
       for (int i = 0; i < k; ++i) y[i] += K[j * k + i] * x[j];
@@ -407,9 +404,8 @@ void symmetric_square(const double* __restrict A, int k_rt, double* __restrict B
 
 template <int kN>
 bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt, double floor,
-                          double* __restrict work, double& sigma, int& iterations) noexcept {
+                          double* __restrict work, double& sigma) noexcept {
   const int k = kN > 0 ? kN : k_rt;
-  iterations = 0;
   for (int i = 0; i < k; ++i)
     if (!(std::abs(R[i * ldr + i]) > floor)) return false;
   double* Rinv = work;       // R⁻¹, upper, packed
@@ -428,7 +424,7 @@ bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt
     }
   }
   double theta = 0.0;
-  if (largest_eigenvalue<kN>(K, k, 1e-14, 0, x, y, theta, iterations)) {
+  if (largest_eigenvalue<kN>(K, k, 1e-14, 0, x, y, theta)) {
     sigma = 1.0 / std::sqrt(theta);
     return true;
   }
@@ -444,7 +440,7 @@ bool triangular_sigma_min(const double* __restrict R, Eigen::Index ldr, int k_rt
     symmetric_square<kN>(A, k, B);
     std::swap(A, B);
   }
-  if (!largest_eigenvalue<kN>(A, k, 1e-14, 12, x, y, theta, iterations)) return false;
+  if (!largest_eigenvalue<kN>(A, k, 1e-14, 12, x, y, theta)) return false;
   sigma = 1.0 / std::sqrt(tr * std::sqrt(std::sqrt(std::sqrt(theta))));
   return true;
 }
@@ -465,17 +461,17 @@ constexpr Eigen::Index triangular_sigma_min_work(Eigen::Index k) { return 2 * k 
 // is then too) or the bound does not close (the two smallest singular values nearly equal and
 // K not nearly diagonal): an SVD must decide those.
 inline bool triangular_sigma_min(const double* R, Eigen::Index ldr, int k, double floor,
-                                 double* work, double& sigma, int& iterations) noexcept {
+                                 double* work, double& sigma) noexcept {
   switch (k) {
-    case 1: return detail::triangular_sigma_min<1>(R, ldr, k, floor, work, sigma, iterations);
-    case 2: return detail::triangular_sigma_min<2>(R, ldr, k, floor, work, sigma, iterations);
-    case 3: return detail::triangular_sigma_min<3>(R, ldr, k, floor, work, sigma, iterations);
-    case 4: return detail::triangular_sigma_min<4>(R, ldr, k, floor, work, sigma, iterations);
-    case 5: return detail::triangular_sigma_min<5>(R, ldr, k, floor, work, sigma, iterations);
-    case 6: return detail::triangular_sigma_min<6>(R, ldr, k, floor, work, sigma, iterations);
-    case 7: return detail::triangular_sigma_min<7>(R, ldr, k, floor, work, sigma, iterations);
-    case 8: return detail::triangular_sigma_min<8>(R, ldr, k, floor, work, sigma, iterations);
-    default: return detail::triangular_sigma_min<0>(R, ldr, k, floor, work, sigma, iterations);
+    case 1: return detail::triangular_sigma_min<1>(R, ldr, k, floor, work, sigma);
+    case 2: return detail::triangular_sigma_min<2>(R, ldr, k, floor, work, sigma);
+    case 3: return detail::triangular_sigma_min<3>(R, ldr, k, floor, work, sigma);
+    case 4: return detail::triangular_sigma_min<4>(R, ldr, k, floor, work, sigma);
+    case 5: return detail::triangular_sigma_min<5>(R, ldr, k, floor, work, sigma);
+    case 6: return detail::triangular_sigma_min<6>(R, ldr, k, floor, work, sigma);
+    case 7: return detail::triangular_sigma_min<7>(R, ldr, k, floor, work, sigma);
+    case 8: return detail::triangular_sigma_min<8>(R, ldr, k, floor, work, sigma);
+    default: return detail::triangular_sigma_min<0>(R, ldr, k, floor, work, sigma);
   }
 }
 

@@ -109,9 +109,8 @@ struct QrSvd {
   // σ_min(R)² = 1 / θ, θ the largest eigenvalue of K = R⁻¹ R⁻ᵀ, certified to 1e-14. False when
   // a pivot of R is at or below `floor` (σ_min is then too) or the bound does not close (the
   // two smallest singular values nearly equal and not isolated): the sweeps decide those.
-  bool certified_sigma_min(double floor, double& sigma, int& iterations) noexcept {
-    return dense::triangular_sigma_min(T.data(), T.outerStride(), k, floor, work.data(), sigma,
-                                       iterations);
+  bool certified_sigma_min(double floor, double& sigma) noexcept {
+    return dense::triangular_sigma_min(T.data(), T.outerStride(), k, floor, work.data(), sigma);
   }
 
   // t (r entries) = the damped pseudo-inverse of B applied to y, from qr()'s factor alone:
@@ -583,14 +582,13 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     else
       svd.qr(Bm, 1.0, false);
     double sk = 0.0;
-    int power = 0;
     bool solved = false;
     if (!all_sv && k == last_level) {
       // σ_min = 0 by the rule (fewer directions left than rows): λ = d / 2 whatever R's
       // singular values, and no null space follows; the damped solve needs no σ either.
       lambda = damping(0.0, d);
       solved = svd.factor_solve(ydc.data(), lambda, 0.0, t);
-    } else if (svd.certified_sigma_min(thr / scale, sk, power) && sk * scale > thr) {
+    } else if (svd.certified_sigma_min(thr / scale, sk) && sk * scale > thr) {
       // A full-rank level whose σ_min the factor certifies (the common case away from exact
       // singularities): no sweeps, the damped solve on the factor.
       sigma_min = all_sv ? sk : 0.0;

@@ -40,4 +40,12 @@ inline int uniform_int(std::mt19937& rng, int lo, int hi) {
   return std::uniform_int_distribution<int>(lo, hi)(rng);
 }
 
+// A random s x s orthogonal matrix (Q of a uniform random matrix).
+inline Eigen::MatrixXd random_orthogonal(std::mt19937& rng, int s) {
+  Eigen::MatrixXd G(s, s);
+  for (int j = 0; j < s; ++j)
+    for (int i = 0; i < s; ++i) G(i, j) = uniform(rng, -1.0, 1.0);
+  return Eigen::MatrixXd(Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ());
+}
+
 }  // namespace itasc::solver::test

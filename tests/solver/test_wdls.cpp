@@ -367,13 +367,7 @@ TEST(Wdls, DampingZoneLevelsMatchReferenceWithAndWithoutSweeps) {
     for (int i = 0; i < p; ++i) sv[i] = uniform(rng, 0.3, 4.0);
     sv[p - 1] = uniform(rng, 0.3 * d, 1.3 * d);
     if (p > 1 && uniform_int(rng, 0, 3) == 0) sv[p - 2] = sv[p - 1] * (1.0 + 1e-6 * uniform(rng, 0.0, 1.0));
-    auto orthogonal = [&](int s) {
-      MatrixXd G(s, s);
-      for (int j = 0; j < s; ++j)
-        for (int i = 0; i < s; ++i) G(i, j) = uniform(rng, -1.0, 1.0);
-      return MatrixXd(Eigen::HouseholderQR<MatrixXd>(G).householderQ());
-    };
-    const MatrixXd U = orthogonal(m), V = orthogonal(n);
+    const MatrixXd U = random_orthogonal(rng, m), V = random_orthogonal(rng, n);
     ProblemLayout layout(n, 2);
     const int task = layout.add_block("task", 0, m, RowKind::Equality);
     const int post = layout.add_block("posture", 1, n, RowKind::Equality);
@@ -486,13 +480,7 @@ TEST(Wdls, PassingThroughASingularityIsSmoothBoundedAndMatchesReference) {
   const int task = layout.add_block("task", 0, m, RowKind::Equality);
   const int post = layout.add_block("posture", 1, n, RowKind::Equality);
   Problem p(layout);
-  auto orthogonal = [&](int s) {
-    MatrixXd G(s, s);
-    for (int j = 0; j < s; ++j)
-      for (int i = 0; i < s; ++i) G(i, j) = uniform(rng, -1.0, 1.0);
-    return MatrixXd(Eigen::HouseholderQR<MatrixXd>(G).householderQ());
-  };
-  const MatrixXd U = orthogonal(m), V0 = orthogonal(n);
+  const MatrixXd U = random_orthogonal(rng, m), V0 = random_orthogonal(rng, n);
   MatrixXd Wg = MatrixXd::Zero(n, n);  // a skew generator: V turns as the arm moves
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < j; ++i) Wg(i, j) = uniform(rng, -0.5, 0.5), Wg(j, i) = -Wg(i, j);
