@@ -1,0 +1,168 @@
+// The engine's boundary with the robot, and the interface every driver implements.
+//
+// CONTRACT (session 4, lead): this header is the agreement between the engine (issue 11), the
+// MuJoCo driver (issue 13), the ROS driver (issue 12) and generated code (issue 16). The names
+// and the meaning of each member are fixed; the engine's owner may add members, but not change
+// what is here without telling the driver owners.
+//
+// The caller owns the loop (ruckig-style):
+//
+//   auto app = itasc::load("app.lua", {}, diags);            // every check `itasc check` makes
+//   auto engine = itasc::runtime::Engine::deploy(*app, {}, diags);
+//   itasc::runtime::Measured measured = engine->make_measured();
+//   itasc::runtime::Command command = engine->make_command();
+//   read_robot(measured);                                    // the caller's own I/O
+//   engine->start(measured);
+//   while (engine->update(measured, command).code == StatusCode::Working) {
+//     send_velocities(command.qdot); wait_period(); read_robot(measured);
+//   }
+//
+// `itasc run` is one such caller: it builds the Driver the model's Driver entity names (from the
+// registry, by its `type`) and lets the Driver fill `measured` and take `command`.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "itasc/core/diagnostic.hpp"
+
+namespace itasc::model {
+struct Model;
+}
+
+namespace itasc::runtime {
+
+class Config;
+
+// What the robot tells the engine each period. Sized once by Engine::make_measured(); the
+// caller (or a driver) overwrites the values in place, never resizes.
+struct Measured {
+  double time = 0.0;                // s, the caller's clock (informational; the engine steps by its period)
+  std::vector<double> q;            // robot joints, stacked in Engine::joint_names() order
+  std::vector<double> qdot;         // same order
+  // Object joints (a drawer's slide, a door's hinge) in Engine::object_joint_names() order.
+  // Where the caller cannot measure one, it leaves object_q_measured[i] = 0 and the engine keeps
+  // its own estimate (an object joint moved by a grasping gripper follows the gripper).
+  std::vector<double> object_q;
+  std::vector<std::uint8_t> object_q_measured;
+  // Poses in the world frame of the scene's external inputs (SceneElements located by an input,
+  // model-defined frames fed from outside), in Engine::external_frame_names() order.
+  std::vector<Eigen::Isometry3d> external_frames;
+  std::vector<std::uint8_t> external_frames_valid;
+};
+
+// What the engine asks of the robot each period.
+struct Command {
+  std::vector<double> qdot;  // rad/s or m/s, Engine::joint_names() order
+};
+
+// One robot or object of the scene as a driver sees it at setup.
+struct SceneJoint {
+  std::string name;          // URDF joint name
+  double lower = 0.0, upper = 0.0;       // position limits (rad or m; +-inf for continuous)
+  double velocity_limit = 0.0;           // from the URDF (before velocity_limit_scale)
+  double effort_limit = 0.0;             // from the URDF (0 when not given)
+  bool revolute = true;                  // false: prismatic
+};
+struct SceneEntity {
+  std::string name;                 // model name ("pr2", "upper_drawer")
+  bool robot = true;                // false: an object (its joints are not commanded)
+  std::string urdf;                 // resolved path of its URDF (confined to the model folder or the shipped robots)
+  std::string root_link;            // the link the SceneElement places
+  Eigen::Isometry3d location = Eigen::Isometry3d::Identity();  // SceneElement, world <- root_link
+  std::vector<SceneJoint> joints;   // movable joints, in the engine's q (or object_q) order
+  int offset = 0;                   // robots: first index into q; objects: into object_q
+};
+
+// A pair the engine considers graspable: a robot frame and an object frame that share a task,
+// where the object frame is moved by an object joint. The driver decides what grasping means
+// (the simulation attaches, MuJoCo closes a weld, a real gripper closes).
+struct GraspPair {
+  int tool_frame = -1;      // index into DriverContext::frames
+  int object_frame = -1;    // index into DriverContext::frames
+  int object_joint = -1;    // index into object_q of the joint nearest the object frame
+};
+
+// Handed to a driver's factory. Valid for the engine's lifetime.
+struct DriverContext {
+  std::string name;                       // the Driver entity's name
+  std::string path;                       // its model path ("app.drivers[1]")
+  const model::Model* model = nullptr;
+  double period = 0.001;                  // s
+  std::vector<SceneEntity> entities;      // every robot and object, in model order
+  std::vector<std::string> joint_names;   // = Engine::joint_names()
+  std::vector<std::string> object_joint_names;
+  // Frames whose world pose the engine hands to write() every period ("pr2.r_gripper_tool_frame"):
+  // every task's o1 and o2, every entity's root. Drivers that broadcast TF or grasp use them.
+  std::vector<std::string> frames;
+  std::vector<GraspPair> grasp_pairs;
+};
+
+// The engine's state a driver may use when it writes (poses are world frame, this period).
+struct DriverView {
+  std::span<const Eigen::Isometry3d> frames;  // DriverContext::frames order
+  std::span<const double> q;                  // the engine's joint positions
+  std::span<const double> object_q;           // the engine's object joint estimate
+  double time = 0.0;
+};
+
+enum class StatusCode : std::uint8_t {
+  Ok,                // a component call did what it was asked
+  Working,           // Engine::update: the cycle ran, the application goes on
+  Finished,          // Engine::update: the application reached its final state
+  WrongSize,         // a vector handed over has the wrong length
+  NotFinite,         // NaN or infinity in an input (measured state, setpoint, command)
+  NotConfigured,     // used before start(), or without what it needs
+  KinematicsFailed,  // forward kinematics or a Jacobian could not be computed
+  Singular,          // a VKC or task Jacobian lost rank beyond what damping handles
+  SolverFailed,      // the solver reported an error (its own status is in the reason)
+  DriverFailed,      // the driver could not read or write (timeout, lost connection)
+  Emergency,         // the application entered its emergency state
+};
+
+// Every noexcept call of the runtime returns this: what happened and, when it is not Ok or
+// Working, a reason a user can act on (a string literal: nothing allocates on the cycle path).
+struct [[nodiscard]] Status {
+  StatusCode code = StatusCode::Ok;
+  const char* reason = "";  // static text; "" when fine
+  int index = -1;           // the offending entry (joint, output, task) when it helps, else -1
+
+  bool ok() const noexcept { return code == StatusCode::Ok || code == StatusCode::Working; }
+};
+
+// Raises an event into the engine (a driver's e_grasped, e_grasp_failed, e_released).
+using EventSink = std::function<void(std::string_view event)>;
+
+class Driver {
+ public:
+  virtual ~Driver() = default;
+  // Setup, may allocate: connect, and fill `first` with the first measurement (sized as
+  // Engine::make_measured()). Problems go to `diags` with the Driver entity's path.
+  virtual bool open(Measured& first, Diagnostics& diags) = 0;
+  // Every period: the latest measurement, in place.
+  virtual Status read(Measured& measured) noexcept = 0;
+  // Every period: send the command. `view` holds the frame poses the driver asked for.
+  virtual Status write(const Command& command, const DriverView& view) noexcept = 0;
+  // Events the statecharts raise reach the driver (e_grasp, e_release, and any other); it may
+  // answer through `raise` (e_grasped / e_grasp_failed / e_released). Not on the cycle's
+  // allocation-free path: called while events are processed.
+  virtual void on_event(std::string_view event, const DriverView& view, const EventSink& raise) {
+    (void)event, (void)view, (void)raise;
+  }
+  // Stop the robot (zero velocity) and disconnect. Called once, also after a failure.
+  virtual void close() noexcept {}
+  // The period the driver runs at (its `period` property), 0 when it has none.
+  virtual double period() const noexcept { return 0.0; }
+};
+
+// A driver type's factory, as the registry holds it (kind Driver).
+using DriverFactory =
+    std::function<std::unique_ptr<Driver>(const Config& config, const DriverContext& context)>;
+
+}  // namespace itasc::runtime
