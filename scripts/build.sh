@@ -11,5 +11,7 @@ case "$flavour" in
   *) echo "usage: scripts/build.sh [release|sanitize]" >&2; exit 2 ;;
 esac
 jobs="$(nproc)"
+# A compiler cache, when the machine has one, shares unchanged objects between flavours and clones.
+if command -v ccache >/dev/null; then args+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
 cmake -S . -B "$dir" -G Ninja "${args[@]}" >/dev/null
 cmake --build "$dir" -j "$jobs"
