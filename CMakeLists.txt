@@ -41,11 +41,14 @@ add_library(KDL::kdl_parser ALIAS itasc_kdl_parser)
 set(ITASC_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
 # One library target per layer, in the order data flows; a layer's folder owns its CMakeLists.txt.
-set(ITASC_LAYERS core dsl meta model kinematics solver fsm runtime codegen)
+# Every layer is built: a missing folder is an error, never a smaller build.
+# codegen (src/codegen) joins this list when it lands, after runtime.
+set(ITASC_LAYERS core dsl meta model kinematics solver fsm runtime)
 foreach(layer IN LISTS ITASC_LAYERS)
-  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${layer}/CMakeLists.txt")
-    add_subdirectory(src/${layer})
+  if(NOT EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${layer}/CMakeLists.txt")
+    message(FATAL_ERROR "layer '${layer}' is in ITASC_LAYERS but src/${layer}/CMakeLists.txt is missing")
   endif()
+  add_subdirectory(src/${layer})
 endforeach()
 add_subdirectory(src/cli)
 

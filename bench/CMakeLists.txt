@@ -4,7 +4,5 @@ file(GLOB ITASC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benc
 add_executable(itasc_bench main.cpp ${ITASC_BENCH_SOURCES})
 target_link_libraries(itasc_bench PRIVATE benchmark::benchmark PkgConfig::KDL KDL::kdl_parser Eigen3::Eigen)
 foreach(layer IN LISTS ITASC_LAYERS)
-  if(TARGET itasc_${layer})
-    target_link_libraries(itasc_bench PRIVATE itasc_${layer})
-  endif()
+  target_link_libraries(itasc_bench PRIVATE itasc_${layer})
 endforeach()

@@ -4,4 +4,4 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
 scripts/build.sh release
-exec build/itasc run examples/open_drawer/app.lua "$@"
+exec build/itasc run examples/02_open_drawer/app.lua "$@"

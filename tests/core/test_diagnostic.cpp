@@ -10,9 +10,9 @@ namespace {
 TEST(Diagnostic, PaperFormWithLocationInFront) {
   Diagnostic d{Severity::Error, "app.itasc.tasks[1].ame",
                "illegal field 'ame' in sealed dict (value: pull_drawer_handle)",
-               {"examples/open_drawer/tasks.lua", 4, 0}, "did you mean 'name'?"};
+               {"examples/02_open_drawer/tasks.lua", 4, 0}, "did you mean 'name'?"};
   EXPECT_EQ(format_line(d),
-            "examples/open_drawer/tasks.lua:4: err@ app.itasc.tasks[1].ame: illegal field 'ame' in "
+            "examples/02_open_drawer/tasks.lua:4: err@ app.itasc.tasks[1].ame: illegal field 'ame' in "
             "sealed dict (value: pull_drawer_handle)");
 }
 

@@ -402,9 +402,9 @@ TEST_F(FsmTest, CliPrintsEachStep) {
 
 TEST_F(FsmTest, ItascCheckVerifiesTheStatechartsOfAModel) {
   if (std::getenv("ITASC_BINARY") == nullptr) GTEST_SKIP() << "ITASC_BINARY not set";
-  // The paper's listings (examples/paper_listings), with a typo in the iTaSC-level statechart.
+  // The paper's listings (tests/corpus/paper_listings), with a typo in the iTaSC-level statechart.
   const std::string model = dir_ + "/open_drawer";
-  std::filesystem::copy("examples/paper_listings", model, std::filesystem::copy_options::recursive);
+  std::filesystem::copy("tests/corpus/paper_listings", model, std::filesystem::copy_options::recursive);
   int rc = -1;
   std::string out = run_cli("check " + model + "/app.lua", rc);
   EXPECT_EQ(rc, 0) << out;

@@ -53,7 +53,7 @@ class ModelCopy {
  public:
   explicit ModelCopy(const std::string& name) : dir_(fs::temp_directory_path() / ("itasc_kin_" + name)) {
     fs::remove_all(dir_);
-    fs::copy("examples/open_drawer", dir_, fs::copy_options::recursive);
+    fs::copy("examples/02_open_drawer", dir_, fs::copy_options::recursive);
   }
   ~ModelCopy() { fs::remove_all(dir_); }
   // Replaces `from` by `to` in `file`; returns the line where `to` now is.
@@ -130,7 +130,7 @@ TEST(RobotCommand, BadUrdfGivesTheDiagnosticAndExitsOne) {
 }
 
 TEST(CheckCommand, ShippedExampleHasNoKinematicError) {
-  const CmdRun r = run("check examples/open_drawer/app.lua");
+  const CmdRun r = run("check examples/02_open_drawer/app.lua");
   EXPECT_EQ(r.status, 0) << r.out;
 }
 

@@ -1,6 +1,9 @@
 // The corpus of invalid (and a few valid) models: each tests/corpus/<case>/app.lua is checked by
 // the real `itasc check`, and its output must be exactly tests/corpus/<case>/expected.txt (and
-// expected.json where present). ITASC_UPDATE_GOLDEN=1 rewrites the goldens instead: review every
+// expected.json where present). A case with a derive.txt instead of an app.lua is one edit of
+// tests/corpus/paper_listings (the paper's listings): the test copies the base to
+// <tmp>/tests/corpus/<case>, applies the recipe, and checks it from <tmp>, so the diagnostics
+// name the same relative files as the golden. ITASC_UPDATE_GOLDEN=1 rewrites the goldens instead: review every
 // line of the diff before committing them.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -11,10 +14,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "itasc/core/source.hpp"
+#include "support.hpp"
 
 namespace {
 
@@ -39,12 +44,13 @@ double children_cpu_seconds() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-ItascRun run_itasc(const std::string& args) {
-  const char* bin = std::getenv("ITASC_BINARY");
+// `itasc <args>` run in `cwd` (the source tree unless given).
+ItascRun run_itasc(const std::string& args, const std::string& cwd = "") {
+  const std::string& bin = itasc::testing::itasc_binary();
   ItascRun r;
-  if (bin == nullptr) return r;
   const double t0 = children_cpu_seconds();
-  FILE* p = popen((std::string(bin) + " " + args + " 2>/dev/null").c_str(), "r");
+  const std::string cd = cwd.empty() ? "" : "cd '" + cwd + "' && ";
+  FILE* p = popen((cd + bin + " " + args + " 2>/dev/null").c_str(), "r");
   if (p == nullptr) return r;
   char buf[4096];
   std::size_t n = 0;
@@ -55,12 +61,14 @@ ItascRun run_itasc(const std::string& args) {
   return r;
 }
 
+// The cases with `with_file`; for "app.lua", the derived ones (derive.txt) too.
 std::vector<std::string> cases(const char* with_file = "app.lua") {
   std::vector<std::string> out;
-  const fs::path dir = fs::path(ITASC_SOURCE_DIR) / "tests" / "corpus";
+  const fs::path dir = itasc::testing::source_path("tests/corpus");
   std::error_code ec;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
-    if (e.is_directory() && fs::exists(e.path() / with_file)) {
+    const bool derived = std::string(with_file) == "app.lua" && fs::exists(e.path() / "derive.txt");
+    if (e.is_directory() && (fs::exists(e.path() / with_file) || derived)) {
       out.push_back(e.path().filename().string());
     }
   }
@@ -75,13 +83,20 @@ bool update_goldens() {
 
 class Corpus : public ::testing::TestWithParam<std::string> {
  protected:
+  // Where the case's model is checked from: the source tree, or a temporary copy of the base
+  // with the case's recipe applied.
   void SetUp() override {
-    fs::current_path(ITASC_SOURCE_DIR);
-    ASSERT_NE(std::getenv("ITASC_BINARY"), nullptr) << "ITASC_BINARY is not set";
+    const std::string recipe = "tests/corpus/" + GetParam() + "/derive.txt";
+    if (!fs::exists(recipe)) return;
+    copy_ = std::make_unique<itasc::testing::ModelCopy>("tests/corpus/paper_listings", GetParam(),
+                                                        "tests/corpus/" + GetParam());
+    const std::string failed = copy_->apply(itasc::read_file(recipe).value_or(""));
+    ASSERT_EQ(failed, "") << recipe;
+    cwd_ = copy_->root().string();
   }
 
   void compare(const std::string& golden, const std::string& args) {
-    const ItascRun r = run_itasc(args);
+    const ItascRun r = run_itasc(args, cwd_);
     if (update_goldens()) {
       std::ofstream(golden, std::ios::binary) << r.out;
       return;
@@ -97,6 +112,9 @@ class Corpus : public ::testing::TestWithParam<std::string> {
     // flavour runs the same work 3-5x slower: 0.8 s for the largest hostile model here).
     EXPECT_LT(r.cpu_seconds, kCpuSecondsPerCase) << "itasc " << args;
   }
+
+  std::unique_ptr<itasc::testing::ModelCopy> copy_;
+  std::string cwd_;
 };
 
 TEST_P(Corpus, TextOutputMatchesGolden) {
@@ -116,7 +134,6 @@ INSTANTIATE_TEST_SUITE_P(Cases, Corpus, ::testing::ValuesIn(cases()), kName);
 INSTANTIATE_TEST_SUITE_P(Cases, CorpusJson, ::testing::ValuesIn(cases("expected.json")), kName);
 
 TEST(CorpusCoverage, EveryMessageOfThePapersSectionSixIsReproducedVerbatim) {
-  fs::current_path(ITASC_SOURCE_DIR);
   // The paper's messages (section VI), each with the path it prints.
   const std::vector<std::pair<std::string, std::string>> paper = {
       {"paper_misspelled_field",
@@ -141,11 +158,10 @@ TEST(CorpusCoverage, EveryMessageOfThePapersSectionSixIsReproducedVerbatim) {
 }
 
 TEST(CheckCommand, UsageErrorsAndUnreadableFilesExitWithTwo) {
-  fs::current_path(ITASC_SOURCE_DIR);
   EXPECT_EQ(run_itasc("check").status, 2);
-  EXPECT_EQ(run_itasc("check examples/open_drawer/app.lua --format yaml").status, 2);
-  EXPECT_EQ(run_itasc("check examples/open_drawer/app.lua --max-memory lots").status, 2);
-  EXPECT_EQ(run_itasc("check examples/open_drawer/app.lua --bogus").status, 2);
+  EXPECT_EQ(run_itasc("check examples/02_open_drawer/app.lua --format yaml").status, 2);
+  EXPECT_EQ(run_itasc("check examples/02_open_drawer/app.lua --max-memory lots").status, 2);
+  EXPECT_EQ(run_itasc("check examples/02_open_drawer/app.lua --bogus").status, 2);
   const ItascRun missing = run_itasc("check tests/corpus/no_such_case/app.lua");
   EXPECT_EQ(missing.status, 2);
   EXPECT_EQ(missing.out,
@@ -154,18 +170,16 @@ TEST(CheckCommand, UsageErrorsAndUnreadableFilesExitWithTwo) {
 }
 
 TEST(CheckCommand, TheShippedExampleHasNoDiagnostic) {
-  fs::current_path(ITASC_SOURCE_DIR);
-  const ItascRun r = run_itasc("check examples/open_drawer/app.lua");
+  const ItascRun r = run_itasc("check examples/02_open_drawer/app.lua");
   EXPECT_EQ(r.status, 0);
-  EXPECT_EQ(r.out, "examples/open_drawer/app.lua: 0 errors, 0 warnings\n");
-  const ItascRun j = run_itasc("check --format json examples/open_drawer/app.lua");
+  EXPECT_EQ(r.out, "examples/02_open_drawer/app.lua: 0 errors, 0 warnings\n");
+  const ItascRun j = run_itasc("check --format json examples/02_open_drawer/app.lua");
   EXPECT_EQ(j.status, 0);
   EXPECT_EQ(j.out, "{\"diagnostics\":[],\"errors\":0,\"warnings\":0}\n");
 }
 
 TEST(CheckCommand, LimitsAreConfigurable) {
-  fs::current_path(ITASC_SOURCE_DIR);
-  EXPECT_EQ(run_itasc("check examples/open_drawer/app.lua --max-instructions 100000").status, 0);
+  EXPECT_EQ(run_itasc("check examples/02_open_drawer/app.lua --max-instructions 100000").status, 0);
   const ItascRun tight = run_itasc("check tests/corpus/sandbox_infinite_loop/app.lua --max-instructions 5000");
   EXPECT_EQ(tight.status, 1);
   EXPECT_NE(tight.out.find("instruction limit of 5000 exceeded"), std::string::npos) << tight.out;

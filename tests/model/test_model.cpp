@@ -10,11 +10,12 @@
 
 #include "itasc/core/source.hpp"
 #include "itasc/model/model.hpp"
+#include "support.hpp"
 
 namespace itasc::model {
 namespace {
 
-const std::string kExample = "examples/paper_listings/app.lua";
+const std::string kExample = "tests/corpus/paper_listings/app.lua";
 
 // The 1-based line of the first line of `file` containing `needle` (0 when absent), so that
 // location assertions follow the file instead of hard-coding its layout.
@@ -41,10 +42,10 @@ class Example : public ::testing::Test {
 TEST_F(Example, LoadsWithoutAnyDiagnostic) {
   EXPECT_TRUE(diags.empty());
   EXPECT_EQ(m->file, kExample);
-  EXPECT_EQ(m->base_dir, "examples/paper_listings");
+  EXPECT_EQ(m->base_dir, "tests/corpus/paper_listings");
   EXPECT_EQ(m->source_files,
-            (std::vector<std::string>{kExample, "examples/paper_listings/itasc.lua",
-                                      "examples/paper_listings/tasks.lua"}));
+            (std::vector<std::string>{kExample, "tests/corpus/paper_listings/itasc.lua",
+                                      "tests/corpus/paper_listings/tasks.lua"}));
 }
 
 TEST_F(Example, ApplicationLevel) {
@@ -52,7 +53,7 @@ TEST_F(Example, ApplicationLevel) {
   EXPECT_EQ(m->application.uri, "be.kuleuven.mech.rob.app.drawer_simpr2");
   EXPECT_EQ(m->application.dsl_version, "0.1");
   ASSERT_TRUE(m->application.fsm.has_value());
-  EXPECT_EQ(m->application.fsm->file, "examples/paper_listings/app_supervisor.lua");
+  EXPECT_EQ(m->application.fsm->file, "tests/corpus/paper_listings/app_supervisor.lua");
   EXPECT_EQ(m->application.fsm->origin.path, "app.fsm.fsm");
 
   ASSERT_EQ(m->setpoint_generators.size(), 2u);
@@ -62,7 +63,7 @@ TEST_F(Example, ApplicationLevel) {
   EXPECT_EQ(g.package, "naxes_joint_generator");
   ASSERT_EQ(g.config.size(), 1u);
   EXPECT_EQ(g.config[0].kind, ConfigSource::Kind::File);
-  EXPECT_EQ(g.config[0].file, "examples/paper_listings/open_drawer_traj_gen.cpf");
+  EXPECT_EQ(g.config[0].file, "tests/corpus/paper_listings/open_drawer_traj_gen.cpf");
   EXPECT_EQ(m->tasks[g.task.index].name, "pull_drawer_handle");
   EXPECT_EQ(m->tasks[m->setpoint_generators[1].task.index].name, "keep_joint_config");
   EXPECT_EQ(g.task.origin.path, "app.setpoint_generators[1].task");
@@ -71,20 +72,20 @@ TEST_F(Example, ApplicationLevel) {
   ASSERT_EQ(m->drivers.size(), 1u);
   EXPECT_EQ(m->drivers[0].name, "pr2_driver");
   EXPECT_EQ(m->drivers[0].uri, "file://pr2driver.lua");
-  EXPECT_EQ(m->drivers[0].file, "examples/paper_listings/pr2driver.lua");
+  EXPECT_EQ(m->drivers[0].file, "tests/corpus/paper_listings/pr2driver.lua");
   EXPECT_TRUE(m->drivers[0].type.empty());
   EXPECT_EQ(m->robots[m->drivers[0].robot.index].name, "pr2");
 }
 
 TEST_F(Example, RobotsObjectsAndScene) {
-  const std::string itasc_file = "examples/paper_listings/itasc.lua";
+  const std::string itasc_file = "tests/corpus/paper_listings/itasc.lua";
   EXPECT_EQ(m->itasc.name, "simple_open_drawer_task");
   ASSERT_EQ(m->robots.size(), 1u);
   EXPECT_EQ(m->robots[0].name, "pr2");
   EXPECT_EQ(m->robots[0].type, "iTaSC::pr2Robot");
   EXPECT_EQ(m->robots[0].package, "itasc_pr2");
   ASSERT_EQ(m->robots[0].config.size(), 1u);
-  EXPECT_EQ(m->robots[0].config[0].file, "examples/paper_listings/pr2robot.cpf");
+  EXPECT_EQ(m->robots[0].config[0].file, "tests/corpus/paper_listings/pr2robot.cpf");
   EXPECT_EQ(m->robots[0].config[0].origin.path, "app.itasc.robots[1].config[1]");
   EXPECT_EQ(m->robots[0].origin.where.file, itasc_file);
   EXPECT_EQ(m->robots[0].origin.where.line, line_of(itasc_file, "robots = { Robot{"));
@@ -102,7 +103,7 @@ TEST_F(Example, RobotsObjectsAndScene) {
 }
 
 TEST_F(Example, TaskSettingsResolveToIndices) {
-  const std::string itasc_file = "examples/paper_listings/itasc.lua";
+  const std::string itasc_file = "tests/corpus/paper_listings/itasc.lua";
   ASSERT_EQ(m->task_settings.size(), 2u);
   const TaskSetting& pull = m->task_settings[0];
   EXPECT_EQ(m->tasks[pull.task.index].name, "pull_drawer_handle");
@@ -130,7 +131,7 @@ TEST_F(Example, TaskSettingsResolveToIndices) {
 }
 
 TEST_F(Example, TasksVkcAndCc) {
-  const std::string tasks_file = "examples/paper_listings/tasks.lua";
+  const std::string tasks_file = "tests/corpus/paper_listings/tasks.lua";
   ASSERT_EQ(m->tasks.size(), 2u);
   const Task& pull = m->tasks[0];
   EXPECT_EQ(pull.uri, "be.kuleuven.mech.rob.task.pull_handle");
@@ -149,10 +150,10 @@ TEST_F(Example, TasksVkcAndCc) {
   EXPECT_EQ(pull.vkc->config[1].kind, ConfigSource::Kind::Inline);
   EXPECT_EQ(pull.vkc->config[1].properties.get("chain")->array.size(), 6u);
   EXPECT_EQ(pull.cc.type, "iTaSC::CC_sixDof_pff");
-  EXPECT_EQ(pull.cc.config[0].file, "examples/paper_listings/CC_sixDof_pff.cpf");
+  EXPECT_EQ(pull.cc.config[0].file, "tests/corpus/paper_listings/CC_sixDof_pff.cpf");
   EXPECT_EQ(pull.cc.type_origin.path, "app.itasc.tasks[1].cc.type");
   ASSERT_TRUE(pull.fsm.has_value());
-  EXPECT_EQ(pull.fsm->file, "examples/paper_listings/sixDof_pff_supervisor.lua");
+  EXPECT_EQ(pull.fsm->file, "tests/corpus/paper_listings/sixDof_pff_supervisor.lua");
 
   const Task& keep = m->tasks[1];
   EXPECT_FALSE(keep.vkc.has_value());
@@ -178,8 +179,8 @@ TEST(LoadAndCheck, RunsTheExtraPassesOnTheCompiledModel) {
   EXPECT_EQ(seen_tasks, 2u);
   ASSERT_EQ(diags.size(), 1u);
   EXPECT_EQ(format_line(diags.items()[0]),
-            "examples/paper_listings/itasc.lua:" +
-                std::to_string(line_of("examples/paper_listings/itasc.lua", "o1 = \"upper_drawer")) +
+            "tests/corpus/paper_listings/itasc.lua:" +
+                std::to_string(line_of("tests/corpus/paper_listings/itasc.lua", "o1 = \"upper_drawer")) +
                 ": err@ app.itasc.task_settings[1].o1: frame 'handle' not found");
 }
 
@@ -197,10 +198,12 @@ TEST(LoadAndCheck, ATypeMissingFromTheGivenCatalogIsUnresolved) {
 }
 
 TEST(LoadAndCheck, WarningsAloneStillGiveAModel) {
-  std::filesystem::current_path(ITASC_SOURCE_DIR);
+  // The paper's listings asking for a newer meta-model (tests/corpus/paper_outdated_version).
+  itasc::testing::ModelCopy outdated("tests/corpus/paper_listings", "outdated_version");
+  ASSERT_EQ(outdated.replace("itasc.lua", "dsl_version = '0.1'", "dsl_version = '0.2'"), 1);
   Diagnostics diags;
-  auto m = load_and_check("tests/corpus/paper_outdated_version/app.lua", {}, diags);
-  EXPECT_TRUE(m.has_value());
+  auto m = load_and_check(outdated.path("app.lua"), {}, diags);
+  ASSERT_TRUE(m.has_value()) << itasc::testing::rendered(diags);
   EXPECT_EQ(diags.count(Severity::Warning), 1u);
   EXPECT_EQ(m->itasc.dsl_version, "0.2");
 }
@@ -267,10 +270,10 @@ TEST(Robustness, RandomlyDamagedModelsEndInDiagnostics) {
   fs::current_path(ITASC_SOURCE_DIR);
   const fs::path dir = fs::temp_directory_path() / ("itasc_fuzz_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  fs::copy("examples/open_drawer", dir, fs::copy_options::recursive);
+  fs::copy("examples/02_open_drawer", dir, fs::copy_options::recursive);
   const std::vector<std::string> files = {"app.lua", "itasc.lua", "tasks.lua"};
   std::vector<std::string> originals;
-  for (const std::string& f : files) originals.push_back(*read_file("examples/open_drawer/" + f));
+  for (const std::string& f : files) originals.push_back(*read_file("examples/02_open_drawer/" + f));
   std::mt19937 rng(20131103);
   const std::string alphabet = "{}[]()\",=.;-'x1 \nTaskRobot";
   int with_errors = 0;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "alloc_counter.hpp"
+#include "support.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/model/catalog.hpp"
 #include "itasc/model/model.hpp"
@@ -21,7 +22,7 @@ namespace itasc::runtime {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kExample = "examples/open_drawer/app.lua";
+const std::string kExample = "examples/02_open_drawer/app.lua";
 
 std::optional<model::Model> load(const std::string& file, Diagnostics& d) {
   model::LoadOptions lo;
@@ -67,7 +68,7 @@ class Drawer : public ::testing::Test {
  protected:
   void SetUp() override {
     m = load(kExample, diags);
-    ASSERT_TRUE(m) << diags.size();
+    ASSERT_TRUE(m) << itasc::testing::rendered(diags);
     ASSERT_FALSE(diags.has_errors());
   }
   std::unique_ptr<Engine> deploy(bool charts) {
@@ -197,7 +198,7 @@ std::string copy_example(const std::string& name, const std::string& file,
                          const std::string& from, const std::string& to) {
   const fs::path dir = fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_" + name);
   fs::remove_all(dir);
-  fs::copy("examples/open_drawer", dir, fs::copy_options::recursive);
+  fs::copy("examples/02_open_drawer", dir, fs::copy_options::recursive);
   const fs::path p = dir / file;
   std::string text = read_file(p.string()).value();
   const auto at = text.find(from);
@@ -212,7 +213,7 @@ TEST(DeployDiagnostics, MisspelledPropertyInACpfFile) {
                                        "name=\"max_acc\"", "name=\"max_accel\"");
   Diagnostics d;
   auto m = load(app, d);
-  ASSERT_TRUE(m);
+  ASSERT_TRUE(m) << itasc::testing::rendered(d);
   auto e = Engine::deploy(*m, {}, d);
   EXPECT_FALSE(e);
   std::vector<std::string> lines;
@@ -247,7 +248,7 @@ TEST(DeployDiagnostics, IllTypedInlinePropertyAndUnknownJoint) {
   }
   Diagnostics d;
   auto m = load(app, d);
-  ASSERT_TRUE(m);
+  ASSERT_TRUE(m) << itasc::testing::rendered(d);
   EXPECT_FALSE(Engine::deploy(*m, {}, d));
   std::string all;
   for (const Diagnostic& x : d.items()) all += format_line(x) + " | " + x.help + "\n";
@@ -305,7 +306,7 @@ TEST(SolverConfig, BoundMaxFromTheModelReachesTheSolver) {
         bound_max == 5.75 ? std::string(kSolverLine)
                           : "type=\"iTaSC::WDLSPriorVelSolver\", config = {{bound_max = 0.8}}}";
     auto e = deploy_with_solver(bound_max == 5.75 ? "solver_default" : "solver_bound", solver, d);
-    ASSERT_TRUE(e) << d.size();
+    ASSERT_TRUE(e) << itasc::testing::rendered(d);
     EXPECT_EQ(e->solver().type(), "iTaSC::WDLSPriorVelSolver");
     reach(*e);
     const solver::Report& rep = e->solver().report();
@@ -336,11 +337,11 @@ TEST(SolverConfig, HqpOptionsFromAPropertyFile) {
          "</properties>\n";
   Diagnostics d;
   auto m = load(dir + "/app.lua", d);
-  ASSERT_TRUE(m);
+  ASSERT_TRUE(m) << itasc::testing::rendered(d);
   DeployOptions o;
   o.load_statecharts = false;
   auto e = Engine::deploy(*m, o, d);
-  ASSERT_TRUE(e);
+  ASSERT_TRUE(e) << itasc::testing::rendered(d);
   EXPECT_EQ(e->solver().type(), "itasc::HQPVelSolver");
   reach(*e);
   for (const solver::LevelReport& lv : e->solver().report().levels) {
@@ -385,18 +386,28 @@ TEST(SolverConfig, UnknownAndIllTypedParametersAreLocatedDiagnostics) {
 namespace itasc::runtime {
 namespace {
 
-// The drawer application with the hierarchical QP solver (examples/open_drawer_hqp differs from
-// examples/open_drawer by the solver's type only).
-const std::string kHqpExample = "examples/open_drawer_hqp/app.lua";
+// The drawer application with the hierarchical QP solver: a copy of the example with the
+// Solver's type changed, nothing else.
+class HqpDrawer : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_EQ(hqp.replace("itasc.lua", "type=\"iTaSC::WDLSPriorVelSolver\"",
+                          "type=\"itasc::HQPVelSolver\""),
+              1);
+  }
+  itasc::testing::ModelCopy hqp{"examples/02_open_drawer",
+                                ::testing::UnitTest::GetInstance()->current_test_info()->name()};
+  const std::string kHqpExample = hqp.path("app.lua");
+};
 
-TEST(HqpDrawer, CyclesAllocateNothingAndEveryLevelIsSolved) {
+TEST_F(HqpDrawer, CyclesAllocateNothingAndEveryLevelIsSolved) {
   Diagnostics d;
   auto m = load(kHqpExample, d);
-  ASSERT_TRUE(m);
+  ASSERT_TRUE(m) << itasc::testing::rendered(d);
   DeployOptions o;
   o.load_statecharts = false;
   auto e = Engine::deploy(*m, o, d);
-  ASSERT_TRUE(e);
+  ASSERT_TRUE(e) << itasc::testing::rendered(d);
   ASSERT_EQ(e->solver().type(), "itasc::HQPVelSolver");
   ASSERT_TRUE(e->start().ok());
   ASSERT_FALSE(e->start_generator("approach_trajectory_generator"));
@@ -425,12 +436,12 @@ TEST(HqpDrawer, CyclesAllocateNothingAndEveryLevelIsSolved) {
   EXPECT_GT(fastest, 1e-3);  // the arm is moving
 }
 
-TEST(HqpDrawer, TheWholeApplicationSolvesEveryLevelOfEveryCycle) {
+TEST_F(HqpDrawer, TheWholeApplicationSolvesEveryLevelOfEveryCycle) {
   Diagnostics d;
   auto m = load(kHqpExample, d);
-  ASSERT_TRUE(m);
+  ASSERT_TRUE(m) << itasc::testing::rendered(d);
   auto e = Engine::deploy(*m, {}, d);
-  ASSERT_TRUE(e);
+  ASSERT_TRUE(e) << itasc::testing::rendered(d);
   ASSERT_TRUE(e->start().ok());
   long long cycles = 0, unsolved = 0;
   std::string first;

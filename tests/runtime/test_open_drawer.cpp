@@ -1,7 +1,7 @@
 // Acceptance of the running example, measured from the log of `itasc run` (the user's command):
 // the gripper reaches the handle before the grasp, the drawer opens, the gripper stays on the
 // handle while pulling, no joint leaves its limits, and the application ends in its final state.
-// The same for the left-arm variant, which differs from the right-arm model by one word.
+// The same for the left-arm and HQP variants, made from the example by one edit each.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -15,6 +15,7 @@
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/kinematics/model.hpp"
+#include "support.hpp"
 
 namespace itasc::runtime {
 namespace {
@@ -170,57 +171,24 @@ void check_drawer_run(const std::string& app, const std::string& name, const std
 }
 
 TEST(OpenDrawer, RightArmReachesGraspsAndPullsTheDrawerOpen) {
-  check_drawer_run("examples/open_drawer/app.lua", "open_drawer", "right");
+  check_drawer_run("examples/02_open_drawer/app.lua", "open_drawer", "right");
 }
 
 TEST(OpenDrawer, LeftArmDoesTheSameWithOneWordChanged) {
-  // The two models differ by exactly one word, r_gripper_tool_frame -> l_gripper_tool_frame.
-  int differing_lines = 0;
-  for (const auto& entry : fs::directory_iterator("examples/open_drawer")) {
-    const std::string name = entry.path().filename().string();
-    const std::string right = read_file(entry.path().string()).value();
-    const auto left = read_file("examples/open_drawer_left/" + name);
-    ASSERT_TRUE(left) << name << " missing from examples/open_drawer_left";
-    if (right == *left) continue;
-    std::istringstream a(right), b(*left);
-    std::string la, lb;
-    while (std::getline(a, la) && std::getline(b, lb)) {
-      if (la == lb) continue;
-      ++differing_lines;
-      std::string swapped = la;
-      const auto at = swapped.find("r_gripper_tool_frame");
-      ASSERT_NE(at, std::string::npos) << name << ": " << la;
-      swapped.replace(at, 1, "l");
-      EXPECT_EQ(swapped, lb) << name;
-    }
-  }
-  EXPECT_EQ(differing_lines, 1);
-  check_drawer_run("examples/open_drawer_left/app.lua", "open_drawer_left", "left");
+  // The example with one word changed, r_gripper_tool_frame -> l_gripper_tool_frame (itasc.lua
+  // names the gripper once).
+  itasc::testing::ModelCopy left("examples/02_open_drawer", "open_drawer_left");
+  ASSERT_EQ(left.replace("itasc.lua", "\"pr2.r_gripper_tool_frame\"", "\"pr2.l_gripper_tool_frame\""),
+            1);
+  check_drawer_run(left.path("app.lua"), "open_drawer_left", "left");
 }
 
 TEST(OpenDrawer, HqpSolverDoesTheSameWithTheSolverTypeChanged) {
-  // examples/open_drawer_hqp is the right-arm model with one line changed: the Solver's type.
-  int differing_lines = 0;
-  for (const auto& entry : fs::directory_iterator("examples/open_drawer")) {
-    const std::string name = entry.path().filename().string();
-    const std::string wdls = read_file(entry.path().string()).value();
-    const auto hqp = read_file("examples/open_drawer_hqp/" + name);
-    ASSERT_TRUE(hqp) << name << " missing from examples/open_drawer_hqp";
-    if (wdls == *hqp) continue;
-    std::istringstream a(wdls), b(*hqp);
-    std::string la, lb;
-    while (std::getline(a, la) && std::getline(b, lb)) {
-      if (la == lb) continue;
-      ++differing_lines;
-      EXPECT_EQ(la, "    type=\"iTaSC::WDLSPriorVelSolver\"},") << name;
-      EXPECT_EQ(lb, "    type=\"itasc::HQPVelSolver\"},") << name;
-    }
-  }
-  EXPECT_EQ(differing_lines, 1);
-  EXPECT_EQ(std::distance(fs::directory_iterator("examples/open_drawer_hqp"),
-                          fs::directory_iterator{}),
-            std::distance(fs::directory_iterator("examples/open_drawer"), fs::directory_iterator{}));
-  check_drawer_run("examples/open_drawer_hqp/app.lua", "open_drawer_hqp", "right (HQP)");
+  // The example with one line changed: the Solver's type.
+  itasc::testing::ModelCopy hqp("examples/02_open_drawer", "open_drawer_hqp");
+  ASSERT_EQ(hqp.replace("itasc.lua", "type=\"iTaSC::WDLSPriorVelSolver\"", "type=\"itasc::HQPVelSolver\""),
+            1);
+  check_drawer_run(hqp.path("app.lua"), "open_drawer_hqp", "right (HQP)");
 }
 
 TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
@@ -228,7 +196,7 @@ TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
   ASSERT_NE(bin, nullptr);
   const fs::path dir = fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_refuse");
   fs::remove_all(dir);
-  fs::copy("examples/open_drawer", dir, fs::copy_options::recursive);
+  fs::copy("examples/02_open_drawer", dir, fs::copy_options::recursive);
   std::string tasks = read_file((dir / "tasks.lua").string()).value();
   tasks.replace(tasks.find("name = \"pull_drawer_handle\""), 4, "ame");
   std::ofstream(dir / "tasks.lua") << tasks;
@@ -267,7 +235,7 @@ int run_cli(const std::string& args, std::string& output) {
 TEST(ItascRun, DurationAndJsonLinesLog) {
   const std::string log = (fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_short.jsonl")).string();
   std::string out;
-  ASSERT_EQ(run_cli("examples/open_drawer/app.lua --duration 0.05 --quiet --log " + log, out), 0)
+  ASSERT_EQ(run_cli("examples/02_open_drawer/app.lua --duration 0.05 --quiet --log " + log, out), 0)
       << out;
   EXPECT_NE(out.find("stopped after --duration 0.050 s; final state not reached (in "
                      "root.running) (50 cycles"),
@@ -291,9 +259,9 @@ TEST(ItascRun, DurationAndJsonLinesLog) {
 
 TEST(ItascRun, UsageErrors) {
   std::string out;
-  EXPECT_EQ(run_cli("examples/open_drawer/app.lua --period -1", out), 2);
+  EXPECT_EQ(run_cli("examples/02_open_drawer/app.lua --period -1", out), 2);
   EXPECT_NE(out.find("--period takes a positive number of seconds"), std::string::npos) << out;
-  EXPECT_EQ(run_cli("examples/open_drawer/app.lua --log run.txt", out), 2);
+  EXPECT_EQ(run_cli("examples/02_open_drawer/app.lua --log run.txt", out), 2);
   EXPECT_NE(out.find("the name must end in .csv or .jsonl"), std::string::npos) << out;
   EXPECT_EQ(run_cli("examples/does_not_exist/app.lua", out), 2);
   EXPECT_NE(out.find("cannot read model file examples/does_not_exist/app.lua"),
@@ -330,7 +298,7 @@ Cli itasc_cli(const std::string& args) {
 
 // A copy of the drawer example in a fresh temporary folder, edited by the test.
 struct ExampleCopy {
-  explicit ExampleCopy(const std::string& tag, const std::string& from = "examples/open_drawer") {
+  explicit ExampleCopy(const std::string& tag, const std::string& from = "examples/02_open_drawer") {
     dir = fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_" + tag);
     fs::remove_all(dir);
     fs::copy(from, dir, fs::copy_options::recursive);

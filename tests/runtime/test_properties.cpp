@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "itasc/runtime/properties.hpp"
+#include "support.hpp"
 
 namespace itasc::runtime {
 namespace {
@@ -43,7 +44,7 @@ std::vector<PropertySpec> generator_specs() {
 TEST(Cpf, ReadsSimpleAndArrayPropertiesWithTheirLines) {
   Diagnostics d;
   auto src = parse_cpf(kGood, "gen.cpf", "app.setpoint_generators[1].config[1]", d);
-  ASSERT_TRUE(src) << d.size();
+  ASSERT_TRUE(src) << itasc::testing::rendered(d);
   EXPECT_TRUE(d.empty());
   ASSERT_EQ(src->properties.size(), 4u);
   EXPECT_EQ(src->properties[0].name, "num_axes");

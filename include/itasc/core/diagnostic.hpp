@@ -54,7 +54,7 @@ class Diagnostics {
 };
 
 // The paper's one-line form with the location in front:
-//   "examples/open_drawer/tasks.lua:4: err@ app.itasc.tasks[1].ame: illegal field ..."
+//   "examples/02_open_drawer/tasks.lua:4: err@ app.itasc.tasks[1].ame: illegal field ..."
 std::string format_line(const Diagnostic& d);
 
 struct RenderOptions {

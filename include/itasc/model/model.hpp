@@ -3,7 +3,7 @@
 // immutable `Model` with every name resolved to an index, for the runtime and the generators.
 //
 //   Diagnostics diags;
-//   std::optional<Model> m = model::load_and_check("examples/open_drawer/app.lua", {}, diags);
+//   std::optional<Model> m = model::load_and_check("examples/02_open_drawer/app.lua", {}, diags);
 //
 // Every entity and every reference keeps where it was written (`where`) and its model path
 // (`path`, e.g. "app.itasc.task_settings[1].o1") so later layers report file:line and path.
