@@ -1,0 +1,27 @@
+// Helpers the generators share (not public).
+#pragma once
+
+#include <string>
+#include <string_view>
+
+#include "itasc/codegen/deployment.hpp"
+#include "itasc/codegen/generate.hpp"
+
+namespace itasc::codegen::detail {
+
+// The last component of a path: "examples/open_drawer/app.lua" -> "app.lua".
+std::string base_name(std::string_view path);
+// A number as a reader writes it, exactly: the shortest text that reads back to the same double
+// ("1", "0.35", "1e-06").
+std::string number(double v);
+// For names used as identifiers (Orocos components, C++ variables): [A-Za-z0-9_] kept, the rest
+// '_'.
+std::string identifier(std::string_view s);
+// XML text escaping (&, <, >, ").
+std::string xml_escape(std::string_view s);
+
+// The targets, each in its own file.
+Output generate_dot(const model::Model& m, const Deployment& d, const Options& o,
+                    Diagnostics& diags);
+
+}  // namespace itasc::codegen::detail
