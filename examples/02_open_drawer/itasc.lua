@@ -3,8 +3,8 @@
 include "tasks.lua"
 
 -- The arm that opens the drawer: its tool frame is o2 of both Cartesian tasks. Changing this one
--- word to l_gripper_tool_frame opens the drawer with the left arm (paper section VI; see
--- examples/open_drawer_left).
+-- word to l_gripper_tool_frame opens the drawer with the left arm (paper section VI; the tests
+-- run that variant, tests/runtime/test_open_drawer.cpp).
 local gripper = "pr2.r_gripper_tool_frame"
 
 my_composite_task = iTASC {

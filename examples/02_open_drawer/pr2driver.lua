@@ -1,7 +1,7 @@
 -- Driver of the pr2: the built-in kinematic simulation integrates the commanded joint
 -- velocities within the joint limits and moves the drawer while a gripper holds its handle.
 -- Both arms start bent in front of the body, mirror images of each other, so that either can
--- open the drawer (examples/open_drawer_left uses the left one).
+-- open the drawer (the left-arm variant of itasc.lua uses the left one).
 return {
   type = "itasc::SimulationDriver",
   robot = "pr2",
