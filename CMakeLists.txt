@@ -37,8 +37,16 @@ add_library(itasc_kdl_parser INTERFACE)
 target_link_libraries(itasc_kdl_parser INTERFACE ${KDL_PARSER_LIBRARY} PkgConfig::KDL PkgConfig::URDFDOM)
 add_library(KDL::kdl_parser ALIAS itasc_kdl_parser)
 
-# Where the shipped robots, objects and FSM library live, for the binaries and the tests.
-set(ITASC_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
+include(GNUInstallDirs)
+# The shipped data (robots/, fsm/) lives in <prefix>/share/itasc; itasc::data_dir() finds it next
+# to the running executable. The build tree gets the same layout, as links to the sources, so the
+# binaries and tests built here use the sources' robots and statecharts as they are edited.
+set(ITASC_DATA_SUBDIR "${CMAKE_INSTALL_DATADIR}/itasc")
+set(ITASC_BUILD_DATA_DIR "${CMAKE_BINARY_DIR}/${ITASC_DATA_SUBDIR}")
+file(MAKE_DIRECTORY "${ITASC_BUILD_DATA_DIR}")
+foreach(data robots fsm)
+  file(CREATE_LINK "${CMAKE_CURRENT_SOURCE_DIR}/${data}" "${ITASC_BUILD_DATA_DIR}/${data}" SYMBOLIC)
+endforeach()
 
 # One library target per layer, in the order data flows; a layer's folder owns its CMakeLists.txt.
 # Every layer is built: a missing folder is an error, never a smaller build.
@@ -50,6 +58,7 @@ foreach(layer IN LISTS ITASC_LAYERS)
   add_subdirectory(src/${layer})
 endforeach()
 add_subdirectory(src/cli)
+include(cmake/install.cmake)
 
 if(ITASC_BUILD_TESTS)
   enable_testing()

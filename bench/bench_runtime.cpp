@@ -59,7 +59,7 @@ struct Deployed {
     itasc::model::LoadOptions lo;
     static const itasc::model::Catalog catalog = rt::runtime_catalog();
     lo.catalog = &catalog;
-    auto m = itasc::model::load_and_check(itasc::data_dir() + "/examples/02_open_drawer/app.lua", lo,
+    auto m = itasc::model::load_and_check(std::string(ITASC_SOURCE_DIR) + "/examples/02_open_drawer/app.lua", lo,
                                           diags);
     if (!m) std::abort();
     Deployed d{std::move(*m), nullptr, {}};

@@ -5,9 +5,7 @@
 #include "command.hpp"
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
-#include "itasc/model/model.hpp"
-#include "itasc/runtime/engine.hpp"
-#include "verify.hpp"
+#include "itasc/load.hpp"
 
 namespace itasc::cli {
 namespace {
@@ -40,7 +38,7 @@ std::string plural(std::size_t n, const char* word) {
 int run_check(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
   std::string file;
   bool json = false;
-  model::LoadOptions options;
+  CheckOptions options;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](std::string& v) {
@@ -90,10 +88,7 @@ int run_check(std::span<const std::string> args, std::ostream& out, std::ostream
     diags.error("", "cannot read model file " + file);
     status = kUsage;
   } else {
-    options.catalog = &registry_catalog();
-    options.passes = verification_passes();
-    options.passes.push_back(runtime::deployment_pass());
-    model::load_and_check(file, options, diags);
+    (void)load(file, options, diags);  // every diagnostic is in diags
     status = diags.has_errors() ? kModelErrors : kOk;
   }
   if (json) {

@@ -7,9 +7,8 @@
 #include "itasc/codegen/generate.hpp"
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
+#include "itasc/load.hpp"
 #include "itasc/model/model.hpp"
-#include "itasc/runtime/engine.hpp"
-#include "verify.hpp"
 
 namespace itasc::cli {
 namespace {
@@ -72,11 +71,7 @@ int run_generate(std::span<const std::string> args, std::ostream& out, std::ostr
 
   // The same verification as `itasc check`: a model with errors is not a deployment.
   Diagnostics diags;
-  model::LoadOptions lo;
-  lo.catalog = &registry_catalog();
-  lo.passes = verification_passes();
-  lo.passes.push_back(runtime::deployment_pass());
-  std::optional<model::Model> m = model::load_and_check(file, lo, diags);
+  std::optional<model::Model> m = load(file, {}, diags);
   std::optional<codegen::Output> output;
   if (m && !diags.has_errors()) {
     codegen::Options options;

@@ -12,9 +12,9 @@
 #include "command.hpp"
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
+#include "itasc/load.hpp"
 #include "itasc/model/model.hpp"
 #include "itasc/runtime/engine.hpp"
-#include "verify.hpp"
 
 namespace itasc::cli {
 namespace {
@@ -241,10 +241,9 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
 
   // Verify: the model, then deployment (every property, size and frame). Refuse on errors.
   Diagnostics diags;
-  model::LoadOptions lo;
-  lo.catalog = &registry_catalog();
-  lo.passes = verification_passes();
-  std::optional<model::Model> m = model::load_and_check(file, lo, diags);
+  CheckOptions lo;
+  lo.deployment_checks = false;  // deploy() below makes them, with the same messages
+  std::optional<model::Model> m = load(file, lo, diags);
   std::unique_ptr<runtime::Engine> engine;
   if (m && !diags.has_errors()) {
     runtime::DeployOptions dopt;

@@ -2,5 +2,8 @@ add_library(itasc_core
   diagnostic.cpp
   source.cpp
   suggest.cpp)
-target_include_directories(itasc_core PUBLIC ${ITASC_SOURCE_DIR}/include)
-target_compile_definitions(itasc_core PUBLIC ITASC_SOURCE_DIR="${ITASC_SOURCE_DIR}")
+target_include_directories(itasc_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# The last place data_dir() looks (a user's program, linked against an installed itasc).
+target_compile_definitions(itasc_core PRIVATE
+  ITASC_INSTALL_DATA_DIR="${CMAKE_INSTALL_PREFIX}/${ITASC_DATA_SUBDIR}")

@@ -1,8 +1,10 @@
 #include "itasc/core/source.hpp"
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <system_error>
 
 namespace itasc {
 
@@ -48,9 +50,38 @@ std::optional<std::string> resolve_file_uri(std::string_view uri, std::string_vi
   return out;
 }
 
+namespace {
+
+// A folder holds the data when it has the statechart library every application loads.
+bool holds_data(const std::filesystem::path& dir) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(dir / "fsm" / "lifecycle.lua", ec);
+}
+
+std::string find_data_dir() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("ITASC_DATA_DIR"); env != nullptr && *env != '\0') return env;
+  // <prefix>/bin/itasc -> <prefix>/share/itasc; the build tree mirrors that layout
+  // (<build>/share/itasc, see the top CMakeLists.txt) for the binaries and tests built in it.
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    fs::path dir = exe.parent_path();
+    for (int up = 0; up < 4 && !dir.empty(); ++up, dir = dir.parent_path()) {
+      if (holds_data(dir / "share" / "itasc")) return (dir / "share" / "itasc").string();
+      if (dir == dir.root_path()) break;
+    }
+  }
+  // A program of the user's, linked against an installed itasc, elsewhere on the disk.
+  return ITASC_INSTALL_DATA_DIR;
+}
+
+}  // namespace
+
 std::string data_dir() {
-  if (const char* home = std::getenv("ITASC_HOME"); home != nullptr && *home != '\0') return home;
-  return ITASC_SOURCE_DIR;
+  // Once per process: the environment and the executable do not change while it runs.
+  static const std::string dir = find_data_dir();
+  return dir;
 }
 
 }  // namespace itasc

@@ -3,5 +3,4 @@ add_library(itasc_dsl
   value.cpp
   source_map.cpp
   loader.cpp)
-target_include_directories(itasc_dsl PUBLIC ${ITASC_SOURCE_DIR}/include)
 target_link_libraries(itasc_dsl PUBLIC itasc_core PkgConfig::LUA)

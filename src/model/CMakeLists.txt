@@ -1,3 +1,2 @@
 add_library(itasc_model catalog.cpp metamodel.cpp check.cpp)
-target_include_directories(itasc_model PUBLIC ${ITASC_SOURCE_DIR}/include)
 target_link_libraries(itasc_model PUBLIC itasc_meta itasc_dsl itasc_core)

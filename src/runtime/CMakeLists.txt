@@ -2,6 +2,7 @@ add_library(itasc_runtime
   components.cpp
   driver.cpp
   engine.cpp
+  load.cpp
   properties.cpp
   registry.cpp)
 # The engine joins every layer below it.

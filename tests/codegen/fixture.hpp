@@ -15,8 +15,7 @@
 #include <string>
 
 #include "itasc/codegen/generate.hpp"
-#include "itasc/fsm/model_check.hpp"
-#include "itasc/kinematics/verify.hpp"
+#include "itasc/load.hpp"
 #include "itasc/model/model.hpp"
 #include "itasc/runtime/engine.hpp"
 
@@ -80,13 +79,7 @@ class TempDir {
 
 // The model as `itasc generate` verifies it (every check of `itasc check`).
 inline std::optional<model::Model> load_verified(const std::string& file, Diagnostics& diags) {
-  model::LoadOptions lo;
-  static const model::Catalog catalog = runtime::runtime_catalog();
-  lo.catalog = &catalog;
-  lo.passes = {{"kinematics", kinematics::verify_model},
-               fsm::verification_pass(),
-               runtime::deployment_pass()};
-  return model::load_and_check(file, lo, diags);
+  return itasc::load(file, {}, diags);
 }
 
 inline std::string render(const Diagnostics& d) {

@@ -19,8 +19,10 @@ std::string parent_dir(std::string_view path);
 // `file://name` resolved relative to `base_dir`; nullopt when `uri` is not a file URI.
 std::optional<std::string> resolve_file_uri(std::string_view uri, std::string_view base_dir);
 
-// The folder that holds the project's shipped robots, objects and FSM library. Taken from
-// $ITASC_HOME when set, else from the source tree the binary was built from.
+// The folder that holds the shipped robots (robots/) and statechart library (fsm/): $ITASC_DATA_DIR
+// when set; else share/itasc next to the running executable's folder or one of its parents
+// (<prefix>/bin/itasc finds <prefix>/share/itasc; a build tree has the same layout); else the
+// install prefix itasc was configured with (<prefix>/share/itasc). Found once per process.
 std::string data_dir();
 
 }  // namespace itasc
