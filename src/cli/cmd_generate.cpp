@@ -21,6 +21,8 @@ constexpr std::string_view kUsageText =
     "nothing) and generates the M0 deployment of target T into the new folder DIR.\n"
     "\n"
     "  --target T   dot: Graphviz diagrams of the model and of every statechart\n"
+    "               orocos: the original iTaSC's Orocos deployment (.ops, rttlua, .cpf files)\n"
+    "               orocos: the original iTaSC's Orocos deployment (.ops, rttlua, .cpf files)\n"
     "  -o DIR       the output folder; it must not exist (see --force)\n"
     "  --force      write into DIR even when it exists (files of the same name are replaced)\n"
     "\n"
@@ -100,8 +102,8 @@ int run_generate(std::span<const std::string> args, std::ostream& out, std::ostr
   return kOk;
 }
 
-const CommandRegistrar reg{
-    {"generate", "generate a deployment (dot) from a verified model", kUsageText, run_generate}};
+const CommandRegistrar reg{{"generate", "generate a deployment (dot, orocos) from a verified model",
+                            kUsageText, run_generate}};
 
 }  // namespace
 }  // namespace itasc::cli

@@ -23,5 +23,7 @@ std::string xml_escape(std::string_view s);
 // The targets, each in its own file.
 Output generate_dot(const model::Model& m, const Deployment& d, const Options& o,
                     Diagnostics& diags);
+Output generate_orocos(const model::Model& m, const Deployment& d, const Options& o,
+                       Diagnostics& diags);
 
 }  // namespace itasc::codegen::detail

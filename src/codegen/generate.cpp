@@ -10,7 +10,7 @@
 namespace itasc::codegen {
 
 namespace {
-constexpr std::array<std::string_view, 1> kNames = {"dot"};
+constexpr std::array<std::string_view, 2> kNames = {"dot", "orocos"};
 }  // namespace
 
 std::string_view target_name(Target t) { return kNames[static_cast<std::size_t>(t)]; }
@@ -40,6 +40,9 @@ std::optional<Output> generate(const model::Model& m, Target target, const Optio
   switch (target) {
     case Target::Dot:
       out = detail::generate_dot(m, *d, options, diags);
+      break;
+    case Target::Orocos:
+      out = detail::generate_orocos(m, *d, options, diags);
       break;
   }
   if (diags.count(Severity::Error) > errors) return std::nullopt;

@@ -1,3 +1,3 @@
 itasc_add_test(test_codegen
-  SOURCES test_cli.cpp test_dot.cpp
+  SOURCES test_cli.cpp test_dot.cpp test_orocos.cpp
   LIBS itasc_codegen PkgConfig::TINYXML2)

@@ -24,10 +24,11 @@
 namespace itasc::codegen {
 
 enum class Target : std::uint8_t {
-  Dot,  // Graphviz: the model diagram and one diagram per statechart
+  Dot,     // Graphviz: the model diagram and one diagram per statechart
+  Orocos,  // the original iTaSC's Orocos deployment: .ops and rttlua scripts, .cpf files, tables
 };
 
-std::string_view target_name(Target t);  // "dot"
+std::string_view target_name(Target t);  // "dot", "orocos"
 std::optional<Target> parse_target(std::string_view name);
 std::span<const std::string_view> target_names();  // every name parse_target accepts
 
