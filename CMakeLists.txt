@@ -47,6 +47,8 @@ foreach(layer IN LISTS ITASC_LAYERS)
     add_subdirectory(src/${layer})
   endif()
 endforeach()
+# Drivers beside the built-in simulation; each needs the engine's contract (runtime/io.hpp).
+add_subdirectory(src/drivers/mujoco)
 add_subdirectory(src/cli)
 
 if(ITASC_BUILD_TESTS)

@@ -9,10 +9,22 @@
   the bar (the axis of the paper's cylindrical task space TransZ RotZ TransX RotX RotY RotZ).
   For the PR2 (robots/pr2.urdf) at the origin, d = 0.8 puts the closed handle 0.76 m in front of
   the robot and the fully opened one 0.31 m in front: both inside the right arm's reach.
+
+  Physics (itasc::MujocoDriver; kinematics ignores it). No published figures exist for this
+  cupboard; the values are assumed for a wooden kitchen drawer on runners: a 2 kg drawer box
+  0.5 m deep, 0.55 m wide, 0.15 m high (centre of mass 0.25 m behind the front face, 0.05 m
+  below the handle; inertia of a solid box of that size), 8 N of Coulomb friction along the
+  slide and 10 N s/m of viscous damping: a gripper has to pull with more than 8 N to move it.
 -->
 <robot name="cupboard">
   <link name="cupboard"/>
-  <link name="upper_drawer"/>
+  <link name="upper_drawer">
+    <inertial>
+      <origin xyz="0.25 0 -0.05" rpy="0 0 0"/>
+      <mass value="2.0"/>
+      <inertia ixx="0.0542" ixy="0" ixz="0" iyy="0.0454" iyz="0" izz="0.0921"/>
+    </inertial>
+  </link>
   <link name="handle"/>
   <joint name="upper_drawer_joint" type="prismatic">
     <parent link="cupboard"/>
@@ -20,6 +32,7 @@
     <origin xyz="0 0 0.75" rpy="0 0 0"/>
     <axis xyz="-1 0 0"/>
     <limit lower="0" upper="0.45" effort="100" velocity="0.5"/>
+    <dynamics damping="10" friction="8"/>
   </joint>
   <joint name="handle_joint" type="fixed">
     <parent link="upper_drawer"/>

@@ -7,6 +7,7 @@ PACKAGES=(
   libeigen3-dev liblua5.4-dev liburdfdom-dev libtinyxml2-dev
   liborocos-kdl-dev libkdl-parser-dev libtinyxml-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libmujoco-dev
 )
 
 missing=()
