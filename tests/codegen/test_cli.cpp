@@ -11,7 +11,7 @@ namespace {
 // A copy of the drawer example with `name` misspelled in tasks.lua (the README's example).
 fs::path broken_copy(const fs::path& dir) {
   const fs::path app = dir / "open_drawer";
-  fs::copy("examples/open_drawer", app, fs::copy_options::recursive);
+  fs::copy("examples/02_open_drawer", app, fs::copy_options::recursive);
   std::string tasks = slurp(app / "tasks.lua");
   const std::string from = "name = \"pull_drawer_handle\"";
   tasks.replace(tasks.find(from), from.size(), "ame = \"pull_drawer_handle\"");
@@ -54,14 +54,14 @@ TEST(GenerateCli, ExistingFolderIsRefusedUnlessForced) {
   const fs::path out = tmp.path() / "out";
   fs::create_directories(out);
   write(out / "keep.txt", "mine");
-  CmdRun r = itasc("generate examples/open_drawer/app.lua --target dot -o " + out.string());
+  CmdRun r = itasc("generate examples/02_open_drawer/app.lua --target dot -o " + out.string());
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("itasc generate: output folder " + out.string() +
                        " exists; pass --force to write into it"),
             std::string::npos)
       << r.out;
   EXPECT_FALSE(fs::exists(out / "model.dot"));
-  r = itasc("generate examples/open_drawer/app.lua --target dot -o " + out.string() + " --force");
+  r = itasc("generate examples/02_open_drawer/app.lua --target dot -o " + out.string() + " --force");
   EXPECT_EQ(r.status, 0) << r.out;
   EXPECT_TRUE(fs::exists(out / "model.dot"));
   EXPECT_EQ(slurp(out / "keep.txt"), "mine");
@@ -70,10 +70,10 @@ TEST(GenerateCli, ExistingFolderIsRefusedUnlessForced) {
 TEST(GenerateCli, WritesEveryFileItLists) {
   TempDir tmp;
   const fs::path out = tmp.path() / "out";
-  const CmdRun r = itasc("generate examples/open_drawer/app.lua --target dot -o " + out.string());
+  const CmdRun r = itasc("generate examples/02_open_drawer/app.lua --target dot -o " + out.string());
   ASSERT_EQ(r.status, 0) << r.out;
   Diagnostics diags;
-  const auto m = load_verified("examples/open_drawer/app.lua", diags);
+  const auto m = load_verified("examples/02_open_drawer/app.lua", diags);
   ASSERT_TRUE(m);
   const auto expected = generate(*m, Target::Dot, {}, diags);
   ASSERT_TRUE(expected);
@@ -86,11 +86,11 @@ TEST(GenerateCli, WritesEveryFileItLists) {
 TEST(GenerateCli, UsageErrors) {
   TempDir tmp;
   const std::string o = " -o " + (tmp.path() / "x").string();
-  CmdRun r = itasc("generate examples/open_drawer/app.lua --target vhdl" + o);
+  CmdRun r = itasc("generate examples/02_open_drawer/app.lua --target vhdl" + o);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("itasc generate: unknown target 'vhdl' (targets: dot"), std::string::npos)
       << r.out;
-  r = itasc("generate examples/open_drawer/app.lua" + o);
+  r = itasc("generate examples/02_open_drawer/app.lua" + o);
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.out.find("needs a model file, --target and -o"), std::string::npos) << r.out;
   r = itasc("generate no/such/app.lua --target dot" + o);

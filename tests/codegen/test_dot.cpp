@@ -212,11 +212,11 @@ TEST_P(DotTarget, StatechartDiagramsShowEveryStateAndTransition) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, DotTarget,
-                         ::testing::Values("examples/open_drawer/app.lua",
-                                           "examples/open_drawer_hqp/app.lua"),
+                         ::testing::Values("examples/02_open_drawer/app.lua",
+                                           "tests/corpus/paper_listings/app.lua"),
                          [](const auto& info) {
                            return info.index == 0 ? std::string("open_drawer")
-                                                  : std::string("open_drawer_hqp");
+                                                  : std::string("paper_listings");
                          });
 
 }  // namespace

@@ -17,7 +17,7 @@
 namespace itasc::codegen::testing {
 namespace {
 
-const std::string kDrawer = "examples/open_drawer/app.lua";
+const std::string kDrawer = "examples/02_open_drawer/app.lua";
 
 Output generated(const std::string& app = kDrawer) {
   Diagnostics diags;
@@ -435,7 +435,7 @@ TEST(OrocosTarget, PropertyFilesReadBackToTheModelsProperties) {
 TEST(OrocosTarget, RenamedTaskChangesExactlyTheLinesThatNameIt) {
   TempDir tmp;
   const fs::path app = tmp.path() / "open_drawer";
-  fs::copy("examples/open_drawer", app, fs::copy_options::recursive);
+  fs::copy("examples/02_open_drawer", app, fs::copy_options::recursive);
   const std::string from = "keep_joint_config", to = "keep_posture";
   auto rename = [&](std::string s) {
     for (std::size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) {
