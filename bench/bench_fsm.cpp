@@ -29,7 +29,7 @@ struct BenchChart {
     std::ofstream(path) << text;
     host = std::make_unique<itasc::fsm::FsmHost>(dir);
     itasc::Diagnostics d;
-    itasc::fsm::LoadOptions o;
+    itasc::fsm::ChartLoadOptions o;
     o.external_events = {"e_go"};
     chart = host->load(path, d, o);
     if (chart) chart->run();

@@ -79,7 +79,7 @@ class OriginalWdls {
     P_.setIdentity();
     qdot.setZero();
     for (int k = 0; k < p.levels(); ++k) {
-      const Level& l = p.level(k);
+      const PriorityLevel& l = p.level(k);
       const auto ku = static_cast<std::size_t>(k);
       const MatrixXd Ly = l.weight.cwiseSqrt().asDiagonal();
       const MatrixXd Ap = l.A * P_;

@@ -142,7 +142,7 @@ int run_fsm(std::span<const std::string> args, std::ostream& out, std::ostream& 
   });
 
   Diagnostics diags;
-  LoadOptions options;
+  ChartLoadOptions options;
   options.external_events = events;
   std::unique_ptr<Chart> chart = host.load(file, diags, options);
   render_text(err, diags);

@@ -5,16 +5,16 @@
 
 namespace itasc::fsm {
 
-std::string_view level_name(Level l) {
+std::string_view level_name(ChartLevel l) {
   switch (l) {
-    case Level::Application: return "application";
-    case Level::Itasc: return "itasc";
-    case Level::Task: return "task";
+    case ChartLevel::Application: return "application";
+    case ChartLevel::Itasc: return "itasc";
+    case ChartLevel::Task: return "task";
   }
   return "?";
 }
 
-void EventBus::attach(Chart& chart, Level level, std::string name) {
+void EventBus::attach(Chart& chart, ChartLevel level, std::string name) {
   detach(chart);
   members_.push_back({&chart, level, std::move(name)});
   std::stable_sort(members_.begin(), members_.end(),
@@ -50,9 +50,9 @@ RaiseStatus EventBus::raise(std::string_view event, std::string_view target, con
   }
   for (const Member& m : members_) {
     const bool match = target == "all" || m.name == target ||
-                       (target == "application" && m.level == Level::Application) ||
-                       (target == "itasc" && m.level == Level::Itasc) ||
-                       ((target == "tasks" || target == "task") && m.level == Level::Task);
+                       (target == "application" && m.level == ChartLevel::Application) ||
+                       (target == "itasc" && m.level == ChartLevel::Itasc) ||
+                       ((target == "tasks" || target == "task") && m.level == ChartLevel::Task);
     if (match) deliver(m);
   }
   // "tasks" with no task charts is fine: a model may coordinate no task by a chart.

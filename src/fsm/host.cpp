@@ -867,7 +867,7 @@ void check_model(const ChartModel& model, const std::vector<std::string>& known_
 std::vector<std::string> scan_raised_events(const std::vector<std::string>& files);
 
 std::unique_ptr<Chart> FsmHost::load(const std::string& path, Diagnostics& diags,
-                                     const LoadOptions& options) {
+                                     const ChartLoadOptions& options) {
   lua_State* L = sandbox_->state();
   const int top = lua_gettop(L);
   const std::size_t files_before = sandbox_->loaded_files().size();
@@ -943,7 +943,7 @@ std::unique_ptr<Chart> FsmHost::load(const std::string& path, Diagnostics& diags
   return chart;
 }
 
-bool check_file(const std::string& path, Diagnostics& diags, const LoadOptions& options) {
+bool check_file(const std::string& path, Diagnostics& diags, const ChartLoadOptions& options) {
   FsmHost host(parent_dir(path).empty() ? "." : parent_dir(path));
   const std::size_t before = diags.count(Severity::Error);
   const std::unique_ptr<Chart> chart = host.load(path, diags, options);

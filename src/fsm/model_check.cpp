@@ -19,7 +19,7 @@ void check_files(std::span<const std::string> paths, Diagnostics& diags) {
     return host;
   };
   // First: what every file raises (and declares as sent to it).
-  LoadOptions quiet;
+  ChartLoadOptions quiet;
   quiet.warn_unraised_events = false;
   std::vector<std::string> raised;
   {
@@ -34,7 +34,7 @@ void check_files(std::span<const std::string> paths, Diagnostics& diags) {
     }
   }
   // Then the real check, with all of it known.
-  LoadOptions options;
+  ChartLoadOptions options;
   options.external_events = raised;
   auto host = make_host();
   for (const std::string& f : files) host->load(f, diags, options);

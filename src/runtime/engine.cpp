@@ -1119,9 +1119,9 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       return fsm::HostReply::ok();
     });
     E.host->declare_events(E.event_names);
-    fsm::LoadOptions lo;
+    fsm::ChartLoadOptions lo;
     lo.external_events = E.event_names;
-    auto load = [&](const std::optional<model::FsmRef>& ref, fsm::Level level, std::string name) {
+    auto load = [&](const std::optional<model::FsmRef>& ref, fsm::ChartLevel level, std::string name) {
       if (!ref) return;
       std::unique_ptr<fsm::Chart> chart = E.host->load(ref->file, diags, lo);
       if (!chart) return;
@@ -1129,10 +1129,10 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       E.bus.attach(*chart, level, name);
       E.charts.push_back({std::move(name), std::move(chart), {}});
     };
-    load(m.application.fsm, fsm::Level::Application, "application");
+    load(m.application.fsm, fsm::ChartLevel::Application, "application");
     if (m.application.fsm && !E.charts.empty()) E.app_chart = 0;
-    load(m.itasc.fsm, fsm::Level::Itasc, "itasc");
-    for (const model::Task& t : m.tasks) load(t.fsm, fsm::Level::Task, t.name);
+    load(m.itasc.fsm, fsm::ChartLevel::Itasc, "itasc");
+    for (const model::Task& t : m.tasks) load(t.fsm, fsm::ChartLevel::Task, t.name);
   }
   if (diags.count(Severity::Error) > errors_before) return nullptr;
   return std::unique_ptr<Engine>(new Engine(std::move(impl)));

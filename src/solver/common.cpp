@@ -44,7 +44,7 @@ Status check_problem(const ProblemLayout& layout, const Problem& problem,
       return {StatusCode::InvalidInput, -1, "a q̇ bound is NaN"};
   }
   for (int k = 0; k < layout.levels(); ++k) {
-    const Level& l = problem.level(k);
+    const PriorityLevel& l = problem.level(k);
     const int m = layout.rows(k);
     if (l.A.rows() != m || l.A.cols() != n || l.ydot.size() != m || l.weight.size() != m ||
         l.lower.size() != m || l.upper.size() != m)
@@ -72,7 +72,7 @@ Status check_problem(const ProblemLayout& layout, const Problem& problem,
   return {};
 }
 
-double level_residual_norm(const Level& l, const Eigen::Ref<const Eigen::VectorXd>& qdot) noexcept {
+double level_residual_norm(const PriorityLevel& l, const Eigen::Ref<const Eigen::VectorXd>& qdot) noexcept {
   double s = 0.0;
   for (Eigen::Index i = 0; i < l.A.rows(); ++i) {
     if (!row_on(l, static_cast<int>(i))) continue;
@@ -86,7 +86,7 @@ double level_residual_norm(const Level& l, const Eigen::Ref<const Eigen::VectorX
 void final_report(const Problem& problem, const Eigen::Ref<const Eigen::VectorXd>& qdot,
                   Report& report) noexcept {
   for (int k = 0; k < problem.levels(); ++k) {
-    const Level& l = problem.level(k);
+    const PriorityLevel& l = problem.level(k);
     LevelReport& r = report.levels[static_cast<std::size_t>(k)];
     double s = 0.0;
     if (!any_row_on(l)) {  // an idle level (e.g. joint-limit avoidance far from the limits)

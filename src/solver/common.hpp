@@ -8,16 +8,16 @@
 
 namespace itasc::solver::detail {
 
-inline bool row_on(const Level& l, int i) noexcept {
+inline bool row_on(const PriorityLevel& l, int i) noexcept {
   return l.active[static_cast<std::size_t>(i)] != 0;
 }
 // Whether any row of the level is switched on.
-inline bool any_row_on(const Level& l) noexcept {
+inline bool any_row_on(const PriorityLevel& l) noexcept {
   for (const auto a : l.active)
     if (a != 0) return true;
   return false;
 }
-inline bool is_ineq(const Level& l, int i) noexcept {
+inline bool is_ineq(const PriorityLevel& l, int i) noexcept {
   return l.kind[static_cast<std::size_t>(i)] == RowKind::Inequality;
 }
 
@@ -50,6 +50,6 @@ void final_report(const Problem& problem, const Eigen::Ref<const Eigen::VectorXd
                   Report& report) noexcept;
 
 // sqrt(Σ w r²) over the active rows of level k at q̇.
-double level_residual_norm(const Level& level, const Eigen::Ref<const Eigen::VectorXd>& qdot) noexcept;
+double level_residual_norm(const PriorityLevel& level, const Eigen::Ref<const Eigen::VectorXd>& qdot) noexcept;
 
 }  // namespace itasc::solver::detail

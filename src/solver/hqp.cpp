@@ -888,7 +888,7 @@ Status HqpSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorXd
   bool z_identity = true;
 
   for (int k = 0; k < levels; ++k) {
-    const Level& l = problem.level(k);
+    const PriorityLevel& l = problem.level(k);
     const auto ku = static_cast<std::size_t>(k);
     LevelReport& rep = report.levels[ku];
     rep.dof_available = r;

@@ -68,7 +68,7 @@ Problem::Problem(const ProblemLayout& layout) : layout_(layout) {
   const double inf = std::numeric_limits<double>::infinity();
   levels_.resize(static_cast<std::size_t>(layout.levels()));
   for (int k = 0; k < layout.levels(); ++k) {
-    Level& l = levels_[static_cast<std::size_t>(k)];
+    PriorityLevel& l = levels_[static_cast<std::size_t>(k)];
     const int m = layout.rows(k);
     l.A = Eigen::MatrixXd::Zero(m, n);
     l.ydot = Eigen::VectorXd::Zero(m);

@@ -318,7 +318,7 @@ struct WdlsSolver::Impl {
 
   // Whether every active row (rows[0..m)) of l.A has a single nonzero, in distinct columns:
   // sel_col, sel_gain. Reads each active row once.
-  bool selection(const Level& l, int m) noexcept {
+  bool selection(const PriorityLevel& l, int m) noexcept {
     std::fill(row_of_joint.begin(), row_of_joint.end(), -1);
     for (int a = 0; a < m; ++a) {
       const int i = rows[static_cast<std::size_t>(a)];
@@ -407,7 +407,7 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
   }
   const int levels = problem.levels();
   for (int k = 0; k < levels; ++k) {
-    const Level& l = problem.level(k);
+    const PriorityLevel& l = problem.level(k);
     for (int i = 0; i < static_cast<int>(l.A.rows()); ++i)
       if (detail::row_on(l, i) && detail::is_ineq(l, i)) {
         qdot.setZero();
@@ -429,7 +429,7 @@ Status WdlsSolver::Impl::solve(const Problem& problem, Eigen::Ref<Eigen::VectorX
     if (detail::any_row_on(problem.level(k))) last_level = k;
 
   for (int k = 0; k < levels; ++k) {
-    const Level& l = problem.level(k);
+    const PriorityLevel& l = problem.level(k);
     LevelReport& rep = report.levels[static_cast<std::size_t>(k)];
     rep.dof_available = r;
     rep.sigma_min = 0.0;

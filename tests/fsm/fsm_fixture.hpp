@@ -63,7 +63,7 @@ class FsmTest : public ::testing::Test {
   }
 
   std::unique_ptr<Chart> load(const std::string& name, const std::string& text,
-                              const LoadOptions& options = {}) {
+                              const ChartLoadOptions& options = {}) {
     return host_->load(write(name, text), diags, options);
   }
 

@@ -251,16 +251,16 @@ return lifecycle.itasc{
   bus.on_deliver = [&](std::string_view e, std::string_view to) {
     delivered.push_back(std::string(e) + "->" + std::string(to));
   };
-  LoadOptions opts;
+  ChartLoadOptions opts;
   opts.external_events = {"e_reached"};
   auto app = host_->load(dir_ + "/app.lua", diags);
   auto it = host_->load(dir_ + "/itasc.lua", diags, opts);
   auto task = host_->load(dir_ + "/task.lua", diags);
   ASSERT_TRUE(app && it && task) << diag_lines();
   EXPECT_TRUE(diags.empty()) << diag_lines();
-  bus.attach(*task, Level::Task, "reach");
-  bus.attach(*it, Level::Itasc, "itasc");
-  bus.attach(*app, Level::Application, "application");
+  bus.attach(*task, ChartLevel::Task, "reach");
+  bus.attach(*it, ChartLevel::Itasc, "itasc");
+  bus.attach(*app, ChartLevel::Application, "application");
 
   EXPECT_EQ(bus.run_all(), StepStatus::Idle);
   EXPECT_EQ(app->active_leaf_fqn(), "root.running");
@@ -295,8 +295,8 @@ TEST_F(FsmTest, EmergencyFromAnyLifecycleStatePropagatesDown) {
   auto app = host_->load(dir_ + "/app.lua", diags);
   auto it = host_->load(dir_ + "/itasc.lua", diags);
   ASSERT_TRUE(app && it) << diag_lines();
-  bus.attach(*app, Level::Application, "application");
-  bus.attach(*it, Level::Itasc, "itasc");
+  bus.attach(*app, ChartLevel::Application, "application");
+  bus.attach(*it, ChartLevel::Itasc, "itasc");
   // Stop half-way: the application waits in configuring until the iTaSC level answers.
   bus.start_all();
   app->run();
@@ -316,7 +316,7 @@ TEST_F(FsmTest, RaisingToAnUnknownLevelIsAnError) {
 }
 )");
   ASSERT_NE(c, nullptr) << diag_lines();
-  bus.attach(*c, Level::Application, "application");
+  bus.attach(*c, ChartLevel::Application, "application");
   EXPECT_EQ(c->run().status, StepStatus::ActionFailed);
   ASSERT_EQ(c->diagnostics().size(), 1u);
   EXPECT_EQ(format_line(c->diagnostics().items()[0]),
@@ -465,8 +465,8 @@ return rfsm.state {
 }
 )");
   ASSERT_TRUE(worker && counter) << diag_lines();
-  bus.attach(*counter, Level::Application, "application");
-  bus.attach(*worker, Level::Itasc, "itasc");
+  bus.attach(*counter, ChartLevel::Application, "application");
+  bus.attach(*worker, ChartLevel::Itasc, "itasc");
   EXPECT_EQ(bus.run_all(), StepStatus::Idle);
   EXPECT_EQ(trace, (Strings{"count 1", "tick", "count 2"}));
   trace.clear();

@@ -85,7 +85,7 @@ std::string check_kkt(const Problem& p, const Report& report) {
   };
   std::vector<Hard> hard;  // inequality rows of higher levels
   for (int k = 0; k < p.levels(); ++k) {
-    const Level& l = p.level(k);
+    const PriorityLevel& l = p.level(k);
     const LevelReport& rep = report.levels[static_cast<std::size_t>(k)];
     const VectorXd& prev =
         k == 0 ? report.qdot_start : report.levels[static_cast<std::size_t>(k - 1)].qdot;
@@ -270,7 +270,7 @@ TEST(Hqp, ResidualBeforeIsThatOfTheHigherLevelsVelocity) {
     Case c = random_case(rng);
     Problem& p = *c.problem;
     for (int k = 0; k < p.levels(); ++k) {
-      Level& l = p.level(k);
+      PriorityLevel& l = p.level(k);
       for (int i = 0; i < l.A.rows(); ++i) {
         if (uniform_int(rng, 0, 6) == 0) l.active[static_cast<std::size_t>(i)] = 0;
         if (uniform_int(rng, 0, 6) == 0) l.weight[i] = 0.0;
@@ -281,7 +281,7 @@ TEST(Hqp, ResidualBeforeIsThatOfTheHigherLevelsVelocity) {
     solver.solve(p, q);
     const Report& rep = solver.report();
     for (int k = 0; k < p.levels(); ++k) {
-      const Level& l = p.level(k);
+      const PriorityLevel& l = p.level(k);
       const VectorXd& prev =
           k == 0 ? rep.qdot_start : rep.levels[static_cast<std::size_t>(k - 1)].qdot;
       double s = 0.0;
@@ -545,7 +545,7 @@ HumanoidCase humanoid_case(unsigned seed, int variants) {
 // Level k's objective as HqpOptions documents it, at q, with x the q̇ the levels above left.
 double level_objective(const Problem& p, int k, double damping, const VectorXd& x,
                        const VectorXd& q) {
-  const Level& l = p.level(k);
+  const PriorityLevel& l = p.level(k);
   double f = 0.0;
   for (int i = 0; i < l.A.rows(); ++i) {
     if (!l.active[static_cast<std::size_t>(i)]) continue;
@@ -603,7 +603,7 @@ TEST(Hqp, FeasibleHumanoidIsFeasibleAtEveryLevel) {
           bool admissible = (ref_k.array() >= p.qdot_min.array()).all() &&
                             (ref_k.array() <= p.qdot_max.array()).all();
           for (int h = 0; h < k; ++h) {
-            const Level& l = p.level(h);
+            const PriorityLevel& l = p.level(h);
             for (int i = 0; i < l.A.rows(); ++i)
               if (l.kind[static_cast<std::size_t>(i)] == RowKind::Inequality &&
                   outside(l.A.row(i).dot(ref_k), l.lower[i], l.upper[i]) != 0.0)
@@ -618,7 +618,7 @@ TEST(Hqp, FeasibleHumanoidIsFeasibleAtEveryLevel) {
           } else {
             ++skipped;
           }
-          const Level& l = p.level(k);
+          const PriorityLevel& l = p.level(k);
           for (int i = 0; i < l.A.rows(); ++i) {
             if (l.kind[static_cast<std::size_t>(i)] != RowKind::Equality) continue;
             F.conservativeResize(F.rows() + 1, n);

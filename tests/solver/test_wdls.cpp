@@ -122,7 +122,7 @@ RandomCase random_equality_case(std::mt19937& rng, bool uniform_joint_weights, b
   }
   c.ref.resize(static_cast<std::size_t>(nl));
   for (int k = 0; k < nl; ++k) {
-    const Level& l = p.level(k);
+    const PriorityLevel& l = p.level(k);
     std::vector<int> on;
     for (int i = 0; i < l.A.rows(); ++i)
       if (l.active[static_cast<std::size_t>(i)]) on.push_back(i);

@@ -38,7 +38,7 @@ struct HostReply {
 
 using HostFunction = std::function<HostReply(const HostCall&)>;
 
-struct LoadOptions {
+struct ChartLoadOptions {
   // Events the host (or another level) sends into this chart: the "never raised" check counts
   // them as raised, on top of FsmHost::declared_events().
   std::vector<std::string> external_events;
@@ -70,7 +70,7 @@ class FsmHost {
   // Loads an rFSM file (which returns its root state), resolves and checks it. Returns null when
   // there are errors; warnings are added to `diags` either way. The host must outlive the chart.
   std::unique_ptr<Chart> load(const std::string& path, Diagnostics& diags,
-                              const LoadOptions& options = {});
+                              const ChartLoadOptions& options = {});
 
   // The chart whose action is running (for host functions and rfsm.send_events); null otherwise.
   Chart* current_chart() const { return current_; }
@@ -91,11 +91,11 @@ class FsmHost {
 // Loads `path` in a fresh host (root: the file's folder) and adds every problem to `diags`:
 // unknown states, doo on composites, missing initial connectors, unreachable states, events
 // nothing raises (warnings), conflicting transitions. Returns false when there are errors.
-bool check_file(const std::string& path, Diagnostics& diags, const LoadOptions& options = {});
+bool check_file(const std::string& path, Diagnostics& diags, const ChartLoadOptions& options = {});
 
 // The levels of the paper whose statecharts talk by events.
-enum class Level : std::uint8_t { Application, Itasc, Task };
-std::string_view level_name(Level l);  // "application", "itasc", "task"
+enum class ChartLevel : std::uint8_t { Application, Itasc, Task };
+std::string_view level_name(ChartLevel l);  // "application", "itasc", "task"
 
 enum class RaiseStatus : std::uint8_t { Delivered, UnknownTarget };
 
@@ -104,7 +104,7 @@ enum class RaiseStatus : std::uint8_t { Delivered, UnknownTarget };
 // "all", or "self"/"" (the raising chart).
 class EventBus {
  public:
-  void attach(Chart& chart, Level level, std::string name);
+  void attach(Chart& chart, ChartLevel level, std::string name);
   void detach(const Chart& chart);
 
   // Queues `event` in the target charts (for their next step). `from` is the raising chart
@@ -132,7 +132,7 @@ class EventBus {
  private:
   struct Member {
     Chart* chart;
-    Level level;
+    ChartLevel level;
     std::string name;
   };
   std::vector<Member> members_;

@@ -77,7 +77,7 @@ class ProblemLayout {
 };
 
 // One priority level: its rows stacked in block order.
-struct Level {
+struct PriorityLevel {
   Eigen::MatrixXd A;       // rows x joints
   Eigen::VectorXd ydot;    // equality rows: desired A q̇
   Eigen::VectorXd lower;   // inequality rows: bounds on A q̇ (±infinity allowed)
@@ -96,8 +96,8 @@ class Problem {
   const ProblemLayout& layout() const noexcept { return layout_; }
   int joints() const noexcept { return layout_.joints(); }
   int levels() const noexcept { return layout_.levels(); }
-  Level& level(int k) { return levels_[static_cast<std::size_t>(k)]; }
-  const Level& level(int k) const { return levels_[static_cast<std::size_t>(k)]; }
+  PriorityLevel& level(int k) { return levels_[static_cast<std::size_t>(k)]; }
+  const PriorityLevel& level(int k) const { return levels_[static_cast<std::size_t>(k)]; }
 
   // In-place views of one block's rows.
   Eigen::Block<Eigen::MatrixXd> A(int block);
@@ -117,7 +117,7 @@ class Problem {
 
  private:
   ProblemLayout layout_;
-  std::vector<Level> levels_;
+  std::vector<PriorityLevel> levels_;
   std::vector<std::uint8_t> block_active_;
 };
 
