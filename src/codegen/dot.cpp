@@ -194,7 +194,7 @@ Output generate_dot(const model::Model& m, const Deployment& d, const Options& o
     fsm::FsmHost host(m.base_dir.empty() ? "." : m.base_dir);
     for (const ChartFile& c : charts)
       host.sandbox().add_root(parent_dir(c.file).empty() ? "." : parent_dir(c.file));
-    fsm::LoadOptions lo;
+    fsm::ChartLoadOptions lo;
     lo.warn_unraised_events = false;
     for (const ChartFile& c : charts) {
       Diagnostics local;

@@ -176,7 +176,7 @@ TEST_P(DotTarget, StatechartDiagramsShowEveryStateAndTransition) {
     ASSERT_NE(f, nullptr);
     fsm::FsmHost host(m->base_dir);
     Diagnostics d;
-    fsm::LoadOptions lo;
+    fsm::ChartLoadOptions lo;
     lo.warn_unraised_events = false;
     const auto chart = host.load(file, d, lo);
     ASSERT_NE(chart, nullptr) << render(d);
