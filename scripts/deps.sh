@@ -8,6 +8,7 @@ PACKAGES=(
   liborocos-kdl-dev libkdl-parser-dev libtinyxml-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   graphviz
+  libmujoco-dev
 )
 
 missing=()

@@ -29,5 +29,7 @@ foreach(layer IN LISTS ITASC_LAYERS)
   endif()
   add_subdirectory(${layer})
 endforeach()
+# Drivers beside the built-in simulation.
+add_subdirectory(mujoco)
 # The package as a user gets it: examples, install, consumers.
 add_subdirectory(package)
