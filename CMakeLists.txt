@@ -57,6 +57,8 @@ foreach(layer IN LISTS ITASC_LAYERS)
   endif()
   add_subdirectory(src/${layer})
 endforeach()
+# Drivers beside the built-in simulation; each needs the engine's contract (runtime/io.hpp).
+add_subdirectory(src/drivers/mujoco)
 add_subdirectory(src/cli)
 include(cmake/install.cmake)
 
