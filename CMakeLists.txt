@@ -47,6 +47,10 @@ foreach(layer IN LISTS ITASC_LAYERS)
     add_subdirectory(src/${layer})
   endif()
 endforeach()
+# Drivers for robots outside the process (ROS 1); each needs its layers above.
+if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/drivers/ros/CMakeLists.txt")
+  add_subdirectory(src/drivers/ros)
+endif()
 add_subdirectory(src/cli)
 
 if(ITASC_BUILD_TESTS)

@@ -7,6 +7,11 @@ PACKAGES=(
   libeigen3-dev liblua5.4-dev liburdfdom-dev libtinyxml2-dev
   liborocos-kdl-dev libkdl-parser-dev libtinyxml-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # ROS 1 (itasc::RosDriver, `itasc sim-node`, tests/ros): roscpp and the messages it speaks,
+  # rosmaster for the tests' masters, roscore/roslaunch and robot_state_publisher for the
+  # launch file.
+  libroscpp-dev libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev
+  libdiagnostic-msgs-dev python3-rosmaster python3-roslaunch rosout ros-robot-state-publisher
 )
 
 missing=()

@@ -1,0 +1,134 @@
+// itasc::RosDriver: the engine's Driver interface over RosLink (the C++17 ROS side).
+#include "itasc/drivers/ros.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "ros_link.hpp"
+
+namespace itasc::drivers {
+
+using runtime::Command;
+using runtime::DriverView;
+using runtime::Measured;
+using runtime::Status;
+using runtime::StatusCode;
+
+struct RosDriver::Impl {
+  std::string path;
+  std::size_t joints = 0;
+  std::vector<runtime::GraspPair> grasp_pairs;
+  std::unique_ptr<detail::RosLink> link;
+};
+
+namespace {
+detail::LinkSetup link_setup(RosDriverOptions options, const runtime::DriverContext& context) {
+  detail::LinkSetup s;
+  s.options = std::move(options);
+  s.joints = context.joint_names;
+  s.frames = context.frames;
+  if (s.options.tf_root_links) {
+    for (const runtime::SceneEntity& e : context.entities)
+      if (e.robot && !e.root_link.empty()) s.roots.push_back({e.root_link, e.location});
+  }
+  return s;
+}
+
+Status status(const detail::LinkStatus& s) {
+  switch (s.code) {
+    case detail::LinkCode::Ok:
+      return {StatusCode::Ok, "", -1};
+    case detail::LinkCode::Failed:
+      return {StatusCode::DriverFailed, s.reason, s.index};
+    case detail::LinkCode::NotOpen:
+      return {StatusCode::NotConfigured, s.reason, s.index};
+    case detail::LinkCode::WrongSize:
+      return {StatusCode::WrongSize, s.reason, s.index};
+    case detail::LinkCode::NotFinite:
+      return {StatusCode::NotFinite, s.reason, s.index};
+  }
+  return {StatusCode::DriverFailed, "unknown link status", -1};
+}
+}  // namespace
+
+RosDriver::RosDriver(RosDriverOptions options, const runtime::DriverContext& context)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->path = context.path;
+  impl_->joints = context.joint_names.size();
+  impl_->grasp_pairs = context.grasp_pairs;
+  impl_->link = std::make_unique<detail::RosLink>(link_setup(std::move(options), context));
+}
+
+RosDriver::~RosDriver() { close(); }
+
+const RosDriverOptions& RosDriver::options() const noexcept { return impl_->link->options(); }
+double RosDriver::period() const noexcept { return impl_->link->options().period; }
+std::vector<double> RosDriver::latencies() const { return impl_->link->latencies(); }
+
+bool RosDriver::open(Measured& first, Diagnostics& diags) {
+  const std::size_t n = impl_->joints;
+  if (first.q.size() != n || first.qdot.size() != n) {
+    diags.error(impl_->path, "RosDriver::open: measured.q has " + std::to_string(first.q.size()) +
+                                 " entries, expected " + std::to_string(n) +
+                                 " (size it with Engine::make_measured())");
+    return false;
+  }
+  std::string error, help, property;
+  if (!impl_->link->open(first.q.data(), first.qdot.data(), error, help, property)) {
+    diags.error(property.empty() ? impl_->path : impl_->path + "." + property, error, {}, help);
+    return false;
+  }
+  first.time = 0.0;
+  // Nothing of the scene's objects or external frames is measured over ROS (yet): the engine
+  // keeps its own estimate of those.
+  std::fill(first.object_q_measured.begin(), first.object_q_measured.end(), 0);
+  std::fill(first.external_frames_valid.begin(), first.external_frames_valid.end(), 0);
+  return true;
+}
+
+Status RosDriver::read(Measured& measured) noexcept {
+  if (measured.q.size() != impl_->joints || measured.qdot.size() != impl_->joints)
+    return {StatusCode::WrongSize, "measured.q/qdot not sized by Engine::make_measured()", -1};
+  return status(impl_->link->read(measured.q.data(), measured.qdot.data(), measured.time));
+}
+
+Status RosDriver::write(const Command& command, const DriverView& view) noexcept {
+  return status(impl_->link->write(command.qdot.data(), command.qdot.size(), view.frames.data(),
+                                   view.frames.size()));
+}
+
+void RosDriver::on_event(std::string_view event, const DriverView& view,
+                         const runtime::EventSink& raise) {
+  impl_->link->publish_text(std::string(event));
+  if (event == "e_grasp") {
+    // Grasping over ROS means being close enough; closing the gripper is the robot's business
+    // (it sees e_grasp on the events-out topic).
+    double best = std::numeric_limits<double>::infinity();
+    for (const runtime::GraspPair& g : impl_->grasp_pairs) {
+      if (g.tool_frame < 0 || g.object_frame < 0 ||
+          static_cast<std::size_t>(std::max(g.tool_frame, g.object_frame)) >= view.frames.size())
+        continue;
+      const auto t = static_cast<std::size_t>(g.tool_frame);
+      const auto o = static_cast<std::size_t>(g.object_frame);
+      best = std::min(best, (view.frames[t].translation() - view.frames[o].translation()).norm());
+    }
+    raise(best <= impl_->link->options().grasp_distance ? "e_grasped" : "e_grasp_failed");
+  } else if (event == "e_release") {
+    raise("e_released");
+  }
+}
+
+void RosDriver::poll_events(const runtime::EventSink& raise) {
+  std::vector<std::string> pending;
+  impl_->link->take_events(pending);
+  for (const std::string& e : pending) raise(e);
+}
+
+void RosDriver::publish_text(std::string_view text) {
+  impl_->link->publish_text(std::string(text));
+}
+
+void RosDriver::close() noexcept { impl_->link->close(); }
+
+}  // namespace itasc::drivers

@@ -1,0 +1,127 @@
+// The itasc::RosDriver registry entry's properties (what a model's Driver file may set) and
+// the factory that turns the checked values into RosDriverOptions.
+#include "itasc/runtime/properties.hpp"
+
+#include "itasc/drivers/ros.hpp"
+
+namespace itasc::drivers {
+
+using runtime::PropertySpec;
+using runtime::ValueType;
+
+std::vector<PropertySpec> ros_driver_properties() {
+  const RosDriverOptions d;
+  return {
+      PropertySpec("joint_states_topic", ValueType::Text)
+          .default_to(d.joint_states_topic)
+          .described("sensor_msgs/JointState in; any order, any split, names as in the URDF"),
+      PropertySpec("command", ValueType::Text)
+          .default_to("per_joint")
+          .one_of({"per_joint", "group", "joint_state"})
+          .described("per_joint: std_msgs/Float64 per joint (PR2); group: "
+                     "std_msgs/Float64MultiArray (JointGroupVelocityController); joint_state: "
+                     "sensor_msgs/JointState velocities"),
+      PropertySpec("joint_command_topic", ValueType::Text)
+          .default_to(d.joint_command_topic)
+          .described("per_joint: the topic of each joint, {joint} replaced by its name"),
+      PropertySpec("group_command_topic", ValueType::Text)
+          .default_to(d.group_command_topic)
+          .described("group and joint_state: the one command topic"),
+      PropertySpec("group_joints", ValueType::TextArray)
+          .no_default()
+          .described("group: the controller's joint order (default: the robots' joints)"),
+      PropertySpec("base_command_topic", ValueType::Text)
+          .default_to("")
+          .described("geometry_msgs/Twist for a planar base (e.g. /cmd_vel); needs base_joints"),
+      PropertySpec("base_joints", ValueType::TextArray)
+          .no_default()
+          .described("the base's x, y and yaw joints of the URDF, commanded through the Twist"),
+      PropertySpec("period", ValueType::Real)
+          .default_to(d.period)
+          .at_least(1e-4)
+          .at_most(1.0)
+          .described("s, the robot's JointState period (the loop runs at the robot's rate)"),
+      PropertySpec("timeout_periods", ValueType::Count)
+          .default_to(d.timeout_periods)
+          .at_least(2)
+          .described("periods of silence (or of stamp age) of any joint that stop the run"),
+      PropertySpec("connect_timeout", ValueType::Real)
+          .default_to(d.connect_timeout)
+          .at_least(0.0)
+          .described("s, how long to wait for the robot's first joint states and subscribers"),
+      PropertySpec("tf", ValueType::Boolean)
+          .default_to(1.0)
+          .described("broadcast every task frame and entity root on /tf"),
+      PropertySpec("tf_period", ValueType::Real)
+          .default_to(d.tf_period)
+          .at_least(0.0)
+          .described("s, at most one /tf message per this"),
+      PropertySpec("world_frame", ValueType::Text).default_to(d.world_frame).described("TF parent"),
+      PropertySpec("tf_prefix", ValueType::Text)
+          .default_to(d.tf_prefix)
+          .described("frames go out as <tf_prefix>/<entity>/<link>"),
+      PropertySpec("tf_root_links", ValueType::Boolean)
+          .default_to(1.0)
+          .described("also world -> <root link> of each robot, so robot_state_publisher's tree "
+                     "hangs under world"),
+      PropertySpec("events_in_topic", ValueType::Text)
+          .default_to(d.events_in_topic)
+          .described("std_msgs/String events raised in the statecharts"),
+      PropertySpec("events_out_topic", ValueType::Text)
+          .default_to(d.events_out_topic)
+          .described("std_msgs/String: the statecharts' events and transitions"),
+      PropertySpec("grasp_distance", ValueType::Real)
+          .default_to(d.grasp_distance)
+          .at_least(0.0)
+          .described("m: e_grasp succeeds (e_grasped) this close to the object frame"),
+      PropertySpec("node_name", ValueType::Text).default_to(d.node_name).described("ROS node name"),
+  };
+}
+
+RosDriverOptions ros_driver_options(const runtime::Config& c) {
+  RosDriverOptions o;
+  auto text = [&](const char* name, std::string& out) {
+    if (c.find(name) != nullptr) out = c.text(name);
+  };
+  auto texts = [&](const char* name, std::vector<std::string>& out) {
+    if (c.find(name) != nullptr) {
+      const auto v = c.texts(name);
+      out.assign(v.begin(), v.end());
+    }
+  };
+  auto real = [&](const char* name, double& out) {
+    if (c.find(name) != nullptr) out = c.real(name);
+  };
+  text("joint_states_topic", o.joint_states_topic);
+  std::string command = "per_joint";
+  text("command", command);
+  o.command = command == "group"         ? RosCommandForm::Group
+              : command == "joint_state" ? RosCommandForm::JointState
+                                         : RosCommandForm::PerJoint;
+  text("joint_command_topic", o.joint_command_topic);
+  text("group_command_topic", o.group_command_topic);
+  texts("group_joints", o.group_joints);
+  text("base_command_topic", o.base_command_topic);
+  texts("base_joints", o.base_joints);
+  real("period", o.period);
+  if (c.find("timeout_periods") != nullptr)
+    o.timeout_periods = static_cast<int>(c.integer("timeout_periods"));
+  real("connect_timeout", o.connect_timeout);
+  if (c.find("tf") != nullptr) o.tf = c.boolean("tf");
+  real("tf_period", o.tf_period);
+  text("world_frame", o.world_frame);
+  text("tf_prefix", o.tf_prefix);
+  if (c.find("tf_root_links") != nullptr) o.tf_root_links = c.boolean("tf_root_links");
+  text("events_in_topic", o.events_in_topic);
+  text("events_out_topic", o.events_out_topic);
+  real("grasp_distance", o.grasp_distance);
+  text("node_name", o.node_name);
+  return o;
+}
+
+std::unique_ptr<runtime::Driver> make_ros_driver(const runtime::Config& config,
+                                                 const runtime::DriverContext& context) {
+  return std::make_unique<RosDriver>(ros_driver_options(config), context);
+}
+
+}  // namespace itasc::drivers
