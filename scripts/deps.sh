@@ -7,6 +7,7 @@ PACKAGES=(
   libeigen3-dev liblua5.4-dev liburdfdom-dev libtinyxml2-dev
   liborocos-kdl-dev libkdl-parser-dev libtinyxml-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  graphviz
   # ROS 1 (itasc::RosDriver, `itasc sim-node`, tests/ros): roscpp and the messages it speaks,
   # rosmaster for the tests' masters, roscore/roslaunch and robot_state_publisher for the
   # launch file.
