@@ -4,4 +4,5 @@ add_executable(itasc ${ITASC_CLI_SOURCES})
 foreach(layer IN LISTS ITASC_LAYERS)
   target_link_libraries(itasc PRIVATE itasc_${layer})
 endforeach()
+target_link_libraries(itasc PRIVATE itasc_ros)  # `itasc sim-node`, the RosDriver registry entry
 set_target_properties(itasc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})

@@ -10,4 +10,4 @@ itasc_add_test(test_ros
   SOURCES test_ros_driver.cpp ros_harness.cpp robot_double_client.cpp
   LIBS itasc_ros)
 target_compile_definitions(test_ros PRIVATE ITASC_ROBOT_DOUBLE="$<TARGET_FILE:ros_robot_double>")
-add_dependencies(test_ros ros_robot_double)
+add_dependencies(test_ros ros_robot_double itasc)

@@ -16,6 +16,7 @@
 #include "itasc/drivers/ros.hpp"
 #include "robot_double_client.hpp"
 #include "ros_harness.hpp"
+#include "support.hpp"
 
 namespace itasc::drivers {
 namespace {
@@ -502,6 +503,69 @@ TEST_F(RosDriverTest, ReadAndWriteAllocateNothing) {
   EXPECT_GE(driver.latencies().size(), 40u);
   driver.close();
   robot.stop();
+}
+
+}  // namespace
+}  // namespace itasc::drivers
+
+namespace itasc::drivers {
+namespace {
+
+using itasc::testing::ChildProcess;
+
+// `itasc sim-node`: the simulated robot the ROS driver runs against without hardware.
+TEST_F(RosDriverTest, SimNodeIntegratesCommandsWithinTheUrdfLimits) {
+  const std::string report = master_->dir() + "/sim_report.json";
+  ChildProcess node;
+  ASSERT_TRUE(
+      node.start({itasc::testing::itasc_binary(), "sim-node",
+                  itasc::testing::source_path("tests/ros/data/arm2.urdf"), "--set", "shoulder=0.5",
+                  "--set", "elbow=-0.25", "--split", "2", "--shuffle", "3", "--report", report},
+                 master_->dir() + "/sim.log"));
+  RosDriverOptions o = options();
+  o.initial_positions = {{"shoulder", 0.5}, {"elbow", -0.25}};
+  RosDriver driver(o, context({"elbow", "shoulder"}));
+  runtime::Measured m = measured(2);
+  Diagnostics diags;
+  ASSERT_TRUE(driver.open(m, diags))
+      << render(diags) << itasc::testing::read_text(master_->dir() + "/sim.log");
+  EXPECT_EQ(m.q, (std::vector<double>{-0.25, 0.5}));
+  // The shoulder is asked for twice its velocity limit (0.5 rad/s), upwards into its upper
+  // limit (0.8 rad): the node moves it at 0.5 rad/s and stops it there.
+  runtime::Command cmd;
+  cmd.qdot = {-0.5, 1.0};
+  double last_shoulder = m.q[1];
+  for (int k = 0; k < 100; ++k) {
+    ASSERT_EQ(driver.read(m).code, StatusCode::Ok);
+    EXPECT_LE(m.q[1] - last_shoulder, 0.5 * kPeriod + 1e-12) << "beyond the velocity limit";
+    last_shoulder = m.q[1];
+    ASSERT_EQ(driver.write(cmd, {}).code, StatusCode::Ok);
+  }
+  EXPECT_EQ(m.q[1], 0.8);
+  EXPECT_LT(m.q[0], -0.25 - 0.5 * kPeriod * 50);
+  driver.close();
+  EXPECT_EQ(node.stop(2), 0);
+  const std::string r = itasc::testing::read_text(report);
+  EXPECT_THAT(r, ::testing::HasSubstr("\"shoulder\": 0.80000000000000004"));
+  EXPECT_THAT(r, ::testing::ContainsRegex("\"velocity_clamps\": [1-9][0-9]*"));
+  EXPECT_THAT(r, ::testing::ContainsRegex("\"position_clamps\": [1-9][0-9]*"));
+}
+
+TEST_F(RosDriverTest, OpenFailsWhenTheRobotIsNotWhereTheApplicationStarts) {
+  RobotDouble robot;
+  ASSERT_TRUE(start_robot(robot, {"--joints", "a,b", "--q0", "0.3,0.0"}));
+  RosDriverOptions o = options();
+  o.initial_positions = {{"a", 0.0}, {"b", 0.01}};
+  RosDriver driver(o, context({"a", "b"}));
+  runtime::Measured m = measured(2);
+  Diagnostics diags;
+  EXPECT_FALSE(driver.open(m, diags));
+  robot.stop();
+  ASSERT_EQ(diags.size(), 1u) << render(diags);
+  EXPECT_EQ(diags.items()[0].path, "app.drivers[1].initial_positions");
+  EXPECT_EQ(diags.items()[0].message,
+            "the robot is not where the application starts: 1 joint farther than 0.05 from "
+            "initial_positions: 'a' at 0.3 (expected 0)");
 }
 
 }  // namespace

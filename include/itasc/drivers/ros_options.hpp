@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace itasc::drivers {
@@ -41,6 +42,11 @@ struct RosDriverOptions {
   std::string events_in_topic = "/itasc/common_events_in";
   std::string events_out_topic = "/itasc/common_events_out";
   double grasp_distance = 0.005;  // m: e_grasp succeeds this close to the object frame
+  // Where the application expects the robot to start (the simulation driver's property of the
+  // same name, so one driver file serves both): open() fails when a joint is farther than
+  // initial_tolerance from it, rather than run trajectories planned from elsewhere.
+  std::vector<std::pair<std::string, double>> initial_positions;
+  double initial_tolerance = 0.05;  // rad or m
 };
 
 // The TF child frame the driver broadcasts for a DriverContext frame ("pr2.r_gripper_tool_frame"

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "ros_link.hpp"
@@ -18,6 +19,7 @@ using runtime::StatusCode;
 struct RosDriver::Impl {
   std::string path;
   std::size_t joints = 0;
+  std::vector<std::string> joint_names;
   std::vector<runtime::GraspPair> grasp_pairs;
   std::unique_ptr<detail::RosLink> link;
 };
@@ -56,6 +58,7 @@ RosDriver::RosDriver(RosDriverOptions options, const runtime::DriverContext& con
     : impl_(std::make_unique<Impl>()) {
   impl_->path = context.path;
   impl_->joints = context.joint_names.size();
+  impl_->joint_names = context.joint_names;
   impl_->grasp_pairs = context.grasp_pairs;
   impl_->link = std::make_unique<detail::RosLink>(link_setup(std::move(options), context));
 }
@@ -80,6 +83,41 @@ bool RosDriver::open(Measured& first, Diagnostics& diags) {
     return false;
   }
   first.time = 0.0;
+  // The robot where the application expects it?
+  const RosDriverOptions& o = impl_->link->options();
+  bool bad = false;
+  std::string off;
+  int n_off = 0;
+  for (const auto& [name, expected] : o.initial_positions) {
+    const auto it = std::find(impl_->joint_names.begin(), impl_->joint_names.end(), name);
+    if (it == impl_->joint_names.end()) {
+      diags.error(impl_->path + ".initial_positions", "'" + name + "' is no joint of the robots");
+      bad = true;
+      continue;
+    }
+    const double at = first.q[static_cast<std::size_t>(it - impl_->joint_names.begin())];
+    if (std::abs(at - expected) > o.initial_tolerance) {
+      char buf[160];
+      std::snprintf(buf, sizeof buf, "%s'%s' at %.4g (expected %.4g)", n_off ? ", " : "",
+                    name.c_str(), at, expected);
+      if (n_off++ < 4) off += buf;
+    }
+  }
+  if (n_off > 0) {
+    char tol[32];
+    std::snprintf(tol, sizeof tol, "%g", o.initial_tolerance);
+    diags.error(impl_->path + ".initial_positions",
+                "the robot is not where the application starts: " + std::to_string(n_off) +
+                    " joint" + (n_off == 1 ? "" : "s") + " farther than " + tol +
+                    " from initial_positions: " + off + (n_off > 4 ? ", ..." : ""),
+                {},
+                "move the robot there first, or leave initial_positions out of the driver file");
+    bad = true;
+  }
+  if (bad) {
+    impl_->link->close();
+    return false;
+  }
   // Nothing of the scene's objects or external frames is measured over ROS (yet): the engine
   // keeps its own estimate of those.
   std::fill(first.object_q_measured.begin(), first.object_q_measured.end(), 0);

@@ -75,6 +75,13 @@ std::vector<PropertySpec> ros_driver_properties() {
           .at_least(0.0)
           .described("m: e_grasp succeeds (e_grasped) this close to the object frame"),
       PropertySpec("node_name", ValueType::Text).default_to(d.node_name).described("ROS node name"),
+      PropertySpec("initial_positions", ValueType::RealMap)
+          .no_default()
+          .described("where the application expects the robot to start, by joint name"),
+      PropertySpec("initial_tolerance", ValueType::Real)
+          .default_to(d.initial_tolerance)
+          .at_least(0.0)
+          .described("rad or m: open() fails when a joint starts farther than this from it"),
   };
 }
 
@@ -116,6 +123,13 @@ RosDriverOptions ros_driver_options(const runtime::Config& c) {
   text("events_out_topic", o.events_out_topic);
   real("grasp_distance", o.grasp_distance);
   text("node_name", o.node_name);
+  if (c.find("initial_positions") != nullptr) {
+    const auto names = c.texts("initial_positions");
+    const auto values = c.reals("initial_positions");
+    for (std::size_t i = 0; i < names.size() && i < values.size(); ++i)
+      o.initial_positions.emplace_back(names[i], values[i]);
+  }
+  real("initial_tolerance", o.initial_tolerance);
   return o;
 }
 
