@@ -49,7 +49,9 @@ foreach(layer IN LISTS ITASC_LAYERS)
   endif()
   add_subdirectory(src/${layer})
 endforeach()
-# Drivers for robots outside the process: ROS 1 (itasc_ros, on the layers above).
+# Drivers beside the built-in simulation; each needs the engine's contract (runtime/io.hpp).
+add_subdirectory(src/drivers/mujoco)
+# ROS 1 (itasc_ros).
 add_subdirectory(src/drivers/ros)
 add_subdirectory(src/cli)
 

@@ -8,6 +8,7 @@ PACKAGES=(
   liborocos-kdl-dev libkdl-parser-dev libtinyxml-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   graphviz
+  libmujoco-dev
   # ROS 1 (itasc::RosDriver, `itasc sim-node`, tests/ros): roscpp and the messages it speaks,
   # rosmaster for the tests' masters, roscore/roslaunch and robot_state_publisher for the
   # launch file.
