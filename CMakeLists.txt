@@ -59,6 +59,8 @@ foreach(layer IN LISTS ITASC_LAYERS)
 endforeach()
 # Drivers beside the built-in simulation; each needs the engine's contract (runtime/io.hpp).
 add_subdirectory(src/drivers/mujoco)
+# ROS 1 (itasc_ros).
+add_subdirectory(src/drivers/ros)
 add_subdirectory(src/cli)
 include(cmake/install.cmake)
 
