@@ -6,9 +6,8 @@ pkg_check_modules(ROSCPP REQUIRED IMPORTED_TARGET roscpp)
 # code that includes them is C++17 and sees the rest of itasc only through ros_options.hpp.
 add_library(itasc_ros_link OBJECT ros_common.cpp ros_link.cpp sim_node.cpp)
 set_target_properties(itasc_ros_link PROPERTIES CXX_STANDARD 17 POSITION_INDEPENDENT_CODE ON)
-target_include_directories(itasc_ros_link PUBLIC ${ITASC_SOURCE_DIR}/include)
+target_include_directories(itasc_ros_link PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(itasc_ros_link PUBLIC Eigen3::Eigen PkgConfig::ROSCPP)
 
 add_library(itasc_ros ros_driver.cpp ros_properties.cpp $<TARGET_OBJECTS:itasc_ros_link>)
-target_include_directories(itasc_ros PUBLIC ${ITASC_SOURCE_DIR}/include)
 target_link_libraries(itasc_ros PUBLIC itasc_runtime Eigen3::Eigen PkgConfig::ROSCPP)
