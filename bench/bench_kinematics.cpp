@@ -12,7 +12,7 @@
 #include <random>
 
 #include "itasc/core/diagnostic.hpp"
-#include "itasc/kinematics/catalog.hpp"
+#include "itasc/core/source.hpp"
 #include "itasc/kinematics/model.hpp"
 #include "itasc/kinematics/vkc.hpp"
 #include "ratio.hpp"
@@ -39,7 +39,7 @@ struct Pr2 {
   }
   static Pr2 make() {
     itasc::Diagnostics diags;
-    const std::string path = *kin::shipped_urdf_for_type("iTaSC::pr2Robot");
+    const std::string path = itasc::data_dir() + "/robots/pr2.urdf";
     Pr2 p{*kin::load_urdf_file(path, diags), 0, {}, {}, {}};
     p.frame = *p.model.frame_index("r_gripper_tool_frame");
     KDL::Tree tree;

@@ -28,8 +28,8 @@
 
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
-#include "itasc/kinematics/catalog.hpp"
 #include "itasc/kinematics/model.hpp"
+#include "itasc/kinematics/urdf_files.hpp"
 #include "itasc/model/model.hpp"
 #include "itasc/runtime/components.hpp"
 #include "itasc/runtime/engine.hpp"
@@ -189,8 +189,8 @@ struct Baseline {
     Deployed& d = Deployed::get();
     Baseline b;
     itasc::Diagnostics diags;
-    const std::string pr2 = *kin::shipped_urdf_for_type("iTaSC::pr2Robot");
-    const std::string cup = *kin::shipped_urdf_for_type("itasc::Cupboard");
+    const std::string pr2 = itasc::data_dir() + "/robots/pr2.urdf";
+    const std::string cup = itasc::data_dir() + "/robots/cupboard.urdf";
     KDL::Tree tree, cup_tree;
     kdl_parser::treeFromFile(pr2, tree);
     kdl_parser::treeFromFile(cup, cup_tree);

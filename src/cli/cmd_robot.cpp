@@ -9,8 +9,8 @@
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/core/suggest.hpp"
-#include "itasc/kinematics/catalog.hpp"
 #include "itasc/kinematics/model.hpp"
+#include "shipped_robots.hpp"
 
 namespace itasc::cli {
 namespace {
@@ -33,13 +33,15 @@ std::string make_usage() {
       "Jacobian: 6 x nq, rows vx vy vz (velocity of the frame's origin) and wx wy wz (angular\n"
       "velocity), both in world coordinates; text output prints one line per joint (column).\n"
       "\n"
-      "NAME is a shipped model or its component type:\n";
-  for (const kin::ShippedModel& s : kin::shipped_models()) {
-    std::string line = "  " + std::string(s.name);
-    line.resize(16, ' ');
-    line += std::string(s.type);
-    line.resize(38, ' ');
-    u += line + std::string(s.summary) + "\n";
+      "NAME is a shipped model's component type or one of its other names, exactly as a model\n"
+      "may write them in a Robot or Object type:\n";
+  for (const ShippedRobot& t : shipped_robots()) {
+    std::string line = "  " + t.name;
+    line.resize(22, ' ');
+    u += line + t.description + "\n";
+    std::string names;
+    for (const std::string& a : t.aliases) names += (names.empty() ? "" : ", ") + a;
+    if (!names.empty()) u += std::string(22, ' ') + "also: " + names + "\n";
   }
   u += "\nexit status: 0 ok, 1 the URDF has errors, 2 usage or unreadable file\n";
   return u;
@@ -233,20 +235,17 @@ int run_robot(std::span<const std::string> args, std::ostream& out, std::ostream
     err << usage;
     return kUsage;
   }
-  const auto path = kin::resolve_urdf_argument(target);
-  if (!path || !read_file(*path)) {
-    std::vector<std::string> names;
-    for (const kin::ShippedModel& s : kin::shipped_models()) names.emplace_back(s.name);
-    std::string help = did_you_mean(target, names);
+  const std::optional<RobotArgument> arg = resolve_robot_argument(target);
+  if (!arg || !read_file(arg->urdf)) {
+    std::string help = did_you_mean(target, shipped_robot_names());
     err << "itasc robot: cannot read '" << target << "': neither a readable URDF file nor a shipped model"
         << (help.empty() ? "" : " (" + help + ")") << "\n";
     return kUsage;
   }
-  const kin::ShippedModel* shipped = kin::find_shipped(target);
   kin::LoadOptions options;
-  options.controlled = shipped == nullptr || !shipped->object;
+  options.controlled = arg->controlled;
   Diagnostics diags;
-  const auto model = kin::load_urdf_file(*path, diags, options);
+  const auto model = kin::load_urdf_file(arg->urdf, diags, options);
   if (!model) {
     if (json) {
       render_json(out, diags);

@@ -11,8 +11,8 @@
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/suggest.hpp"
 #include "itasc/drivers/ros.hpp"
-#include "itasc/kinematics/catalog.hpp"
 #include "itasc/kinematics/model.hpp"
+#include "shipped_robots.hpp"
 
 namespace itasc::cli {
 namespace {
@@ -136,11 +136,11 @@ int run(std::span<const std::string> args, std::ostream& out, std::ostream& err)
     err << kUsageText;
     return kUsage;
   }
-  const auto path = kin::resolve_urdf_argument(target);
+  const std::optional<RobotArgument> arg = resolve_robot_argument(target);
+  const std::optional<std::string> path =
+      arg ? std::optional<std::string>(arg->urdf) : std::nullopt;
   if (!path) {
-    std::vector<std::string> names;
-    for (const kin::ShippedModel& s : kin::shipped_models()) names.emplace_back(s.name);
-    const std::string help = did_you_mean(target, names);
+    const std::string help = did_you_mean(target, shipped_robot_names());
     err << "itasc sim-node: '" << target << "' is neither a URDF file nor a shipped model"
         << (help.empty() ? "" : " (" + help + ")") << "\n";
     return kUsage;

@@ -1,7 +1,7 @@
 #include "itasc/codegen/deployment.hpp"
 
 #include "itasc/dsl/loader.hpp"
-#include "itasc/kinematics/catalog.hpp"
+#include "itasc/kinematics/urdf_files.hpp"
 #include "itasc/kinematics/verify.hpp"
 #include "itasc/runtime/engine.hpp"
 #include "itasc/runtime/registry.hpp"

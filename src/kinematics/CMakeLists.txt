@@ -1,5 +1,5 @@
 add_library(itasc_kinematics
-  catalog.cpp
+  urdf_files.cpp
   verify.cpp
   model.cpp
   urdf_loader.cpp

@@ -4,7 +4,7 @@
 
 #include "itasc/core/source.hpp"
 #include "itasc/core/suggest.hpp"
-#include "itasc/kinematics/catalog.hpp"
+#include "itasc/kinematics/urdf_files.hpp"
 #include "itasc/kinematics/vkc.hpp"
 #include "itasc/model/model.hpp"
 
@@ -64,7 +64,9 @@ std::optional<EntityUrdf> entity_urdf(const model::Model& m, model::EntityKind k
     }
     return EntityUrdf{*path, robot};
   }
-  if (auto path = shipped_urdf_for_type(c.type)) return EntityUrdf{*path, robot};
+  if (auto path = urdf_for_entity(c.shipped_urdf, std::nullopt, m.base_dir)) {
+    return EntityUrdf{*path, robot};
+  }
   diags.error(c.origin.path,
               "no kinematic model for " + std::string(what) + " '" + name + "' of type '" + c.type + "'",
               c.origin.where,

@@ -19,6 +19,11 @@ const ComponentType* Catalog::find(std::string_view name) const {
   for (const ComponentType& t : types) {
     if (t.name == name) return &t;
   }
+  for (const ComponentType& t : types) {
+    for (const std::string& a : t.aliases) {
+      if (a == name) return &t;
+    }
+  }
   return nullptr;
 }
 
@@ -44,37 +49,6 @@ void Catalog::add(ComponentType t) {
     }
   }
   types.push_back(std::move(t));
-}
-
-const Catalog& builtin_catalog() {
-  using K = ComponentKind;
-  static const Catalog catalog{{
-      // The paper's (the original iTaSC software's names).
-      {"iTaSC::pr2Robot", K::Robot, "Willow Garage PR2, kinematics from robots/pr2"},
-      {"iTaSC::FixedObject", K::Object, "an object without degrees of freedom at a fixed place"},
-      {"iTaSC::VKC_sixDof", K::Vkc,
-       "six-DOF virtual kinematic chain of 1-DOF primitives between o1 and o2"},
-      {"iTaSC::CC_sixDof_pff", K::ConstraintController,
-       "proportional control with velocity feed-forward on six feature coordinates"},
-      {"iTaSC::CC_PDFJoints", K::ConstraintController,
-       "PD control with feed-forward on the joints of one robot"},
-      {"iTaSC::WDLSPriorVelSolver", K::Solver,
-       "weighted damped least-squares prioritized velocity solver"},
-      {"trajectory_generators::nAxesGeneratorPos", K::SetpointGenerator,
-       "n-axes position trajectory with velocity and acceleration limits"},
-      {"trajectory_generators::SimpleGenerator6D", K::SetpointGenerator,
-       "constant setpoint for up to six outputs"},
-      // Ours.
-      {"itasc::HQPVelSolver", K::Solver,
-       "hierarchical QP velocity solver with joint position and velocity limits"},
-      {"itasc::JointLimitAvoidance", K::ConstraintController,
-       "keeps the joints of one robot away from their limits"},
-      {"itasc::youBot", K::Robot, "KUKA youBot, kinematics from robots/youbot"},
-      {"itasc::panda", K::Robot, "Franka Emika Panda arm"},
-      {"itasc::Cupboard", K::Object, "a cupboard whose drawers slide"},
-      {"itasc::SimulationDriver", K::Driver, "built-in kinematic simulation of the robots"},
-  }};
-  return catalog;
 }
 
 }  // namespace itasc::model

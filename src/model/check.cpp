@@ -367,7 +367,8 @@ class Checker {
 
 class Compiler {
  public:
-  Compiler(const Value& root, std::string base_dir) : app_(root), base_dir_(std::move(base_dir)) {}
+  Compiler(const Value& root, std::string base_dir, const Catalog& catalog)
+      : app_(root), base_dir_(std::move(base_dir)), catalog_(catalog) {}
 
   Model run(const std::string& file) {
     Model m;
@@ -470,6 +471,7 @@ class Compiler {
       Driver dr;
       dr.name = str(dv, "name");
       dr.type = str(dv, "type");
+      if (const ComponentType* t = catalog_.find(dr.type)) dr.type = t->name;
       dr.uri = str(dv, "file");
       if (!dr.uri.empty()) dr.file = *resolve_file_uri(dr.uri, base_dir_);
       dr.robot = index_ref(*m.find_robot(str(dv, "robot")), dv, "robot", p);
@@ -504,6 +506,11 @@ class Compiler {
 
   void component(const Value& v, const std::string& path, Component& c) {
     c.type = str(v, "type");
+    // An alias compiles to the type's name: later layers look types up by name only.
+    if (const ComponentType* t = catalog_.find(c.type)) {
+      c.type = t->name;
+      c.shipped_urdf = t->urdf;
+    }
     c.package = str(v, "package");
     c.origin = {v.where, path};
     c.type_origin = {where_of(v, "type"), join(path, "type")};
@@ -561,6 +568,7 @@ class Compiler {
 
   const Value& app_;
   std::string base_dir_;
+  const Catalog& catalog_;
 };
 
 }  // namespace
@@ -612,12 +620,18 @@ std::optional<Model> compile(const dsl::Value& root, const std::string& model_fi
                              const Catalog& catalog, Diagnostics& diags) {
   const std::string base_dir = parent_dir(model_file);
   if (!check(root, base_dir, catalog, diags)) return std::nullopt;
-  return Compiler(root, base_dir).run(model_file);
+  return Compiler(root, base_dir, catalog).run(model_file);
 }
 
 std::optional<Model> load_and_check(const std::string& path, const LoadOptions& options,
                                     Diagnostics& diags) {
-  const Catalog& catalog = options.catalog ? *options.catalog : builtin_catalog();
+  if (options.catalog == nullptr) {
+    diags.error("", "no component catalog to check the model's types against",
+                {}, "load models with itasc::load() (include/itasc/load.hpp), which gives the "
+                    "component registry's");
+    return std::nullopt;
+  }
+  const Catalog& catalog = *options.catalog;
   auto loaded = dsl::load_model(path, options.dsl, diags);
   if (!loaded) return std::nullopt;
   auto model = compile(loaded->root, path, catalog, diags);

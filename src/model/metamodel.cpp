@@ -1,4 +1,4 @@
-// The iTaSC metamodel (M2), after the paper's listings 1-3 and DESIGN.md section 5, as meta
+// The iTaSC metamodel (M2), after the paper's listings 1-3 and docs/design.md (Metamodel), as meta
 // specs. Every entity table is sealed: a field the metamodel does not know is a typo.
 #include <cmath>
 

@@ -10,7 +10,7 @@
 #include "itasc/dsl/loader.hpp"
 #include "itasc/fsm/chart.hpp"
 #include "itasc/fsm/host.hpp"
-#include "itasc/kinematics/catalog.hpp"
+#include "itasc/kinematics/urdf_files.hpp"
 #include "itasc/kinematics/model.hpp"
 #include "itasc/kinematics/vkc.hpp"
 #include "itasc/solver/problem.hpp"
@@ -650,7 +650,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
         if (p.name == "urdf" && p.kind == PropertyNode::Kind::Text) urdf_uri = p.text;
       }
     }
-    const std::optional<std::string> urdf = kin::urdf_for_entity(c.type, urdf_uri, m.base_dir);
+    const std::optional<std::string> urdf = kin::urdf_for_entity(c.shipped_urdf, urdf_uri, m.base_dir);
     if (!urdf) {
       diags.error(path, "no URDF for " + name + ": type '" + c.type +
                             "' ships none and its config has no urdf property",

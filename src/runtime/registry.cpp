@@ -18,6 +18,11 @@ const ComponentType* Registry::find(std::string_view name) const {
   for (const ComponentType& t : types_) {
     if (t.name == name) return &t;
   }
+  for (const ComponentType& t : types_) {
+    for (const std::string& a : t.aliases) {
+      if (a == name) return &t;
+    }
+  }
   return nullptr;
 }
 
@@ -31,7 +36,7 @@ std::vector<std::string> Registry::names(model::ComponentKind kind) const {
 
 model::Catalog Registry::catalog() const {
   model::Catalog c;
-  for (const ComponentType& t : types_) c.add({t.name, t.kind, t.description});
+  for (const ComponentType& t : types_) c.add({t.name, t.kind, t.description, t.aliases, t.urdf});
   return c;
 }
 
@@ -115,22 +120,37 @@ std::vector<PropertySpec> pff_properties(bool joint) {
 
 std::vector<double> copy(std::span<const double> s) { return {s.begin(), s.end()}; }
 
+// A robot or object type with the URDF it ships and its other names.
+ComponentType shipped(ComponentType t, std::string urdf, std::vector<std::string> aliases) {
+  t.urdf = std::move(urdf);
+  t.aliases = std::move(aliases);
+  return t;
+}
+
 Registry make_builtin() {
   Registry r;
 
-  // Robots and objects: kinematics from URDF (the kinematics layer ships the files).
-  r.add({"iTaSC::pr2Robot", K::Robot, "Willow Garage PR2, kinematics from robots/pr2.urdf",
-         entity_properties(true)});
-  r.add({"itasc::youBot", K::Robot, "KUKA youBot, kinematics from robots/youbot.urdf",
-         entity_properties(true)});
-  r.add({"itasc::panda", K::Robot, "Franka Emika Panda arm, kinematics from robots/panda.urdf",
-         entity_properties(true)});
-  r.add({"iTaSC::FixedObject", K::Object,
-         "an object without degrees of freedom at a fixed place (robots/fixed_object.urdf)",
-         entity_properties(false)});
-  r.add({"itasc::Cupboard", K::Object,
-         "a cupboard whose upper drawer slides on a prismatic joint (robots/cupboard.urdf)",
-         entity_properties(false)});
+  // Robots and objects: kinematics from the URDF they ship (robots/, installed to
+  // share/itasc/robots). The paper spells the namespace iTaSC:: and itasc:: both; the short name
+  // is the one `itasc robot NAME` is used with.
+  r.add(shipped({"iTaSC::pr2Robot", K::Robot,
+                 "Willow Garage PR2: fixed base, torso lift, two 7-DOF arms, head pan/tilt",
+                 entity_properties(true)},
+                "robots/pr2.urdf", {"itasc::pr2Robot", "pr2"}));
+  r.add(shipped({"itasc::youBot", K::Robot, "KUKA youBot: planar base (x, y, yaw) and the 5-DOF arm",
+                 entity_properties(true)},
+                "robots/youbot.urdf", {"iTaSC::youBot", "youbot"}));
+  r.add(shipped({"itasc::panda", K::Robot, "Franka Emika Panda: 7-DOF arm and hand",
+                 entity_properties(true)},
+                "robots/panda.urdf", {"iTaSC::panda", "panda"}));
+  r.add(shipped({"iTaSC::FixedObject", K::Object,
+                 "an object without degrees of freedom at a fixed place, one frame: handle",
+                 entity_properties(false)},
+                "robots/fixed_object.urdf", {"itasc::FixedObject", "fixed_object"}));
+  r.add(shipped({"itasc::Cupboard", K::Object,
+                 "a cupboard whose upper drawer slides on a prismatic joint (0..0.45 m), handle",
+                 entity_properties(false)},
+                "robots/cupboard.urdf", {"iTaSC::Cupboard", "cupboard"}));
 
   // Virtual kinematic chains.
   r.add({"iTaSC::VKC_sixDof",

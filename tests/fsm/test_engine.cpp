@@ -1,4 +1,4 @@
-// The step semantics of DESIGN.md section 7, each as a small chart with its expected trace.
+// The step semantics of docs/design.md (Statecharts), each as a small chart with its expected trace.
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"

@@ -1,3 +1,3 @@
 itasc_add_test(test_kinematics
   SOURCES test_model.cpp test_vkc.cpp test_cli.cpp
-  LIBS itasc_kinematics PkgConfig::KDL KDL::kdl_parser PkgConfig::TINYXML2)
+  LIBS itasc_kinematics itasc_runtime PkgConfig::KDL KDL::kdl_parser PkgConfig::TINYXML2)

@@ -16,21 +16,38 @@
 
 #include "alloc_counter.hpp"
 #include "itasc/core/source.hpp"
-#include "itasc/kinematics/catalog.hpp"
 #include "itasc/kinematics/model.hpp"
+#include "itasc/kinematics/urdf_files.hpp"
+#include "itasc/runtime/registry.hpp"
 
 namespace itasc::kinematics {
 namespace {
 
 using Matrix6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 
+// The robots and objects the registry ships URDFs for (the one list of types).
+std::vector<const runtime::ComponentType*> shipped_models() {
+  std::vector<const runtime::ComponentType*> out;
+  for (const runtime::ComponentType& t : runtime::builtin_registry().types()) {
+    if (!t.urdf.empty()) out.push_back(&t);
+  }
+  return out;
+}
+
+// The shipped URDF of a type (its name or an alias), as a model gets it.
+std::optional<std::string> shipped_urdf_for_type(std::string_view type) {
+  const runtime::ComponentType* t = runtime::builtin_registry().find(type);
+  if (t == nullptr) return std::nullopt;
+  return urdf_for_entity(t->urdf, std::nullopt, "");
+}
+
 Model load_shipped(std::string_view type) {
   Diagnostics diags;
   const auto path = shipped_urdf_for_type(type);
   EXPECT_TRUE(path.has_value()) << type;
-  const ShippedModel* s = find_shipped(type);
+  const runtime::ComponentType* s = runtime::builtin_registry().find(type);
   LoadOptions opt;
-  opt.controlled = s != nullptr && !s->object;
+  opt.controlled = s != nullptr && s->kind == model::ComponentKind::Robot;
   auto m = load_urdf_file(*path, diags, opt);
   std::ostringstream text;
   render_text(text, diags);
@@ -211,10 +228,10 @@ void compare_every_frame_with_kdl(const Model& m, const std::string& xml, int co
 }
 
 TEST(KdlTree, EveryFrameOfEveryShippedRobot) {
-  for (const ShippedModel& s : shipped_models()) {
-    const Model m = load_shipped(s.type);
+  for (const runtime::ComponentType* s : shipped_models()) {
+    const Model m = load_shipped(s->name);
     if (m.nq() == 0) continue;  // KDL's tree solvers index q even for joint-less trees
-    compare_every_frame_with_kdl(m, *read_file(*shipped_urdf_for_type(s.type)), 300, 21);
+    compare_every_frame_with_kdl(m, *read_file(*shipped_urdf_for_type(s->name)), 300, 21);
   }
 }
 
@@ -403,7 +420,7 @@ TEST(Kinematics, SizeAndValueErrorsAreReportedNotAsserted) {
             "frame index 99 out of range (the model has " + std::to_string(m.num_frames()) + " frames)");
 }
 
-// The drawer example's scene (DESIGN.md section 8): with the PR2 at the origin and the cupboard
+// The drawer example's scene (docs/design.md, The running example): with the PR2 at the origin and the cupboard
 // 0.8 m in front of it, the handle is within the right arm's reach closed and fully open, and the
 // PR2's initial configuration holds the gripper in front of the body.
 TEST(ShippedRobots, DrawerExampleIsReachable) {
@@ -431,25 +448,28 @@ TEST(ShippedRobots, DrawerExampleIsReachable) {
   }
 }
 
-TEST(Catalog, MapsTypesToShippedFiles) {
+TEST(ShippedUrdfs, EveryRegisteredTypeShipsItsFileAndAModelMayOverrideIt) {
   const auto pr2 = shipped_urdf_for_type("iTaSC::pr2Robot");
   ASSERT_TRUE(pr2.has_value());
   EXPECT_EQ(*pr2, data_dir() + "/robots/pr2.urdf");
   EXPECT_TRUE(std::filesystem::exists(*pr2));
-  for (const ShippedModel& s : shipped_models())
-    EXPECT_TRUE(std::filesystem::exists(data_dir() + "/" + std::string(s.file))) << s.file;
+  EXPECT_EQ(shipped_models().size(), 5u);
+  for (const runtime::ComponentType* s : shipped_models())
+    EXPECT_TRUE(std::filesystem::exists(data_dir() + "/" + s->urdf)) << s->urdf;
   EXPECT_EQ(shipped_urdf_for_type("pr2"), pr2);
   EXPECT_FALSE(shipped_urdf_for_type("iTaSC::pr3Robot").has_value());
-  EXPECT_EQ(urdf_for_entity("iTaSC::pr2Robot", "file://my/robot.urdf", "/models"),
+  EXPECT_EQ(urdf_for_entity("robots/pr2.urdf", "file://my/robot.urdf", "/models"),
             std::optional<std::string>("/models/my/robot.urdf"));
-  EXPECT_EQ(urdf_for_entity("iTaSC::pr2Robot", std::nullopt, "/models"), pr2);
+  EXPECT_EQ(urdf_for_entity("robots/pr2.urdf", std::nullopt, "/models"), pr2);
+  EXPECT_EQ(urdf_for_entity("", std::nullopt, "/models"), std::nullopt);
   Diagnostics diags;
-  const auto frames = frame_names_for("iTaSC::FixedObject", diags);
-  ASSERT_TRUE(frames.has_value());
-  EXPECT_EQ(*frames, std::vector<std::string>{"handle"});
-  const auto pr2_frames = frame_names_for("iTaSC::pr2Robot", diags);
-  ASSERT_TRUE(pr2_frames.has_value());
-  EXPECT_NE(std::find(pr2_frames->begin(), pr2_frames->end(), "r_gripper_tool_frame"), pr2_frames->end());
+  const Model* fixed = cached_model(*shipped_urdf_for_type("iTaSC::FixedObject"), diags, false);
+  ASSERT_NE(fixed, nullptr);
+  EXPECT_EQ(fixed->frame_names(), std::vector<std::string>{"handle"});
+  const Model* pr2_model = cached_model(*pr2, diags);
+  ASSERT_NE(pr2_model, nullptr);
+  const auto pr2_frames = pr2_model->frame_names();
+  EXPECT_NE(std::find(pr2_frames.begin(), pr2_frames.end(), "r_gripper_tool_frame"), pr2_frames.end());
   EXPECT_TRUE(diags.empty());
 }
 

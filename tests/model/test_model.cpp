@@ -10,10 +10,22 @@
 
 #include "itasc/core/source.hpp"
 #include "itasc/model/model.hpp"
+#include "itasc/runtime/registry.hpp"
 #include "support.hpp"
 
 namespace itasc::model {
 namespace {
+
+// The verifier's catalog, made from the component registry (the one list of types).
+const Catalog& builtin_catalog() {
+  static const Catalog catalog = runtime::builtin_registry().catalog();
+  return catalog;
+}
+LoadOptions with_catalog() {
+  LoadOptions o;
+  o.catalog = &builtin_catalog();
+  return o;
+}
 
 const std::string kExample = "tests/corpus/paper_listings/app.lua";
 
@@ -32,7 +44,7 @@ class Example : public ::testing::Test {
  protected:
   void SetUp() override {
     std::filesystem::current_path(ITASC_SOURCE_DIR);
-    m = load_and_check(kExample, {}, diags);
+    m = load_and_check(kExample, with_catalog(), diags);
     ASSERT_TRUE(m.has_value());
   }
   Diagnostics diags;
@@ -167,7 +179,7 @@ TEST_F(Example, TasksVkcAndCc) {
 
 TEST(LoadAndCheck, RunsTheExtraPassesOnTheCompiledModel) {
   std::filesystem::current_path(ITASC_SOURCE_DIR);
-  LoadOptions options;
+  LoadOptions options = with_catalog();
   std::size_t seen_tasks = 0;
   options.passes.push_back({"count", [&](const Model& m, Diagnostics&) { seen_tasks = m.tasks.size(); }});
   options.passes.push_back({"frames", [](const Model& m, Diagnostics& d) {
@@ -197,12 +209,30 @@ TEST(LoadAndCheck, ATypeMissingFromTheGivenCatalogIsUnresolved) {
   EXPECT_EQ(diags.items()[0].path, "app");
 }
 
+TEST(LoadAndCheck, WithoutACatalogNothingIsLoaded) {
+  Diagnostics diags;
+  EXPECT_FALSE(load_and_check(kExample, {}, diags).has_value());
+  ASSERT_EQ(diags.size(), 1u);
+  EXPECT_EQ(diags.items()[0].message, "no component catalog to check the model's types against");
+}
+
+TEST(LoadAndCheck, AnAliasCompilesToTheTypesNameAndItsShippedUrdf) {
+  itasc::testing::ModelCopy m("tests/corpus/paper_listings", "alias");
+  ASSERT_EQ(m.replace("itasc.lua", "type = \"iTaSC::pr2Robot\"", "type = \"itasc::pr2Robot\""), 1);
+  Diagnostics diags;
+  const auto model = load_and_check(m.path("app.lua"), with_catalog(), diags);
+  ASSERT_TRUE(model.has_value()) << itasc::testing::rendered(diags);
+  EXPECT_EQ(model->robots[0].type, "iTaSC::pr2Robot");
+  EXPECT_EQ(model->robots[0].shipped_urdf, "robots/pr2.urdf");
+  EXPECT_EQ(model->objects[0].shipped_urdf, "robots/fixed_object.urdf");
+}
+
 TEST(LoadAndCheck, WarningsAloneStillGiveAModel) {
   // The paper's listings asking for a newer meta-model (tests/corpus/paper_outdated_version).
   itasc::testing::ModelCopy outdated("tests/corpus/paper_listings", "outdated_version");
   ASSERT_EQ(outdated.replace("itasc.lua", "dsl_version = '0.1'", "dsl_version = '0.2'"), 1);
   Diagnostics diags;
-  auto m = load_and_check(outdated.path("app.lua"), {}, diags);
+  auto m = load_and_check(outdated.path("app.lua"), with_catalog(), diags);
   ASSERT_TRUE(m.has_value()) << itasc::testing::rendered(diags);
   EXPECT_EQ(diags.count(Severity::Warning), 1u);
   EXPECT_EQ(m->itasc.dsl_version, "0.2");
@@ -233,6 +263,10 @@ TEST(Catalog, ThePapersTypesWithTheirKinds) {
     EXPECT_FALSE(t->description.empty()) << name;
   }
   EXPECT_EQ(c.find("iTaSC::nothing"), nullptr);
+  // The other spellings resolve to the same entry; suggestions list names only.
+  EXPECT_EQ(c.find("itasc::pr2Robot"), c.find("iTaSC::pr2Robot"));
+  EXPECT_EQ(c.find("pr2"), c.find("iTaSC::pr2Robot"));
+  EXPECT_EQ(c.find("iTaSC::Cupboard"), c.find("itasc::Cupboard"));
   EXPECT_EQ(c.names(ComponentKind::Solver),
             (std::vector<std::string>{"iTaSC::WDLSPriorVelSolver", "itasc::HQPVelSolver"}));
 }
@@ -294,7 +328,7 @@ TEST(Robustness, RandomlyDamagedModelsEndInDiagnostics) {
       std::ofstream((dir / files[i]).string(), std::ios::binary) << (i == which ? text : originals[i]);
     }
     Diagnostics diags;
-    const auto m = load_and_check((dir / "app.lua").string(), {}, diags);
+    const auto m = load_and_check((dir / "app.lua").string(), with_catalog(), diags);
     EXPECT_EQ(m.has_value(), !diags.has_errors()) << "iteration " << iter;
     with_errors += diags.has_errors() ? 1 : 0;
     for (const Diagnostic& d : diags.items()) {

@@ -1,6 +1,6 @@
 # What a user of the package relies on: the examples do what their READMEs say, and the installed
 # package builds and runs programs (tests/package/consume.sh does each step).
-itasc_add_test(test_package SOURCES test_examples.cpp LIBS itasc_core)
+itasc_add_test(test_package SOURCES test_examples.cpp test_registry.cpp LIBS itasc_runtime)
 
 set(consume "${CMAKE_CURRENT_SOURCE_DIR}/consume.sh")
 set(work "${CMAKE_BINARY_DIR}/package-test")

@@ -39,8 +39,9 @@ int task_index(const Engine& e, std::string_view name) {
 }
 
 TEST(Registry, AgreesWithTheVerifiersCatalog) {
-  // Every type `itasc check` accepts can be deployed, with the same kind, and the other way.
-  const model::Catalog& check = model::builtin_catalog();
+  // Every type `itasc check` accepts can be deployed, with the same kind, and the other way
+  // (the catalog is made from the registry; this holds the factories to it).
+  const model::Catalog check = builtin_registry().catalog();
   const Registry& reg = builtin_registry();
   for (const model::ComponentType& t : check.types) {
     const ComponentType* r = reg.find(t.name);
@@ -289,7 +290,7 @@ void reach(Engine& e) {
   for (int i = 0; i < 20; ++i) ASSERT_TRUE(e.cycle().ok());
 }
 
-// DESIGN.md section 6: lambda from sigma_min and d = 1 / bound_max.
+// docs/design.md (Solvers, WDLS): lambda from sigma_min and d = 1 / bound_max.
 double wdls_lambda(double sigma_min, double bound_max) {
   const double d = 1.0 / bound_max;
   if (sigma_min <= d / 2) return d / 2;

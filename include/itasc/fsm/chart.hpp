@@ -1,6 +1,6 @@
 // An rFSM-compatible statechart: the tree of states and connectors loaded from an rFSM-style Lua
 // file (ChartModel, plain data a checker or a generator can walk) and its run-time state (Chart).
-// Semantics as rFSM's (DESIGN.md section 7): a step takes every queued event, searches the active
+// Semantics as rFSM's (docs/design.md, Statecharts): a step takes every queued event, searches the active
 // configuration from the root down for an enabled transition (higher pn first), and executes one
 // compound transition: exit up to the least common ancestor, effect, enter down.
 #pragma once

@@ -1,4 +1,4 @@
-// Virtual kinematic chains (DESIGN.md section 6): a chain of 1-DOF primitives from frame o1 to
+// Virtual kinematic chains (docs/design.md, Execution): a chain of 1-DOF primitives from frame o1 to
 // frame o2 whose joint values are the task's feature coordinates chi_f.
 //
 // Each primitive moves the frame built so far along (Trans*) or about (Rot*) one of its own

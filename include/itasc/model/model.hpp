@@ -3,7 +3,10 @@
 // immutable `Model` with every name resolved to an index, for the runtime and the generators.
 //
 //   Diagnostics diags;
-//   std::optional<Model> m = model::load_and_check("examples/02_open_drawer/app.lua", {}, diags);
+//   std::optional<Model> m = model::load_and_check("examples/02_open_drawer/app.lua", options, diags);
+//
+// (itasc::load, include/itasc/load.hpp, calls this with the registry's catalog and every later
+// pass: what a program wants.)
 //
 // Every entity and every reference keeps where it was written (`where`) and its model path
 // (`path`, e.g. "app.itasc.task_settings[1].o1") so later layers report file:line and path.
@@ -87,7 +90,8 @@ struct Application : Level {};
 struct Itasc : Level {};
 
 struct Component {
-  std::string type;     // catalog key
+  std::string type;     // catalog key: the type's name, also where the model wrote an alias
+  std::string shipped_urdf;  // the type's URDF from the catalog, relative to data_dir(); or ""
   std::string package;  // empty when not given
   std::vector<ConfigSource> config;
   Origin origin;
@@ -202,7 +206,7 @@ struct VerificationPass {
 
 struct LoadOptions {
   dsl::LoadOptions dsl;
-  const Catalog* catalog = nullptr;  // nullptr: builtin_catalog()
+  const Catalog* catalog = nullptr;  // the types a model may name; required (an error without)
   std::vector<VerificationPass> passes;  // run in order after a successful compile
 };
 

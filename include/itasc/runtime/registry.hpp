@@ -1,7 +1,8 @@
 // The component registry: every type a model may name (`iTaSC::CC_sixDof_pff`, ...) with its
-// kind, its properties and the factory that deploys it. One entry per type, in one place
-// (src/runtime/registry.cpp); the verifier's model::Catalog is made from it (catalog()), so
-// `itasc check` and `itasc run` accept exactly the same types.
+// kind, its other names, its properties, the URDF a robot or object type ships and the factory
+// that deploys it. One entry per type, in one place (src/runtime/registry.cpp); the verifier's
+// model::Catalog is made from it (catalog()), so `itasc check`, `itasc run` and `itasc robot`
+// accept exactly the same names.
 #pragma once
 
 #include <functional>
@@ -33,7 +34,8 @@ struct DeployContext {
   std::vector<double> velocity;
 };
 
-// How a constraint controller relates outputs to the robot (DESIGN.md section 6).
+// How a constraint controller relates outputs to the robot (docs/design.md, Loop closure and
+// task rows).
 enum class OutputSpace : std::uint8_t {
   Feature,  // y = chi_f of the task's VKC (C_f = I, C_q = 0): needs a VKC and o1/o2
   Joint,    // y = q of the TaskSetting's robot (C_q = I): no VKC, needs `robot`
@@ -49,6 +51,12 @@ struct ComponentType {
   model::ComponentKind kind = model::ComponentKind::ConstraintController;
   std::string description;
   std::vector<PropertySpec> properties;
+  // Other names of the same type (the paper writes both iTaSC:: and itasc::; a shipped robot's
+  // short name, `itasc robot pr2`). find() resolves them; models compile to `name`.
+  std::vector<std::string> aliases;
+  // Robots and objects: the URDF the type ships, relative to itasc::data_dir()
+  // ("robots/pr2.urdf"); empty when a model must give its own (config property `urdf`).
+  std::string urdf;
   OutputSpace space = OutputSpace::Feature;  // constraint controllers only
 
   // Exactly the one matching `kind` is set (robots, objects and VKCs are built by the engine
@@ -65,11 +73,12 @@ class Registry {
  public:
   // Adds a type; a second entry of the same name replaces the first (setup only).
   void add(ComponentType t);
+  // The entry whose name or one of whose aliases is `name`; nullptr when none.
   const ComponentType* find(std::string_view name) const;
   std::span<const ComponentType> types() const { return types_; }
   std::vector<std::string> names(model::ComponentKind kind) const;
 
-  // The verifier's view of the same types (name, kind, description).
+  // The verifier's view of the same types (name, kind, description, aliases, shipped URDF).
   model::Catalog catalog() const;
 
  private:

@@ -70,7 +70,7 @@ struct WdlsOptions {
   double pinv_threshold = 1e-9;  // singular values of A P below it are not projected out
 };
 
-// DESIGN.md section 6 exactly, for levels k = 0..N-1 with Lq = diag(sqrt(joint_weight)),
+// docs/design.md (Solvers, WDLS) exactly, for levels k = 0..N-1 with Lq = diag(sqrt(joint_weight)),
 // Ly = diag(sqrt(weight)), P = I, q̇ = 0:
 //   SVD of Ly A P Lq⁻¹ = U S Vᵀ; ẏc = ẏ − A q̇; λ from σ_min; q̇ += Lq⁻¹ V S(S² + λ²)⁻¹ Uᵀ Ly ẏc;
 //   P −= (A P)⁺ (A P) (undamped, thresholded).

@@ -1,0 +1,38 @@
+#include "itasc/kinematics/urdf_files.hpp"
+
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "itasc/core/source.hpp"
+
+namespace itasc::kinematics {
+
+std::optional<std::string> urdf_for_entity(std::string_view shipped_urdf,
+                                           std::optional<std::string_view> urdf_uri,
+                                           std::string_view model_dir) {
+  if (urdf_uri) return resolve_file_uri(*urdf_uri, model_dir);
+  if (shipped_urdf.empty()) return std::nullopt;
+  return data_dir() + "/" + std::string(shipped_urdf);
+}
+
+const Model* cached_model(const std::string& path, Diagnostics& diags, bool controlled) {
+  struct Entry {
+    std::optional<Model> model;
+    Diagnostics diags;
+  };
+  static std::mutex mutex;
+  static std::map<std::pair<std::string, bool>, std::unique_ptr<Entry>> cache;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = cache[{path, controlled}];
+  if (!slot) {
+    slot = std::make_unique<Entry>();
+    LoadOptions options;
+    options.controlled = controlled;
+    slot->model = load_urdf_file(path, slot->diags, options);
+  }
+  diags.append(slot->diags);
+  return slot->model ? &*slot->model : nullptr;
+}
+
+}  // namespace itasc::kinematics
