@@ -156,7 +156,7 @@ class Logger {
  private:
   void num(double v) {
     char buf[32];
-    const int n = std::snprintf(buf, sizeof buf, "%.9g", v);
+    const int n = std::snprintf(buf, sizeof buf, "%.17g", v);
     line_.append(buf, static_cast<std::size_t>(n));
   }
   void list(std::span<const double> v) {
