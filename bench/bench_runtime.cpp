@@ -2,15 +2,15 @@
 // cylindrical VKC task at priority 1, joint-limit avoidance at 2, the posture task at 3, the
 // pull task measured but disabled), against the same cycle computed the way the original iTaSC
 // did, in the same run:
-//   DrawerCycle/itasc     Engine::cycle(): driver read, FK of the PR2 and the cupboard, both
-//                         VKCs (closed-form IK, J_f), rows, WDLS, velocity limits, driver write,
-//                         generators, monitors.
+//   DrawerCycle/itasc     driver read, Engine::update() (FK of the PR2 and the cupboard, both
+//                         VKCs (closed-form IK, J_f), rows, WDLS, velocity limits, generators,
+//                         monitors), driver write: the loop `itasc run` runs.
 //   DrawerCycle/baseline  KDL ChainFkSolverPos_recursive + ChainJntToJacSolver for the robot,
 //                         KDL chains for the cupboard and both VKCs (ChainIkSolverPos_LMA from
 //                         the previous chi_f, ChainJntToJacSolver for J_f), dynamic Eigen
 //                         matrices, pseudo-inverses and the WDLS formulas of DESIGN.md
-//                         section 6 with KDL's svd_eigen_HH (as the original solver); the same generator, controller
-//                         and integration.
+//                         section 6 with KDL's svd_eigen_HH (as the original solver); the same
+//                         generator, controller and integration.
 // Each also reports the median and 99th percentile of single cycles and cycles per second.
 #include <benchmark/benchmark.h>
 
@@ -32,6 +32,7 @@
 #include "itasc/kinematics/model.hpp"
 #include "itasc/model/model.hpp"
 #include "itasc/runtime/components.hpp"
+#include "itasc/runtime/driver.hpp"
 #include "itasc/runtime/engine.hpp"
 #include "ratio.hpp"
 
@@ -48,6 +49,9 @@ constexpr int kRestartEvery = 3000;  // cycles of reaching before the scene is p
 struct Deployed {
   itasc::model::Model model;
   std::unique_ptr<rt::Engine> engine;
+  std::unique_ptr<rt::Driver> driver;
+  rt::Measured measured;
+  rt::Command command;
   std::vector<double> q0;
 
   static Deployed& get() {
@@ -62,17 +66,31 @@ struct Deployed {
     auto m = itasc::model::load_and_check(itasc::data_dir() + "/examples/open_drawer/app.lua", lo,
                                           diags);
     if (!m) std::abort();
-    Deployed d{std::move(*m), nullptr, {}};
+    Deployed d{std::move(*m), nullptr, nullptr, {}, {}, {}};
     rt::DeployOptions o;
     o.load_statecharts = false;  // no events in this phase: no statechart step either
     d.engine = rt::Engine::deploy(d.model, o, diags);
-    if (!d.engine || !d.engine->start().ok()) std::abort();
+    if (!d.engine) std::abort();
+    d.driver = rt::make_driver(*d.engine, diags);
+    d.measured = d.engine->make_measured();
+    d.command = d.engine->make_command();
+    if (!d.driver || !d.driver->open(d.measured, diags)) std::abort();
+    if (!d.engine->start(d.measured).ok()) std::abort();
     (void)d.engine->set_task_enabled("open_drawer", false);
     d.q0.assign(d.engine->q().begin(), d.engine->q().end());
     d.restart();
     return d;
   }
+  // One period of the loop `itasc run` runs.
+  rt::Status cycle() noexcept {
+    rt::Status s = driver->read(measured);
+    if (!s.ok()) return s;
+    s = engine->update(measured, command);
+    if (!s.ok()) return s;
+    return driver->write(command, engine->driver_view());
+  }
   void restart() {
+    (void)static_cast<rt::SimulationDriver&>(*driver).set_positions(q0);
     (void)engine->set_configuration(q0);
     (void)engine->start_generator("approach_trajectory_generator");
     (void)engine->start_generator("desired_joint_config_generator");
@@ -98,7 +116,7 @@ void DrawerCycleItasc(benchmark::State& state) {
   int k = 0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
-    const rt::Result r = d.engine->cycle();
+    const rt::Status r = d.cycle();
     const auto t1 = Clock::now();
     if (!r.ok()) {
       state.SkipWithError(r.reason);
@@ -235,7 +253,7 @@ struct Baseline {
         std::vector<double>{0.1, 0.5, 0.1, 0.5, 0.5, 0.5},
         std::vector<double>{0.2, 1.0, 0.2, 1.0, 1.0, 1.0}, std::vector<double>(6, 0.0));
     std::vector<double> y(pull.chi.data.data(), pull.chi.data.data() + 6);
-    gen->start(y);
+    if (!gen->start(y).ok()) std::abort();
   }
 
   KDL::Frame gripper, handle;
@@ -351,7 +369,7 @@ struct Baseline {
     }
     qdot *= sc;
     for (int i = 0; i < n; ++i) q[i] = std::clamp(q[i] + qdot[i] * dt, lower[i], upper[i]);
-    gen->step(dt);
+    (void)gen->step(dt);  // the same generator as the engine's, its status checked there
     return qdot;
   }
 };
@@ -363,7 +381,7 @@ void DrawerCycleBaseline(benchmark::State& state) {
     // Both compute the same cycle: from the same state, the same joint velocities.
     Deployed& d = Deployed::get();
     d.restart();
-    (void)d.engine->cycle();
+    (void)d.cycle();
     const Eigen::VectorXd qdot = b.cycle(0.001);
     double diff = 0.0;
     for (int i = 0; i < b.n; ++i) diff = std::max(diff, std::abs(qdot[i] - d.engine->qdot()[i]));

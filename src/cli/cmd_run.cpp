@@ -1,7 +1,10 @@
-// `itasc run app.lua`: verify, deploy, execute on the built-in simulation, report.
+// `itasc run app.lua`: verify, deploy, and drive the engine with the Driver the model names
+// (one caller of the engine's library API: it owns the loop read -> update -> write), report.
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <ostream>
@@ -24,13 +27,15 @@ constexpr std::string_view kUsageText =
     "                 [--quiet]\n"
     "\n"
     "Verifies the model (and refuses to run it when there are errors, printing them), deploys\n"
-    "every component from the registry, and executes it on the built-in simulation. Prints each\n"
+    "every component from the registry, and executes it with the driver the model's Driver\n"
+    "names (itasc::SimulationDriver: the built-in kinematic simulation). Prints each\n"
     "statechart transition with its time, each task's error at the end, and whether the\n"
     "application completed (its application-level statechart reached its final state).\n"
     "\n"
-    "  --duration S   run S seconds of simulated time (default: until the application's final\n"
-    "                 state, at most 600 s)\n"
-    "  --period S     control period in seconds (default: the driver's period, else 0.001)\n"
+    "  --duration S   run at most S seconds (0 < S <= 86400; default: until the application's\n"
+    "                 final state, at most 600 s); the run ends earlier when it reaches it\n"
+    "  --period S     control period in seconds (1e-6 <= S <= 1; default: the driver's period,\n"
+    "                 else 0.001); at most 1e8 cycles in all\n"
     "  --realtime     pace the loop to the wall clock (default: as fast as possible)\n"
     "  --log FILE     write every cycle to FILE: .csv (a header row, then one row per cycle) or\n"
     "                 .jsonl (one JSON object per cycle): time, q, qdot, object joints, each\n"
@@ -38,10 +43,14 @@ constexpr std::string_view kUsageText =
     "  --quiet        print only the final summary line (and errors of statechart actions)\n"
     "\n"
     "exit status: 0 completed (or --duration elapsed without a failure), 1 model errors,\n"
-    "             2 usage or unreadable file, 3 the run failed or did not complete\n";
+    "             2 usage or unreadable file, 3 the run failed or did not complete, or the\n"
+    "             log could not be written\n";
 
 constexpr int kRunFailed = 3;
 constexpr double kDefaultLimit = 600.0;
+constexpr double kMaxDuration = 86400.0;               // s: a day of control
+constexpr double kMinPeriod = 1e-6, kMaxPeriod = 1.0;  // s
+constexpr double kMaxCycles = 1e8;
 
 bool parse_seconds(const std::string& s, double& out) {
   char* end = nullptr;
@@ -76,7 +85,7 @@ class Logger {
     out_ << h;
   }
 
-  void write(const runtime::Engine& e, std::size_t& event_cursor) {
+  void write(const runtime::Engine& e, std::size_t clamps, std::size_t& event_cursor) {
     line_.clear();
     const auto& events = e.events();
     std::string evs;
@@ -119,7 +128,7 @@ class Logger {
         line_ += '"' + json_escape(states[i]) + '"';
       }
       line_ += "],\"events\":\"" + json_escape(evs) + "\",\"clamps\":";
-      line_ += std::to_string(e.limit_clamps());
+      line_ += std::to_string(clamps);
       line_ += "}\n";
     } else {
       num(e.time());
@@ -148,7 +157,7 @@ class Logger {
         line_ += ',';
         line_ += s.substr(s.find(": ") + 2);
       }
-      line_ += ',' + evs + ',' + std::to_string(e.limit_clamps()) + '\n';
+      line_ += ',' + evs + ',' + std::to_string(clamps) + '\n';
     }
     out_ << line_;
   }
@@ -234,6 +243,16 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
     err << kUsageText;
     return kUsage;
   }
+  if (duration > kMaxDuration) {
+    err << "itasc run: --duration " << duration << " is too long: at most " << kMaxDuration
+        << " s (a day)\n";
+    return kUsage;
+  }
+  if (period != 0.0 && (period < kMinPeriod || period > kMaxPeriod)) {
+    err << "itasc run: --period " << period << " is out of range: a control period is between "
+        << kMinPeriod << " and " << kMaxPeriod << " s\n";
+    return kUsage;
+  }
   if (!read_file(file)) {
     err << "itasc run: cannot read model file " << file << '\n';
     return kUsage;
@@ -259,12 +278,34 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   }
   if (!quiet && !diags.empty()) render_text(out, diags);
 
+  const double limit = duration > 0.0 ? duration : kDefaultLimit;
+  if (limit / engine->period() > kMaxCycles) {
+    err << "itasc run: " << fixed(limit, 3) << " s at a period of " << engine->period()
+        << " s would be more than " << kMaxCycles << " cycles: shorten --duration or lengthen "
+        << "--period\n";
+    return kUsage;
+  }
+
+  // The robot: the driver the model names.
+  std::unique_ptr<runtime::Driver> driver = runtime::make_driver(*engine, diags);
+  runtime::Measured measured = engine->make_measured();
+  runtime::Command command = engine->make_command();
+  if (!driver || !driver->open(measured, diags)) {
+    render_text(err, diags);
+    err << file << ": the driver " << engine->driver_context().name << " could not be opened\n";
+    return kRunFailed;
+  }
+  engine->connect(driver.get());
+  const std::string driver_type(engine->driver_type());
+
   std::ofstream log;
   std::unique_ptr<Logger> logger;
   if (!log_file.empty()) {
     log.open(log_file);
     if (!log) {
-      err << "itasc run: cannot write log file " << log_file << '\n';
+      err << "itasc run: cannot write log file " << log_file << ": " << std::strerror(errno)
+          << '\n';
+      driver->close();
       return kUsage;
     }
     logger = std::make_unique<Logger>(log, log_file.ends_with(".jsonl"), *engine);
@@ -272,7 +313,7 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
 
   if (!quiet) {
     out << "itasc run: " << file << " (" << m->application.name << "), period "
-        << fixed(engine->period() * 1e3, 3) << " ms, built-in simulation"
+        << fixed(engine->period() * 1e3, 3) << " ms, driver " << driver_type
         << (realtime ? ", real time" : "") << '\n';
     engine->on_transition([&out](const runtime::TransitionRecord& r) {
       out << "[" << fixed(r.time, 3) << " s] " << r.chart << ": "
@@ -280,24 +321,43 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
     });
   }
 
+  // The loop: read -> update -> write, until the application ends, fails, or time is up.
   const auto wall0 = std::chrono::steady_clock::now();
-  runtime::Result r = engine->start();
+  runtime::Status r = engine->start(measured);
   std::size_t event_cursor = 0;
-  const double limit = duration > 0.0 ? duration : kDefaultLimit;
   const long long cycles_max = std::llround(limit / engine->period());
   long long cycles = 0;
-  if (logger) logger->write(*engine, event_cursor);
+  std::string log_error;
+  auto log_row = [&] {
+    if (!logger || !log_error.empty()) return;
+    logger->write(*engine, driver->limit_clamps(), event_cursor);
+    if (!log) log_error = std::strerror(errno);
+  };
+  log_row();
   auto next = std::chrono::steady_clock::now();
   const auto dt = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(engine->period()));
-  while (r.ok() && cycles < cycles_max && (duration > 0.0 || !engine->finished())) {
-    r = engine->cycle();
+  while (r.code == runtime::StatusCode::Working && cycles < cycles_max && log_error.empty()) {
+    r = driver->read(measured);
+    if (!r.ok()) break;
+    r = engine->update(measured, command);
     ++cycles;
-    if (logger) logger->write(*engine, event_cursor);
+    if (r.failed()) {
+      log_row();
+      break;
+    }
+    const runtime::Status w = driver->write(command, engine->driver_view());
+    if (!w.ok()) r = w;
+    log_row();
     if (realtime) {
       next += dt;
       std::this_thread::sleep_until(next);
     }
+  }
+  driver->close();
+  if (logger && log_error.empty()) {
+    log.flush();
+    if (!log) log_error = std::strerror(errno);
   }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
@@ -325,17 +385,21 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       out << "  " << engine->object_joint_names()[i] << " = " << fixed(engine->object_q()[i], 4)
           << '\n';
     }
-    if (engine->limit_clamps() > 0) {
-      out << "  the simulation clamped a joint at its limits " << engine->limit_clamps()
-          << " times\n";
+    if (driver->limit_clamps() > 0) {
+      out << "  the driver clamped a joint at its limits " << driver->limit_clamps() << " times\n";
     }
   }
   const std::string timing = std::to_string(cycles) + " cycles, " +
                              fixed(engine->time(), 3) + " s simulated in " + fixed(wall, 3) +
                              " s";
-  if (!r.ok()) {
-    out << "failed at t = " << fixed(engine->time(), 3) << " s: "
-        << runtime::status_name(r.status) << ": " << r.reason << " (" << timing << ")\n";
+  if (!log_error.empty()) {
+    err << "itasc run: writing log file " << log_file << " failed: " << log_error << " (" << timing
+        << ")\n";
+    return kRunFailed;
+  }
+  if (r.failed() && r.code != runtime::StatusCode::Emergency) {
+    out << "failed at t = " << fixed(engine->time(), 3) << " s: " << runtime::status_name(r.code)
+        << ": " << r.reason << " (" << timing << ")\n";
     return kRunFailed;
   }
   if (engine->completed()) {
@@ -360,8 +424,8 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   return kRunFailed;
 }
 
-const CommandRegistrar reg{{"run", "verify, deploy and execute a model on the built-in simulation",
-                            kUsageText, run_run}};
+const CommandRegistrar reg{
+    {"run", "verify, deploy and execute a model with its driver", kUsageText, run_run}};
 
 }  // namespace
 }  // namespace itasc::cli

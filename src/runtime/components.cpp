@@ -14,17 +14,34 @@ bool all_finite(std::span<const double> v) noexcept {
 }
 }  // namespace
 
-std::string_view status_name(Status s) {
-  switch (s) {
-    case Status::Ok: return "ok";
-    case Status::WrongSize: return "wrong size";
-    case Status::NotFinite: return "not finite";
-    case Status::NotConfigured: return "not configured";
-    case Status::KinematicsFailed: return "kinematics failed";
-    case Status::Singular: return "singular";
-    case Status::SolverFailed: return "solver failed";
-    case Status::DriverFailed: return "driver failed";
-    case Status::Finished: return "finished";
+std::string_view status_name(StatusCode code) noexcept {
+  switch (code) {
+    case StatusCode::Ok:
+      return "ok";
+    case StatusCode::Working:
+      return "working";
+    case StatusCode::Finished:
+      return "finished";
+    case StatusCode::WrongSize:
+      return "wrong size";
+    case StatusCode::NotFinite:
+      return "not finite";
+    case StatusCode::NotConfigured:
+      return "not configured";
+    case StatusCode::KinematicsFailed:
+      return "kinematics failed";
+    case StatusCode::Singular:
+      return "singular";
+    case StatusCode::SolverFailed:
+      return "solver failed";
+    case StatusCode::DriverFailed:
+      return "driver failed";
+    case StatusCode::Emergency:
+      return "emergency";
+    case StatusCode::InvalidArgument:
+      return "invalid argument";
+    case StatusCode::InternalError:
+      return "internal error";
   }
   return "?";
 }
@@ -46,7 +63,7 @@ NAxesGeneratorPos::NAxesGeneratorPos(std::vector<double> max_vel, std::vector<do
   vel_.assign(n, 0.0);
 }
 
-Result NAxesGeneratorPos::plan() noexcept {
+Status NAxesGeneratorPos::plan() noexcept {
   // s in [0, 1] moves along target - from; each axis i limits s' by vmax_i/|d_i| and s'' by
   // amax_i/|d_i|: the most limited axis sets the pace, so all arrive together, on a line.
   double sv = INFINITY, sa = INFINITY;
@@ -104,11 +121,12 @@ void NAxesGeneratorPos::sample() noexcept {
   }
 }
 
-Result NAxesGeneratorPos::start(std::span<const double> current) noexcept {
+Status NAxesGeneratorPos::start(std::span<const double> current) noexcept {
   if (current.size() != pos_.size()) {
-    return fail(Status::WrongSize, "nAxesGeneratorPos: start position has the wrong size");
+    return fail(StatusCode::WrongSize, "nAxesGeneratorPos: start position has the wrong size");
   }
-  if (!all_finite(current)) return fail(Status::NotFinite, "nAxesGeneratorPos: start not finite");
+  if (!all_finite(current))
+    return fail(StatusCode::NotFinite, "nAxesGeneratorPos: start not finite");
   std::copy(current.begin(), current.end(), from_.begin());
   std::copy(current.begin(), current.end(), pos_.begin());
   std::fill(vel_.begin(), vel_.end(), 0.0);
@@ -122,7 +140,7 @@ Result NAxesGeneratorPos::start(std::span<const double> current) noexcept {
   for (std::size_t i = 0; i < pos_.size(); ++i) {
     target_[i] = relative_ ? from_[i] + goal_[i] : goal_[i];
   }
-  const Result r = plan();
+  const Status r = plan();
   sample();
   return r;
 }
@@ -132,11 +150,11 @@ void NAxesGeneratorPos::stop() noexcept {
   std::fill(vel_.begin(), vel_.end(), 0.0);
 }
 
-Result NAxesGeneratorPos::set_goal(std::span<const double> goal) noexcept {
+Status NAxesGeneratorPos::set_goal(std::span<const double> goal) noexcept {
   if (goal.size() != pos_.size()) {
-    return fail(Status::WrongSize, "nAxesGeneratorPos: goal has the wrong size");
+    return fail(StatusCode::WrongSize, "nAxesGeneratorPos: goal has the wrong size");
   }
-  if (!all_finite(goal)) return fail(Status::NotFinite, "nAxesGeneratorPos: goal not finite");
+  if (!all_finite(goal)) return fail(StatusCode::NotFinite, "nAxesGeneratorPos: goal not finite");
   std::copy(goal.begin(), goal.end(), goal_.begin());
   has_goal_ = true;
   if (!running_) return {};
@@ -146,15 +164,15 @@ Result NAxesGeneratorPos::set_goal(std::span<const double> goal) noexcept {
     target_[i] = relative_ ? from_[i] + goal_[i] : goal_[i];
   }
   finished_ = false;
-  const Result r = plan();
+  const Status r = plan();
   sample();
   return r;
 }
 
-Result NAxesGeneratorPos::step(double dt) noexcept {
+Status NAxesGeneratorPos::step(double dt) noexcept {
   if (!running_) return {};
   if (!(dt > 0.0) || !std::isfinite(dt)) {
-    return fail(Status::NotFinite, "nAxesGeneratorPos: time step must be positive");
+    return fail(StatusCode::NotFinite, "nAxesGeneratorPos: time step must be positive");
   }
   t_ += dt;
   sample();
@@ -166,19 +184,20 @@ Result NAxesGeneratorPos::step(double dt) noexcept {
 SimpleGenerator::SimpleGenerator(std::vector<double> setpoint)
     : pos_(std::move(setpoint)), vel_(pos_.size(), 0.0) {}
 
-Result SimpleGenerator::start(std::span<const double> current) noexcept {
+Status SimpleGenerator::start(std::span<const double> current) noexcept {
   if (current.size() != pos_.size()) {
-    return fail(Status::WrongSize, "SimpleGenerator6D: the task's outputs have the wrong size");
+    return fail(StatusCode::WrongSize, "SimpleGenerator6D: the task's outputs have the wrong size");
   }
   running_ = true;
   return {};
 }
 
-Result SimpleGenerator::set_goal(std::span<const double> goal) noexcept {
+Status SimpleGenerator::set_goal(std::span<const double> goal) noexcept {
   if (goal.size() != pos_.size()) {
-    return fail(Status::WrongSize, "SimpleGenerator6D: setpoint has the wrong size");
+    return fail(StatusCode::WrongSize, "SimpleGenerator6D: setpoint has the wrong size");
   }
-  if (!all_finite(goal)) return fail(Status::NotFinite, "SimpleGenerator6D: setpoint not finite");
+  if (!all_finite(goal))
+    return fail(StatusCode::NotFinite, "SimpleGenerator6D: setpoint not finite");
   std::copy(goal.begin(), goal.end(), pos_.begin());
   return {};
 }
@@ -193,12 +212,13 @@ ProportionalFeedForward::ProportionalFeedForward(std::vector<double> k_p,
   k_d_.resize(k_p_.size(), 0.0);
 }
 
-Result ProportionalFeedForward::compute(const CcInput& in, const CcOutput& out) noexcept {
+Status ProportionalFeedForward::compute(const CcInput& in, const CcOutput& out) noexcept {
   const std::size_t m = k_p_.size();
   if (in.y.size() != m || in.y_d.size() != m || in.ydot_ff.size() != m ||
       out.ydot_d.size() != m || out.error.size() != m || out.weights.size() != m ||
       (!in.ydot.empty() && in.ydot.size() != m)) {
-    return fail(Status::WrongSize, "constraint controller: outputs and setpoints differ in size");
+    return fail(StatusCode::WrongSize,
+                "constraint controller: outputs and setpoints differ in size");
   }
   for (std::size_t i = 0; i < m; ++i) {
     const double e = in.y_d[i] - in.y[i];
@@ -207,7 +227,7 @@ Result ProportionalFeedForward::compute(const CcInput& in, const CcOutput& out) 
     out.ydot_d[i] = in.ydot_ff[i] + k_p_[i] * e + k_d_[i] * dv;
     out.weights[i] = w_[i];
     if (!std::isfinite(out.ydot_d[i])) {
-      return fail(Status::NotFinite, "constraint controller: desired velocity not finite",
+      return fail(StatusCode::NotFinite, "constraint controller: desired velocity not finite",
                   static_cast<int>(i));
     }
   }
@@ -220,11 +240,11 @@ JointLimitAvoidance::JointLimitAvoidance(std::vector<double> lower, std::vector<
                                          double margin, double k_p)
     : lower_(std::move(lower)), upper_(std::move(upper)), margin_(margin), k_p_(k_p) {}
 
-Result JointLimitAvoidance::compute(const CcInput& in, const CcOutput& out) noexcept {
+Status JointLimitAvoidance::compute(const CcInput& in, const CcOutput& out) noexcept {
   const std::size_t n = lower_.size();
   if (in.y.size() != n || out.ydot_d.size() != n || out.error.size() != n ||
       out.weights.size() != n) {
-    return fail(Status::WrongSize, "JointLimitAvoidance: joint vector has the wrong size");
+    return fail(StatusCode::WrongSize, "JointLimitAvoidance: joint vector has the wrong size");
   }
   for (std::size_t i = 0; i < n; ++i) {
     const double lo = lower_[i], hi = upper_[i], q = in.y[i];

@@ -3,117 +3,210 @@
 #include <algorithm>
 #include <cmath>
 
+#include "itasc/core/suggest.hpp"
+#include "itasc/runtime/properties.hpp"
+
 namespace itasc::runtime {
 
 namespace {
-constexpr std::size_t kMaxAttachments = 4;
-}
 
-SimulationDriver::SimulationDriver(std::vector<double> q0, std::vector<double> lower,
-                                   std::vector<double> upper, std::vector<double> velocity_limit)
-    : q_(std::move(q0)),
-      qdot_(q_.size(), 0.0),
-      lower_(std::move(lower)),
-      upper_(std::move(upper)),
-      vmax_(std::move(velocity_limit)) {
-  lower_.resize(q_.size(), -INFINITY);
-  upper_.resize(q_.size(), INFINITY);
-  vmax_.resize(q_.size(), INFINITY);
-  attached_.resize(kMaxAttachments);
-  q_obj_.reserve(8);
-  lower_obj_.reserve(8);
-  upper_obj_.reserve(8);
-}
+// The robot joints of the driven robot, by name: (index into q, joint).
+struct NamedJoint {
+  int index = -1;
+  const SceneJoint* joint = nullptr;
+};
 
-Result SimulationDriver::read(std::span<double> q, std::span<double> qdot) noexcept {
-  if (q.size() != q_.size() || qdot.size() != q_.size()) {
-    return fail(Status::WrongSize, "SimulationDriver: joint vector has the wrong size");
+NamedJoint find_joint(const DriverContext& ctx, std::string_view name) {
+  if (ctx.robot < 0 || static_cast<std::size_t>(ctx.robot) >= ctx.entities.size()) return {};
+  const SceneEntity& e = ctx.entities[ctx.robot];
+  for (std::size_t i = 0; i < e.joints.size(); ++i) {
+    if (e.joints[i].name == name) return {e.offset + static_cast<int>(i), &e.joints[i]};
   }
-  std::copy(q_.begin(), q_.end(), q.begin());
-  std::copy(qdot_.begin(), qdot_.end(), qdot.begin());
   return {};
 }
 
-Result SimulationDriver::write(std::span<const double> qdot, double dt) noexcept {
+std::vector<std::string> joint_names_of(const DriverContext& ctx) {
+  std::vector<std::string> out;
+  if (ctx.robot < 0 || static_cast<std::size_t>(ctx.robot) >= ctx.entities.size()) return out;
+  for (const SceneJoint& j : ctx.entities[ctx.robot].joints) out.push_back(j.name);
+  return out;
+}
+
+}  // namespace
+
+SimulationDriver::SimulationDriver(const DriverContext& context, Options options)
+    : context_(&context), options_(std::move(options)) {
+  dt_ = context.period > 0.0 ? context.period : 0.001;
+  for (const SceneEntity& e : context.entities) {
+    if (!e.robot) continue;
+    for (const SceneJoint& j : e.joints) {
+      q_.push_back(j.initial);
+      lower_.push_back(j.lower);
+      upper_.push_back(j.upper);
+      vmax_.push_back(j.velocity_limit);
+    }
+  }
+  for (const auto& [i, v] : options_.initial_positions) {
+    if (i >= 0 && static_cast<std::size_t>(i) < q_.size()) q_[i] = v;
+  }
+  qdot_.assign(q_.size(), 0.0);
+  grasp_failure_.reserve(160);
+}
+
+std::unique_ptr<Driver> SimulationDriver::make(const Config& config, const DriverContext& context) {
+  Options o;
+  o.period = config.given("period") ? config.real("period") : 0.0;
+  o.grasp_distance = config.real("grasp_distance");
+  if (const ConfigValue* v = config.find("initial_positions")) {
+    for (std::size_t k = 0; k < v->texts.size() && k < v->reals.size(); ++k) {
+      const NamedJoint j = find_joint(context, v->texts[k]);
+      if (j.joint && v->reals[k] >= j.joint->lower && v->reals[k] <= j.joint->upper) {
+        o.initial_positions.emplace_back(j.index, v->reals[k]);
+      }
+    }
+  }
+  return std::make_unique<SimulationDriver>(context, std::move(o));
+}
+
+void SimulationDriver::check(const Config& config, const DriverContext& context,
+                             Diagnostics& diags) {
+  const ConfigValue* v = config.find("initial_positions");
+  if (!v) return;
+  const std::string robot =
+      context.robot >= 0 && static_cast<std::size_t>(context.robot) < context.entities.size()
+          ? context.entities[context.robot].name
+          : std::string("the robot");
+  for (std::size_t k = 0; k < v->texts.size() && k < v->reals.size(); ++k) {
+    const NamedJoint j = find_joint(context, v->texts[k]);
+    if (!j.joint) {
+      diags.error(v->model_path, "no moving joint '" + v->texts[k] + "' in " + robot, v->where,
+                  did_you_mean(v->texts[k], joint_names_of(context)));
+      continue;
+    }
+    if (v->reals[k] < j.joint->lower || v->reals[k] > j.joint->upper) {
+      diags.error(v->model_path,
+                  "initial position " + std::to_string(v->reals[k]) + " of joint '" + v->texts[k] +
+                      "' is outside its limits [" + std::to_string(j.joint->lower) + ", " +
+                      std::to_string(j.joint->upper) + "]",
+                  v->where);
+    }
+  }
+}
+
+bool SimulationDriver::open(Measured& first, Diagnostics& diags) {
+  if (first.q.size() != q_.size() || first.qdot.size() != q_.size()) {
+    diags.error(context_->path, "SimulationDriver: the measurement holds " +
+                                    std::to_string(first.q.size()) + " joints, expected " +
+                                    std::to_string(q_.size()));
+    return false;
+  }
+  held_ = -1;
+  const Status s = read(first);
+  first.time = 0.0;
+  return s.ok();
+}
+
+Status SimulationDriver::read(Measured& m) noexcept {
+  if (m.q.size() != q_.size() || m.qdot.size() != q_.size()) {
+    return fail(StatusCode::WrongSize, "SimulationDriver: joint vector has the wrong size");
+  }
+  std::copy(q_.begin(), q_.end(), m.q.begin());
+  std::copy(qdot_.begin(), qdot_.end(), m.qdot.begin());
+  // Objects are not measured: the engine's estimate moves what the gripper holds.
+  std::fill(m.object_q_measured.begin(), m.object_q_measured.end(), std::uint8_t{0});
+  std::fill(m.external_frames_valid.begin(), m.external_frames_valid.end(), std::uint8_t{0});
+  for (std::size_t i = 0; i < m.grasped.size(); ++i) {
+    m.grasped[i] = static_cast<int>(i) == held_ ? 1 : 0;
+  }
+  m.time += dt_;
+  return {};
+}
+
+Status SimulationDriver::write(const Command& command, const DriverView&) noexcept {
+  const std::span<const double> qdot = command.qdot;
   if (qdot.size() != q_.size()) {
-    return fail(Status::WrongSize, "SimulationDriver: command has the wrong size");
+    return fail(StatusCode::WrongSize, "SimulationDriver: command has the wrong size");
   }
   for (std::size_t i = 0; i < q_.size(); ++i) {
     if (!std::isfinite(qdot[i])) {
       std::fill(qdot_.begin(), qdot_.end(), 0.0);  // hold still rather than integrate garbage
-      return fail(Status::NotFinite, "SimulationDriver: joint velocity command not finite",
+      return fail(StatusCode::NotFinite, "SimulationDriver: joint velocity command not finite",
                   static_cast<int>(i));
     }
   }
-  last_clamps_ = 0;
   for (std::size_t i = 0; i < q_.size(); ++i) {
     double v = qdot[i];
     // A command at the limit up to rounding is not a clamp.
     if (std::abs(v) > vmax_[i] * (1.0 + 1e-9)) {
       v = std::clamp(v, -vmax_[i], vmax_[i]);
       ++velocity_clamps_;
-      ++last_clamps_;
     }
-    double q = q_[i] + v * dt;
+    double q = q_[i] + v * dt_;
     if (q > upper_[i] || q < lower_[i]) {
       q = std::clamp(q, lower_[i], upper_[i]);
       ++position_clamps_;
-      ++last_clamps_;
     }
-    qdot_[i] = (q - q_[i]) / dt;
+    qdot_[i] = (q - q_[i]) / dt_;
     q_[i] = q;
   }
   return {};
 }
 
-Result SimulationDriver::set_positions(std::span<const double> q) noexcept {
+void SimulationDriver::on_event(std::string_view event, const DriverView& view,
+                                const EventSink& raise) {
+  if (event == "e_release") {
+    held_ = -1;
+    raise("e_released");
+    return;
+  }
+  if (event != "e_grasp") return;
+  // Close the gripper on the nearest pair (a robot frame and a movable object frame of a task).
+  const std::vector<GraspPair>& pairs = context_->grasp_pairs;
+  double best = INFINITY;
+  int best_pair = -1;
+  for (std::size_t i = 0; i < pairs.size(); ++i) {
+    const GraspPair& p = pairs[i];
+    if (p.tool_frame < 0 || p.object_frame < 0 ||
+        static_cast<std::size_t>(std::max(p.tool_frame, p.object_frame)) >= view.frames.size()) {
+      continue;
+    }
+    const double d =
+        (view.frames[p.tool_frame].translation() - view.frames[p.object_frame].translation())
+            .norm();
+    if (d < best) {
+      best = d;
+      best_pair = static_cast<int>(i);
+    }
+  }
+  held_ = -1;
+  if (best_pair < 0 || !(best <= options_.grasp_distance)) {
+    grasp_failure_ =
+        "e_grasp at t=" + std::to_string(view.time) + " s: " +
+        (best_pair < 0 ? std::string("no gripper frame and movable object frame share a task")
+                       : "the nearest handle is " + std::to_string(best) +
+                             " m away, more than grasp_distance " +
+                             std::to_string(options_.grasp_distance) + " m");
+    raise("e_grasp_failed");
+    return;
+  }
+  grasp_failure_.clear();
+  held_ = best_pair;
+  raise("e_grasped");
+}
+
+void SimulationDriver::close() noexcept {
+  std::fill(qdot_.begin(), qdot_.end(), 0.0);
+  held_ = -1;
+}
+
+Status SimulationDriver::set_positions(std::span<const double> q) noexcept {
   if (q.size() != q_.size()) {
-    return fail(Status::WrongSize, "SimulationDriver: joint vector has the wrong size");
+    return fail(StatusCode::WrongSize, "SimulationDriver: joint vector has the wrong size");
   }
   for (std::size_t i = 0; i < q_.size(); ++i) {
-    if (!std::isfinite(q[i])) return fail(Status::NotFinite, "SimulationDriver: q not finite");
+    if (!std::isfinite(q[i])) return fail(StatusCode::NotFinite, "SimulationDriver: q not finite");
     q_[i] = std::clamp(q[i], lower_[i], upper_[i]);
     qdot_[i] = 0.0;
-  }
-  return {};
-}
-
-int SimulationDriver::add_object_joint(double q0, double lower, double upper) {
-  q_obj_.push_back(std::clamp(q0, lower, upper));
-  lower_obj_.push_back(lower);
-  upper_obj_.push_back(upper);
-  return static_cast<int>(q_obj_.size()) - 1;
-}
-
-void SimulationDriver::set_object_position(int j, double v) noexcept {
-  if (j < 0 || static_cast<std::size_t>(j) >= q_obj_.size()) return;
-  q_obj_[j] = std::clamp(v, lower_obj_[j], upper_obj_[j]);
-}
-
-Result SimulationDriver::attach(int j, const Eigen::Vector3d& axis,
-                                const Eigen::Vector3d& grasp_point) noexcept {
-  if (j < 0 || static_cast<std::size_t>(j) >= q_obj_.size()) {
-    return fail(Status::NotConfigured, "SimulationDriver: no such object joint", j);
-  }
-  if (n_attached_ == attached_.size()) {
-    return fail(Status::NotConfigured, "SimulationDriver: too many grasps at once", j);
-  }
-  const double norm = axis.norm();
-  if (!(norm > 0.0) || !grasp_point.allFinite()) {
-    return fail(Status::NotFinite, "SimulationDriver: grasp axis or point not valid", j);
-  }
-  attached_[n_attached_++] = {j, axis / norm, grasp_point, q_obj_[j]};
-  return {};
-}
-
-Result SimulationDriver::follow(const Eigen::Vector3d& grasp_point) noexcept {
-  if (!grasp_point.allFinite()) {
-    return fail(Status::NotFinite, "SimulationDriver: grasp point not finite");
-  }
-  for (std::size_t k = 0; k < n_attached_; ++k) {
-    const Attachment& a = attached_[k];
-    const double travel = a.axis.dot(grasp_point - a.p0);
-    q_obj_[a.joint] = std::clamp(a.q0 + travel, lower_obj_[a.joint], upper_obj_[a.joint]);
   }
   return {};
 }

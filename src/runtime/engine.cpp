@@ -13,6 +13,8 @@
 #include "itasc/kinematics/catalog.hpp"
 #include "itasc/kinematics/model.hpp"
 #include "itasc/kinematics/vkc.hpp"
+#include "itasc/runtime/driver.hpp"
+#include "itasc/runtime/task_math.hpp"
 #include "itasc/solver/problem.hpp"
 #include "itasc/solver/solver.hpp"
 
@@ -125,6 +127,8 @@ struct Engine::Impl {
     std::unique_ptr<kin::Data> data;
     int offset = 0;  // robots: into q; objects: into the simulation's object joints
     int root_link = 0;  // the link the scene places (0: the URDF root)
+    std::string urdf;   // resolved path
+    Eigen::Isometry3d location = Eigen::Isometry3d::Identity();  // world <- root_link
     Eigen::VectorXd q;
     Mat6X J;  // 6 x model.nq() scratch
   };
@@ -211,12 +215,33 @@ struct Engine::Impl {
   std::unique_ptr<solver::Solver> solver;
   solver::JointLimits limits;
   bool uses_bounds = false;
-  std::unique_ptr<SimulationDriver> sim;
-  double grasp_distance = 0.01;
-  FrameAt grasp_frame;
+  // The robot boundary: what a driver is given, the frames it sees, the objects' joints.
+  DriverContext context;
+  Driver* driver = nullptr;
+  const ComponentType* driver_type = nullptr;  // of the model's (first) Driver entity
+  Config driver_config;
+  std::vector<FrameAt> frame_refs;             // context.frames
+  std::vector<Eigen::Isometry3d> frame_poses;  // their world poses at the last evaluation
+  std::vector<double> object_q, object_lower, object_upper;
+  // The engine's estimate of an object joint the driver does not measure while a grasp pair
+  // holds it: it follows the tool frame along the joint's axis (context.grasp_pairs order).
+  struct Hold {
+    int entity = -1, qi = -1;  // the object entity and its joint
+    bool active = false;
+    Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+    Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
+    double q0 = 0.0;
+  };
+  std::vector<Hold> holds;
+  EventSink sink;  // the driver's events into the queue
+  bool started = false;
+
   std::vector<std::string> event_names;
-  std::vector<int> pending;  // event ids raised this cycle (capacity reserved)
-  int ev_grasp = -1, ev_release = -1, ev_grasped = -1, ev_grasp_failed = -1, ev_released = -1;
+  struct Pending {
+    int event = -1;
+    bool from_driver = false;  // not sent back to the driver
+  };
+  std::vector<Pending> pending;  // events raised this cycle (capacity reserved)
 
   std::unique_ptr<fsm::FsmHost> host;
   fsm::EventBus bus;
@@ -229,12 +254,12 @@ struct Engine::Impl {
   Diagnostics runtime_diags;
   bool in_step = false;
 
-  std::optional<std::string> set_enabled(std::string_view task, bool on);
-  std::optional<std::string> set_weight(std::string_view task, double w);
-  std::optional<std::string> set_priority(std::string_view task, int p);
-  std::optional<std::string> start_gen(std::string_view g);
-  std::optional<std::string> stop_gen(std::string_view g);
-  std::optional<std::string> goal(std::string_view g, std::span<const double> v);
+  Outcome set_enabled(std::string_view task, bool on);
+  Outcome set_weight(std::string_view task, double w);
+  Outcome set_priority(std::string_view task, int p);
+  Outcome start_gen(std::string_view g);
+  Outcome stop_gen(std::string_view g);
+  Outcome goal(std::string_view g, std::span<const double> v);
 
   int intern(std::string_view e) {
     for (std::size_t i = 0; i < event_names.size(); ++i) {
@@ -244,12 +269,25 @@ struct Engine::Impl {
     return static_cast<int>(event_names.size()) - 1;
   }
   std::size_t dropped = 0;  // events beyond the queue's capacity (reported, never silent)
-  void queue(int ev) noexcept {
+  void queue(int ev, bool from_driver = false) noexcept {
+    if (ev < 0) return;
     if (pending.size() < pending.capacity()) {
-      pending.push_back(ev);
+      pending.push_back({ev, from_driver});
     } else {
       ++dropped;
     }
+  }
+  DriverView view() const noexcept {
+    DriverView v;
+    v.frames = frame_poses;
+    v.q = q;
+    v.object_q = object_q;
+    v.time = time;
+    return v;
+  }
+  // An event for the connected driver (statechart actions, the engine's own events).
+  void to_driver(int ev) {
+    if (driver) driver->on_event(event_names[ev], view(), sink);
   }
 
   int find_task(std::string_view name) const {
@@ -294,47 +332,78 @@ struct Engine::Impl {
     J.middleCols(e.offset, e.model.nq()) = e.J;
   }
 
-  void start_generator_at(int gi) noexcept {
+  Status start_generator_at(int gi) noexcept {
     Generator& g = generators[gi];
     Task& t = tasks[g.task];
-    (void)g.g->start(t.y);
+    const Status s = g.g->start(t.y);
+    if (!s.ok()) return s;
     g.started = true;
     g.was_finished = false;
     t.converged = false;
+    return {};
   }
 
-  Result kinematics() noexcept {
+  // Forward kinematics of the scene at q; the objects at their measured positions where the
+  // driver measures them, else at the engine's estimate (a held object follows the tool).
+  Status kinematics(const Measured* m) noexcept {
     for (Entity& e : entities) {
       if (!e.robot) continue;
       for (int i = 0; i < e.model.nq(); ++i) e.q[i] = q[e.offset + i];
       const kin::Result r = kin::forward_kinematics(e.model, *e.data, e.q);
-      if (!r.ok()) return fail(Status::KinematicsFailed, "forward kinematics of a robot failed");
+      if (!r.ok())
+        return fail(StatusCode::KinematicsFailed, "forward kinematics of a robot failed");
     }
-    if (sim && sim->attached()) {
-      const Result r = sim->follow(pose(grasp_frame).translation());
-      if (!r.ok()) return r;
+    for (std::size_t k = 0; k < holds.size(); ++k) {
+      Hold& h = holds[k];
+      const GraspPair& pair = context.grasp_pairs[k];
+      const bool held = m != nullptr ? m->grasped[k] != 0 : h.active;
+      if (held && !h.active) {
+        // Grasped since the last period: from where the tool and the object were then (the
+        // frames and the object's kinematics still hold the last evaluation).
+        const Entity& e = entities[h.entity];
+        const Eigen::Vector3d axis = e.data->joint_R[h.qi] * e.model.q_joint(h.qi).axis;
+        const double norm = axis.norm();
+        const Eigen::Vector3d& p0 = frame_poses[pair.tool_frame].translation();
+        if (!(norm > 0.0) || !p0.allFinite()) {
+          return fail(StatusCode::NotFinite, "grasp axis or point not valid", static_cast<int>(k));
+        }
+        h.axis = axis / norm;
+        h.p0 = p0;
+        h.q0 = object_q[pair.object_joint];
+      }
+      h.active = held;
+      if (!h.active) continue;
+      const Eigen::Vector3d p = pose(frame_refs[pair.tool_frame]).translation();
+      if (!p.allFinite()) return fail(StatusCode::NotFinite, "grasp point not finite");
+      const int j = pair.object_joint;
+      object_q[j] = follow_grasp(h.q0, h.axis, h.p0, p, object_lower[j], object_upper[j]);
+    }
+    if (m != nullptr) {
+      for (std::size_t j = 0; j < object_q.size(); ++j) {
+        if (m->object_q_measured[j]) object_q[j] = m->object_q[j];
+      }
     }
     for (Entity& e : entities) {
       if (e.robot) continue;
-      const auto oq = sim ? sim->object_positions() : std::span<const double>();
-      for (int i = 0; i < e.model.nq(); ++i) {
-        e.q[i] = static_cast<std::size_t>(e.offset + i) < oq.size() ? oq[e.offset + i] : 0.0;
-      }
+      for (int i = 0; i < e.model.nq(); ++i) e.q[i] = object_q[e.offset + i];
       const kin::Result r = kin::forward_kinematics(e.model, *e.data, e.q);
-      if (!r.ok()) return fail(Status::KinematicsFailed, "forward kinematics of an object failed");
+      if (!r.ok()) {
+        return fail(StatusCode::KinematicsFailed, "forward kinematics of an object failed");
+      }
     }
+    for (std::size_t f = 0; f < frame_refs.size(); ++f) frame_poses[f] = pose(frame_refs[f]);
     return {};
   }
 
   // The task's outputs: chi_f by inverse position kinematics (continuous: the previous value is
   // the hint), or the robot's joints. Also for disabled tasks, so that chi_f stays continuous
   // and a generator started later starts from where the task really is.
-  Result measure(Task& t) noexcept {
+  Status measure(Task& t) noexcept {
     if (t.feature) {
       t.T = pose(t.o1).inverse() * pose(t.o2);
       const kin::VkcIkResult ik = t.vkc->inverse(t.T, t.chi);
       if (ik.status == kin::VkcStatus::NotFinite || ik.status == kin::VkcStatus::WrongSize) {
-        return fail(Status::KinematicsFailed, "VKC inverse position kinematics failed");
+        return fail(StatusCode::KinematicsFailed, "VKC inverse position kinematics failed");
       }
       for (int i = 0; i < t.m; ++i) t.y[i] = t.chi[i];
       t.dist = t.T.translation().norm();
@@ -350,7 +419,7 @@ struct Engine::Impl {
   }
 
   // Setpoints, the CC, and the task's rows in the solver problem (after measure()).
-  Result task_rows(Task& t) noexcept {
+  Status task_rows(Task& t) noexcept {
     if (t.feature) {
       const Eigen::Isometry3d& T1 = pose(t.o1);
       const Eigen::Isometry3d& T2 = pose(t.o2);
@@ -361,7 +430,7 @@ struct Engine::Impl {
       t.Jf.bottomRows<3>() = R1 * t.Jf.bottomRows<3>();
       // H: thresholded SVD pseudo-inverse of J_f.
       if (!solver::pseudo_inverse(t.Jf, t.svd_threshold, t.H))
-        return fail(Status::Singular, "the SVD of a VKC's J_f did not converge");
+        return fail(StatusCode::Singular, "the SVD of a VKC's J_f did not converge");
       // J_q: the robots' twists of o2 relative to o1, both about o2's origin:
       // J(o1) qdot + J_f chidot = J(o2) qdot  =>  chidot = H (J(o2) - J(o1)) qdot.
       frame_jacobian(t.o1, t.J1);
@@ -382,7 +451,7 @@ struct Engine::Impl {
     const CcInput in{t.y, t.y_d, t.ydot_ff,
                      t.feature ? std::span<const double>() : std::span<const double>(t.ydot)};
     const CcOutput out{t.ydot_d, t.error, t.w};
-    const Result r = t.cc->compute(in, out);
+    const Status r = t.cc->compute(in, out);
     if (!r.ok()) return r;
 
     if (t.feature) {
@@ -461,69 +530,39 @@ struct Engine::Impl {
     t.converged = now;
   }
 
-  void handle_engine_event(int ev) {
-    if (ev == ev_grasp) {
-      grasp();
-    } else if (ev == ev_release) {
-      if (sim) sim->release();
-      queue(ev_released);
+  // The application-level statechart reached a state it cannot leave.
+  bool finished() const noexcept {
+    if (app_chart < 0) return false;
+    const fsm::Chart& c = *charts[app_chart].chart;
+    const fsm::NodeId leaf = c.active_leaf();
+    if (leaf == fsm::kNoNode) return false;
+    // The lifecycle's end states (paper fig. 3): stopped, or emergency.
+    const std::string& name = c.model().nodes[leaf].name;
+    if (c.model().nodes[leaf].parent == 0 && (name == "stopped" || name == "emergency")) {
+      return true;
     }
+    // Else final: no transition leaves the active leaf or any of its ancestors below the root.
+    for (fsm::NodeId n = leaf; n != fsm::kNoNode; n = c.model().nodes[n].parent) {
+      if (c.model().nodes[n].parent == fsm::kNoNode) break;
+      if (!c.model().nodes[n].out.empty()) return false;
+    }
+    return true;
+  }
+  bool in_emergency() const noexcept {
+    if (app_chart < 0) return false;
+    const fsm::Chart& c = *charts[app_chart].chart;
+    const fsm::NodeId leaf = c.active_leaf();
+    return leaf != fsm::kNoNode && c.model().nodes[leaf].name == "emergency";
+  }
+  Status outcome() const noexcept {
+    if (!finished()) return {StatusCode::Working};
+    if (in_emergency()) {
+      return fail(StatusCode::Emergency, "the application entered its emergency state");
+    }
+    return {StatusCode::Finished};
   }
 
-  void grasp() {
-    if (!sim) {
-      queue(ev_grasp_failed);
-      return;
-    }
-    double best = INFINITY;
-    FrameAt best_r, best_o;
-    int best_j = -1;
-    for (const Task& t : tasks) {
-      if (!t.feature) continue;
-      for (FrameAt r : {t.o1, t.o2}) {
-        if (!entities[r.entity].robot) continue;
-        for (FrameAt o : {t.o1, t.o2}) {
-          const Entity& e = entities[o.entity];
-          if (e.robot) continue;
-          // The nearest prismatic joint that moves the object frame.
-          int joint = -1;
-          for (int qi : e.model.frame_support(o.frame)) {
-            if (e.model.q_joint(qi).type == kin::JointType::Prismatic) joint = qi;
-          }
-          if (joint < 0) continue;
-          const double d = (pose(r).translation() - pose(o).translation()).norm();
-          if (d < best) {
-            best = d;
-            best_r = r;
-            best_o = o;
-            best_j = joint;
-          }
-        }
-      }
-    }
-    if (best_j < 0 || best > grasp_distance) {
-      runtime_diags.info("", "e_grasp at t=" + std::to_string(time) + " s: " +
-                                 (best_j < 0 ? std::string("no gripper frame and movable object "
-                                                           "frame share a task")
-                                             : "the nearest handle is " + std::to_string(best) +
-                                                   " m away, more than grasp_distance " +
-                                                   std::to_string(grasp_distance) + " m"));
-      queue(ev_grasp_failed);
-      return;
-    }
-    const Entity& e = entities[best_o.entity];
-    const Eigen::Vector3d axis = e.data->joint_R[best_j] * e.model.q_joint(best_j).axis;
-    sim->release();
-    const Result r = sim->attach(e.offset + best_j, axis, pose(best_r).translation());
-    if (!r.ok()) {
-      queue(ev_grasp_failed);
-      return;
-    }
-    grasp_frame = best_r;
-    queue(ev_grasped);
-  }
-
-  // Events of this cycle: the engine's own handlers, then every chart, until all are idle.
+  // Events of this cycle: the driver, then every chart, until all are idle.
   void process_events() {
     if (dropped > 0) {
       runtime_diags.warning("", std::to_string(dropped) + " events raised in one cycle beyond the "
@@ -533,10 +572,10 @@ struct Engine::Impl {
     }
     in_step = true;
     for (std::size_t k = 0; k < pending.size(); ++k) {
-      const int ev = pending[k];
-      events.push_back({time, event_names[ev]});
-      handle_engine_event(ev);  // may queue more (e_grasped)
-      if (!charts.empty()) bus.raise(event_names[ev], "all");
+      const Pending p = pending[k];
+      events.push_back({time, event_names[p.event]});
+      if (!p.from_driver) to_driver(p.event);  // may queue more (e_grasped)
+      if (!charts.empty()) bus.raise(event_names[p.event], "all");
     }
     pending.clear();
     if (!charts.empty()) {
@@ -619,6 +658,84 @@ void apply_positions(const kin::Model& km, const ConfigValue& v, Eigen::VectorXd
 
 }  // namespace
 
+// The scene as a driver sees it: entities, joints, the frames of every task and entity root, and
+// the graspable pairs (a robot frame and an object frame of one task, the object frame moved by
+// a prismatic object joint).
+static void build_driver_context(Engine::Impl& E) {
+  DriverContext& c = E.context;
+  c.model = E.model;
+  c.period = E.period;
+  c.joint_names = E.joint_names;
+  c.object_joint_names = E.object_joint_names;
+  for (const Engine::Impl::Entity& e : E.entities) {
+    SceneEntity s;
+    s.name = e.name;
+    s.robot = e.robot;
+    s.urdf = e.urdf;
+    s.root_link = e.model.frame_names()[static_cast<std::size_t>(e.root_link)];
+    s.location = e.location;
+    s.offset = e.offset;
+    for (int i = 0; i < e.model.nq(); ++i) {
+      SceneJoint j;
+      j.name = e.model.q_names()[static_cast<std::size_t>(i)];
+      j.lower = e.model.lower_limits()[i];
+      j.upper = e.model.upper_limits()[i];
+      j.velocity_limit = e.model.velocity_limits()[i];
+      j.revolute = e.model.q_joint(i).type != kin::JointType::Prismatic;
+      j.initial = e.q[i];
+      s.joints.push_back(std::move(j));
+    }
+    c.entities.push_back(std::move(s));
+  }
+  auto frame = [&](Engine::Impl::FrameAt f) {
+    for (std::size_t i = 0; i < E.frame_refs.size(); ++i) {
+      if (E.frame_refs[i].entity == f.entity && E.frame_refs[i].frame == f.frame) {
+        return static_cast<int>(i);
+      }
+    }
+    const Engine::Impl::Entity& e = E.entities[f.entity];
+    E.frame_refs.push_back(f);
+    c.frames.push_back(e.name + "." + e.model.frame_names()[static_cast<std::size_t>(f.frame)]);
+    return static_cast<int>(E.frame_refs.size()) - 1;
+  };
+  for (const Engine::Impl::Task& t : E.tasks) {
+    if (!t.feature) continue;
+    frame(t.o1);
+    frame(t.o2);
+  }
+  for (std::size_t ei = 0; ei < E.entities.size(); ++ei) {
+    frame({static_cast<int>(ei), E.entities[ei].root_link});
+  }
+  for (const Engine::Impl::Task& t : E.tasks) {
+    if (!t.feature) continue;
+    for (Engine::Impl::FrameAt r : {t.o1, t.o2}) {
+      if (!E.entities[r.entity].robot) continue;
+      for (Engine::Impl::FrameAt o : {t.o1, t.o2}) {
+        const Engine::Impl::Entity& e = E.entities[o.entity];
+        if (e.robot) continue;
+        // The nearest prismatic joint that moves the object frame.
+        int joint = -1;
+        for (int qi : e.model.frame_support(o.frame)) {
+          if (e.model.q_joint(qi).type == kin::JointType::Prismatic) joint = qi;
+        }
+        if (joint < 0) continue;
+        const GraspPair p{frame(r), frame(o), e.offset + joint};
+        bool known = false;
+        for (const GraspPair& q : c.grasp_pairs) {
+          known = known || (q.tool_frame == p.tool_frame && q.object_frame == p.object_frame);
+        }
+        if (known) continue;
+        c.grasp_pairs.push_back(p);
+        Engine::Impl::Hold h;
+        h.entity = o.entity;
+        h.qi = joint;
+        E.holds.push_back(h);
+      }
+    }
+  }
+  E.frame_poses.assign(E.frame_refs.size(), Eigen::Isometry3d::Identity());
+}
+
 Engine::Engine(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Engine::~Engine() = default;
 
@@ -665,6 +782,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     Impl::Entity e;
     e.name = name;
     e.robot = robot;
+    e.urdf = *urdf;
     e.model = *km;
     e.data = std::make_unique<kin::Data>(e.model);
     e.q = e.model.initial_configuration();
@@ -737,6 +855,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       T.translation()[r] = s.position[r];
     }
     e.data->world_T_root = T;
+    e.location = T;
     if (e.root_link > 0) {
       // The placed link is rigidly attached to the root: world_T_root = T * (root_T_link)^-1.
       kin::Data tmp(e.model);
@@ -745,54 +864,72 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     }
   }
 
-  // Period and driver.
+  // Period and driver: the type the Driver entity names, its properties checked against that
+  // type's entry. The first Driver entity is the one make_driver() builds.
   E.period = options.period > 0.0 ? options.period : 0.0;
-  std::vector<double> urdf_vmax;
-  for (const Impl::Entity& e : E.entities) {
-    if (!e.robot) continue;
-    for (int i = 0; i < e.model.nq(); ++i) urdf_vmax.push_back(e.model.velocity_limits()[i]);
-  }
   for (std::size_t di = 0; di < m.drivers.size(); ++di) {
     const model::Driver& d = m.drivers[di];
     const std::string path = "app.drivers[" + std::to_string(di + 1) + "]";
     std::vector<PropertySource> src;
+    std::string type_name = d.type;
+    SourceRegion type_where = d.type_origin.where.known() ? d.type_origin.where : d.origin.where;
     if (!d.file.empty()) {
       dsl::LoadOptions lo;
       auto loaded = dsl::load_model(d.file, lo, diags);
       if (!loaded) continue;
       src.push_back(inline_properties(loaded->root, path + ".file", diags));
       src.back().origin = d.file;
+      for (const PropertyNode& n : src.back().properties) {
+        if (n.name == kDriverTypeProperty && n.kind == PropertyNode::Kind::Text) {
+          type_name = n.text;
+          type_where = n.where;
+        }
+      }
+      if (type_name.empty()) {
+        diags.error(path + ".file", "driver file " + d.file + " names no driver type",
+                    src.back().where,
+                    "add type = \"" + options.fallback_driver + "\" (or another Driver type)");
+        continue;
+      }
     }
-    const ComponentType* t = reg.find("itasc::SimulationDriver");
-    const std::string type_name =
-        !d.type.empty() ? d.type : "itasc::SimulationDriver";
+    const ComponentType* t = dep.type(type_name, model::ComponentKind::Driver, path, type_where);
+    if (!t) continue;
     Config cfg = check_config(t->properties, src, {}, type_name, path, diags, d.origin.where);
-    const std::string written = cfg.text("type");
-    const std::string effective = !d.type.empty() ? d.type : written;
-    if (!effective.empty() && effective != "itasc::SimulationDriver") {
-      diags.info(path, "driver '" + d.name + "' of type " + effective +
-                           ": itasc run drives the robot with the built-in simulation instead",
-                 d.origin.where);
+    if (cfg.given(kDriverRobotProperty) && cfg.text(kDriverRobotProperty) != d.robot.name) {
+      diags.error(path + ".robot",
+                  "driver file says robot '" + cfg.text(kDriverRobotProperty) +
+                      "' but the model's Driver says '" + d.robot.name + "'",
+                  cfg.find(kDriverRobotProperty)->where);
     }
-    if (cfg.given("robot") && cfg.text("robot") != d.robot.name) {
-      diags.error(path + ".robot", "driver file says robot '" + cfg.text("robot") +
-                                       "' but the model's Driver says '" + d.robot.name + "'",
-                  cfg.find("robot")->where);
+    if (E.period == 0.0 && cfg.given(kDriverPeriodProperty)) {
+      E.period = cfg.real(kDriverPeriodProperty);
     }
-    if (E.period == 0.0 && cfg.given("period")) E.period = cfg.real("period");
-    E.grasp_distance = cfg.real("grasp_distance");
-    if (const ConfigValue* v = cfg.find("initial_positions")) {
-      Impl::Entity& e = E.entities[d.robot.index];
-      apply_positions(e.model, *v, e.q, diags);
-      for (int i = 0; i < e.model.nq(); ++i) E.q[e.offset + i] = e.q[i];
+    if (!E.driver_type) {
+      E.driver_type = t;
+      E.driver_config = std::move(cfg);
+      E.context.name = d.name;
+      E.context.path = path;
+      E.context.robot = static_cast<int>(d.robot.index);
+    }
+  }
+  if (!E.driver_type && !options.fallback_driver.empty()) {
+    E.driver_type = reg.find(options.fallback_driver);
+    if (E.driver_type && E.driver_type->kind == model::ComponentKind::Driver) {
+      E.driver_config = check_config(E.driver_type->properties, {}, {}, options.fallback_driver,
+                                     "app.drivers", diags);
+      E.context.name = "simulation";
+      E.context.path = "app.drivers";
+    } else {
+      E.driver_type = nullptr;
     }
   }
   if (E.period == 0.0) E.period = 0.001;
-  E.sim = std::make_unique<SimulationDriver>(E.q, E.lower, E.upper, urdf_vmax);
   for (const Impl::Entity& e : E.entities) {
     if (e.robot) continue;
     for (int i = 0; i < e.model.nq(); ++i) {
-      E.sim->add_object_joint(e.q[i], e.model.lower_limits()[i], e.model.upper_limits()[i]);
+      E.object_lower.push_back(e.model.lower_limits()[i]);
+      E.object_upper.push_back(e.model.upper_limits()[i]);
+      E.object_q.push_back(std::clamp(e.q[i], E.object_lower.back(), E.object_upper.back()));
     }
   }
   E.qdot.assign(E.n, 0.0);
@@ -971,14 +1108,14 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     solver_cfg = check_config(solver_type->properties, dep.sources(ms, "app.itasc.solver"), {},
                               ms.type, "app.itasc.solver", diags, ms.origin.where);
   }
+  // What a driver is given; the driver type's own checks against it.
+  build_driver_context(E);
+  if (E.driver_type && E.driver_type->check_driver) {
+    E.driver_type->check_driver(E.driver_config, E.context, diags);
+  }
   if (diags.count(Severity::Error) > errors_before) return nullptr;
 
   // Events.
-  E.ev_grasp = E.intern("e_grasp");
-  E.ev_release = E.intern("e_release");
-  E.ev_grasped = E.intern("e_grasped");
-  E.ev_grasp_failed = E.intern("e_grasp_failed");
-  E.ev_released = E.intern("e_released");
   for (Impl::Task& t : E.tasks) t.converged_event = E.intern("e_" + t.name + "_converged");
   for (Impl::Generator& g : E.generators) g.finished_event = E.intern("e_" + g.name + "_finished");
   E.pending.reserve(4 * (E.tasks.size() + E.generators.size()) + 64);
@@ -1014,7 +1151,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     E.joint_scale[i] = 1.0 / std::sqrt(joint_weight[i]);
   }
   E.solver = solver_type->make_solver(solver_cfg, *E.layout);
-  E.uses_bounds = ms.type == solver::HqpSolver::kType;
+  E.uses_bounds = solver_type->hard_joint_bounds;
   E.limits.q_min = Eigen::Map<const Eigen::VectorXd>(E.lower.data(), E.n);
   E.limits.q_max = Eigen::Map<const Eigen::VectorXd>(E.upper.data(), E.n);
   E.limits.qdot_max = Eigen::Map<const Eigen::VectorXd>(E.vmax.data(), E.n);
@@ -1035,8 +1172,8 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       if (c.args.size() <= i) return nullptr;
       return std::get_if<double>(&c.args[i]);
     };
-    auto reply = [](const std::optional<std::string>& err) {
-      return err ? fsm::HostReply::fail(*err) : fsm::HostReply::ok();
+    auto reply = [](const Outcome& r) {
+      return r.ok() ? fsm::HostReply::ok() : fsm::HostReply::fail(r.message);
     };
     E.host->register_function("itasc.enable_task", [ip, name_arg, reply](const fsm::HostCall& c) {
       const std::string* t = name_arg(c, 0);
@@ -1098,16 +1235,11 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
           return fsm::HostReply::ok(ip->tasks[ti].pos_err);
         });
     E.bus.install(*E.host);
-    // itasc.raise also reaches the engine (e_grasp, e_release): wrap the bus's function.
+    // itasc.raise also reaches the driver: wrap the bus's function.
     E.host->register_function("itasc.raise", [ip, name_arg](const fsm::HostCall& c) {
       const std::string* ev = name_arg(c, 0);
       if (!ev) return fsm::HostReply::fail("itasc.raise(event [, target]): event name expected");
       const std::string* target = name_arg(c, 1);
-      const int id = ip->intern(*ev);
-      if (id == ip->ev_grasp || id == ip->ev_release) {
-        ip->queue(id);  // handled, then broadcast, after this step
-        return fsm::HostReply::ok();
-      }
       if (ip->bus.raise(*ev, target ? *target : std::string_view("all"), c.chart) ==
           fsm::RaiseStatus::UnknownTarget) {
         std::string known;
@@ -1116,6 +1248,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
                                     "' (known: " + known + ")");
       }
       ip->events.push_back({ip->time, *ev});
+      ip->to_driver(ip->intern(*ev));  // its answers (e_grasped) are queued for after this step
       return fsm::HostReply::ok();
     });
     E.host->declare_events(E.event_names);
@@ -1141,93 +1274,90 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
 // ---------------------------------------------------------------------------------------------
 // Run-time changes (static helpers so that host functions can reach them through Impl).
 
-std::optional<std::string> Engine::Impl::set_enabled(std::string_view task, bool on) {
+Outcome Engine::Impl::set_enabled(std::string_view task, bool on) {
   Impl& E = *this;
   const int ti = E.find_task(task);
-  if (ti < 0) return E.unknown("task", task, E.task_names());
+  if (ti < 0) return Outcome::failure(E.unknown("task", task, E.task_names()));
   Impl::Task& t = E.tasks[ti];
   t.enabled = on;
   t.converged = false;
   E.activate(t, t.level, on && t.weight > 0.0);
-  return std::nullopt;
+  return Outcome::success();
 }
 
-std::optional<std::string> Engine::Impl::set_weight(std::string_view task, double w) {
+Outcome Engine::Impl::set_weight(std::string_view task, double w) {
   Impl& E = *this;
   const int ti = E.find_task(task);
-  if (ti < 0) return E.unknown("task", task, E.task_names());
+  if (ti < 0) return Outcome::failure(E.unknown("task", task, E.task_names()));
   if (!(w >= 0.0) || !std::isfinite(w)) {
-    return "weight of task '" + std::string(task) + "' must be a finite number >= 0";
+    return Outcome::failure("weight of task '" + std::string(task) +
+                            "' must be a finite number >= 0");
   }
   Impl::Task& t = E.tasks[ti];
   t.weight = w;
   E.activate(t, t.level, t.enabled && w > 0.0);
-  return std::nullopt;
+  return Outcome::success();
 }
 
-std::optional<std::string> Engine::Impl::set_priority(std::string_view task, int p) {
+Outcome Engine::Impl::set_priority(std::string_view task, int p) {
   Impl& E = *this;
   const int ti = E.find_task(task);
-  if (ti < 0) return E.unknown("task", task, E.task_names());
+  if (ti < 0) return Outcome::failure(E.unknown("task", task, E.task_names()));
   const auto it = std::find(E.priorities.begin(), E.priorities.end(), p);
   if (it == E.priorities.end()) {
     std::string levels;
     for (int x : E.priorities) levels += (levels.empty() ? "" : ", ") + std::to_string(x);
-    return "priority " + std::to_string(p) + " is not a level of this model (levels: " + levels +
-           ")";
+    return Outcome::failure("priority " + std::to_string(p) +
+                            " is not a level of this model (levels: " + levels + ")");
   }
   Impl::Task& t = E.tasks[ti];
   E.activate(t, t.level, false);
   t.level = static_cast<int>(it - E.priorities.begin());
   t.priority = p;
   E.activate(t, t.level, t.enabled && t.weight > 0.0);
-  return std::nullopt;
+  return Outcome::success();
 }
 
-std::optional<std::string> Engine::Impl::start_gen(std::string_view g) {
+Outcome Engine::Impl::start_gen(std::string_view g) {
   Impl& E = *this;
   const int gi = E.find_generator(g);
-  if (gi < 0) return E.unknown("setpoint generator", g, E.generator_names());
-  E.start_generator_at(gi);
-  return std::nullopt;
+  if (gi < 0) return Outcome::failure(E.unknown("setpoint generator", g, E.generator_names()));
+  const Status s = E.start_generator_at(gi);
+  if (!s.ok()) return Outcome::failure(s.reason, s.code);
+  return Outcome::success();
 }
 
-std::optional<std::string> Engine::Impl::stop_gen(std::string_view g) {
+Outcome Engine::Impl::stop_gen(std::string_view g) {
   Impl& E = *this;
   const int gi = E.find_generator(g);
-  if (gi < 0) return E.unknown("setpoint generator", g, E.generator_names());
+  if (gi < 0) return Outcome::failure(E.unknown("setpoint generator", g, E.generator_names()));
   E.generators[gi].g->stop();
-  return std::nullopt;
+  return Outcome::success();
 }
 
-std::optional<std::string> Engine::Impl::goal(std::string_view g, std::span<const double> v) {
+Outcome Engine::Impl::goal(std::string_view g, std::span<const double> v) {
   Impl& E = *this;
   const int gi = E.find_generator(g);
-  if (gi < 0) return E.unknown("setpoint generator", g, E.generator_names());
-  const Result r = E.generators[gi].g->set_goal(v);
-  if (!r.ok()) return std::string(r.reason);
+  if (gi < 0) return Outcome::failure(E.unknown("setpoint generator", g, E.generator_names()));
+  const Status r = E.generators[gi].g->set_goal(v);
+  if (!r.ok()) return Outcome::failure(r.reason, r.code);
   E.generators[gi].was_finished = false;
   E.tasks[E.generators[gi].task].converged = false;
-  return std::nullopt;
+  return Outcome::success();
 }
 
-std::optional<std::string> Engine::set_task_enabled(std::string_view task, bool enabled) {
+Outcome Engine::set_task_enabled(std::string_view task, bool enabled) {
   return impl_->set_enabled(task, enabled);
 }
-std::optional<std::string> Engine::set_task_weight(std::string_view task, double weight) {
+Outcome Engine::set_task_weight(std::string_view task, double weight) {
   return impl_->set_weight(task, weight);
 }
-std::optional<std::string> Engine::set_task_priority(std::string_view task, int priority) {
+Outcome Engine::set_task_priority(std::string_view task, int priority) {
   return impl_->set_priority(task, priority);
 }
-std::optional<std::string> Engine::start_generator(std::string_view g) {
-  return impl_->start_gen(g);
-}
-std::optional<std::string> Engine::stop_generator(std::string_view g) {
-  return impl_->stop_gen(g);
-}
-std::optional<std::string> Engine::set_generator_goal(std::string_view g,
-                                                      std::span<const double> v) {
+Outcome Engine::start_generator(std::string_view g) { return impl_->start_gen(g); }
+Outcome Engine::stop_generator(std::string_view g) { return impl_->stop_gen(g); }
+Outcome Engine::set_generator_goal(std::string_view g, std::span<const double> v) {
   return impl_->goal(g, v);
 }
 
@@ -1239,17 +1369,87 @@ void Engine::raise(std::string_view event) {
 // ---------------------------------------------------------------------------------------------
 // The cycle.
 
-Result Engine::start() {
+Measured Engine::make_measured() const {
+  const Impl& E = *impl_;
+  Measured m;
+  m.q = E.q;
+  m.qdot.assign(E.q.size(), 0.0);
+  m.object_q = E.object_q;
+  m.object_q_measured.assign(E.object_q.size(), 0);
+  m.grasped.assign(E.context.grasp_pairs.size(), 0);
+  return m;
+}
+
+Command Engine::make_command() const {
+  Command c;
+  c.qdot.assign(impl_->q.size(), 0.0);
+  return c;
+}
+
+const DriverContext& Engine::driver_context() const noexcept { return impl_->context; }
+DriverView Engine::driver_view() const noexcept { return impl_->view(); }
+void Engine::connect(Driver* driver) noexcept { impl_->driver = driver; }
+std::string_view Engine::driver_type() const noexcept {
+  return impl_->driver_type ? std::string_view(impl_->driver_type->name) : std::string_view();
+}
+
+namespace {
+
+// "This Measured belongs to this engine": the sizes make_measured() gave it.
+Status check_measured(const Engine::Impl& E, const Measured& m) noexcept {
+  const std::size_t n = E.q.size(), no = E.object_q.size();
+  if (m.q.size() != n || m.qdot.size() != n) {
+    return fail(StatusCode::WrongSize,
+                "Measured: q and qdot must have Engine::joint_names().size() entries (use "
+                "Engine::make_measured())");
+  }
+  if (m.object_q.size() != no || m.object_q_measured.size() != no) {
+    return fail(StatusCode::WrongSize,
+                "Measured: object_q and object_q_measured must have "
+                "Engine::object_joint_names().size() entries (use Engine::make_measured())");
+  }
+  if (m.grasped.size() != E.context.grasp_pairs.size()) {
+    return fail(StatusCode::WrongSize,
+                "Measured: grasped must have one entry per grasp pair (use "
+                "Engine::make_measured())");
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(m.q[i]) || !std::isfinite(m.qdot[i])) {
+      return fail(StatusCode::NotFinite, "Measured: joint position or velocity not finite",
+                  static_cast<int>(i));
+    }
+  }
+  for (std::size_t j = 0; j < no; ++j) {
+    if (m.object_q_measured[j] && !std::isfinite(m.object_q[j])) {
+      return fail(StatusCode::NotFinite, "Measured: object joint position not finite",
+                  static_cast<int>(j));
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+Status Engine::start(const Measured& measured) {
   Impl& E = *impl_;
+  Status r = check_measured(E, measured);
+  if (!r.ok()) return r;
+  std::copy(measured.q.begin(), measured.q.end(), E.q.begin());
+  std::copy(measured.qdot.begin(), measured.qdot.end(), E.qdot.begin());
+  if (!E.sink) {
+    Impl* ip = &E;
+    E.sink = [ip](std::string_view ev) { ip->queue(ip->intern(ev), true); };
+  }
   // Outputs at the initial configuration, so that generators started while entering start
   // from where the tasks are.
-  Result r = E.kinematics();
+  r = E.kinematics(&measured);
   if (!r.ok()) return r;
   for (Impl::Task& t : E.tasks) {
     r = E.measure(t);
     if (r.ok()) r = E.task_rows(t);
     if (!r.ok()) return r;
   }
+  E.started = true;
   E.in_step = true;
   if (!E.charts.empty()) {
     E.bus.run_all();
@@ -1257,19 +1457,28 @@ Result Engine::start() {
   }
   E.in_step = false;
   if (!E.pending.empty()) E.process_events();
-  return {};
+  return E.outcome();
 }
 
-Result Engine::cycle() noexcept {
+Status Engine::update(const Measured& measured, Command& command) noexcept {
   Impl& E = *impl_;
-  Result r = E.sim->read(E.q, E.qdot);
+  if (!E.started) return fail(StatusCode::NotConfigured, "Engine::update before Engine::start");
+  if (command.qdot.size() != E.q.size()) {
+    return fail(StatusCode::WrongSize,
+                "Command: qdot must have Engine::joint_names().size() entries (use "
+                "Engine::make_command())");
+  }
+  std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+  Status r = check_measured(E, measured);
   if (!r.ok()) return r;
-  r = E.kinematics();
+  std::copy(measured.q.begin(), measured.q.end(), E.q.begin());
+  std::copy(measured.qdot.begin(), measured.qdot.end(), E.qdot.begin());
+  r = E.kinematics(&measured);
   if (!r.ok()) return r;
   for (Impl::Task& t : E.tasks) {
     r = E.measure(t);
     if (r.ok() && t.enabled) r = E.task_rows(t);
-    if (!r.ok()) return {r.status, r.reason, static_cast<int>(&t - E.tasks.data())};
+    if (!r.ok()) return {r.code, r.reason, static_cast<int>(&t - E.tasks.data())};
   }
   if (E.uses_bounds) {
     Eigen::Map<const Eigen::VectorXd> qv(E.q.data(), E.n);
@@ -1281,7 +1490,7 @@ Result Engine::cycle() noexcept {
   E.qdot_cmd.array() *= E.joint_scale.array();
   if (s.code == solver::StatusCode::InvalidInput || s.code == solver::StatusCode::NotSupported ||
       !E.qdot_cmd.allFinite()) {
-    return fail(Status::SolverFailed, s.reason.data(), s.level);
+    return fail(StatusCode::SolverFailed, s.reason.data(), s.level);
   }
   // Keep every joint within its (scaled) velocity limit by slowing the whole motion down
   // uniformly: the direction the tasks asked for is kept.
@@ -1292,13 +1501,16 @@ Result Engine::cycle() noexcept {
   }
   scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
   if (scale < 1.0) E.qdot_cmd *= scale;
-  r = E.sim->write({E.qdot_cmd.data(), static_cast<std::size_t>(E.n)}, E.period);
-  if (!r.ok()) return r;
-  for (int i = 0; i < E.n; ++i) E.qdot[i] = E.qdot_cmd[i];
+  for (int i = 0; i < E.n; ++i) {
+    E.qdot[i] = E.qdot_cmd[i];
+    command.qdot[i] = E.qdot_cmd[i];
+  }
 
-  for (Impl::Generator& g : E.generators) {
+  for (std::size_t gi = 0; gi < E.generators.size(); ++gi) {
+    Impl::Generator& g = E.generators[gi];
     if (!g.started) continue;
-    (void)g.g->step(E.period);
+    r = g.g->step(E.period);
+    if (!r.ok()) return {r.code, r.reason, static_cast<int>(gi)};
     if (g.g->finished() && !g.was_finished) E.queue(g.finished_event);
     g.was_finished = g.g->finished();
   }
@@ -1308,19 +1520,23 @@ Result Engine::cycle() noexcept {
     try {
       E.process_events();
     } catch (...) {
-      return fail(Status::DriverFailed, "statechart step failed (out of memory?)");
+      return fail(StatusCode::DriverFailed, "statechart step failed (out of memory?)");
     }
   }
-  return {};
+  return E.outcome();
 }
 
-Result Engine::set_configuration(std::span<const double> q) {
+Status Engine::set_configuration(std::span<const double> q) {
   Impl& E = *impl_;
-  Result r = E.sim->set_positions(q);
-  if (!r.ok()) return r;
-  r = E.sim->read(E.q, E.qdot);
-  if (!r.ok()) return r;
-  r = E.kinematics();
+  if (q.size() != E.q.size()) {
+    return fail(StatusCode::WrongSize, "set_configuration: q must have one entry per joint");
+  }
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    if (!std::isfinite(q[i])) return fail(StatusCode::NotFinite, "set_configuration: q not finite");
+    E.q[i] = std::clamp(q[i], E.lower[i], E.upper[i]);
+    E.qdot[i] = 0.0;
+  }
+  Status r = E.kinematics(nullptr);
   if (!r.ok()) return r;
   for (Impl::Task& t : E.tasks) {
     r = E.measure(t);
@@ -1351,28 +1567,9 @@ std::string_view Engine::final_state() const noexcept {
   return E.charts[E.app_chart].chart->active_leaf_fqn();
 }
 
-bool Engine::finished() const noexcept {
-  const Impl& E = *impl_;
-  if (E.app_chart < 0) return false;
-  const fsm::Chart& c = *E.charts[E.app_chart].chart;
-  const fsm::NodeId leaf = c.active_leaf();
-  if (leaf == fsm::kNoNode) return false;
-  // The lifecycle's end states (paper fig. 3): stopped, or emergency.
-  const std::string& name = c.model().nodes[leaf].name;
-  if (c.model().nodes[leaf].parent == 0 && (name == "stopped" || name == "emergency")) return true;
-  // Else final: no transition leaves the active leaf or any of its ancestors below the root.
-  for (fsm::NodeId n = leaf; n != fsm::kNoNode; n = c.model().nodes[n].parent) {
-    if (c.model().nodes[n].parent == fsm::kNoNode) break;
-    if (!c.model().nodes[n].out.empty()) return false;
-  }
-  return true;
-}
+bool Engine::finished() const noexcept { return impl_->finished(); }
 
-bool Engine::completed() const noexcept {
-  if (!finished()) return false;
-  const fsm::Chart& c = *impl_->charts[impl_->app_chart].chart;
-  return c.model().nodes[c.active_leaf()].name != "emergency";
-}
+bool Engine::completed() const noexcept { return impl_->finished() && !impl_->in_emergency(); }
 
 std::span<const std::string> Engine::joint_names() const noexcept { return impl_->joint_names; }
 std::span<const double> Engine::q() const noexcept { return impl_->q; }
@@ -1380,9 +1577,7 @@ std::span<const double> Engine::qdot() const noexcept { return impl_->qdot; }
 std::span<const std::string> Engine::object_joint_names() const noexcept {
   return impl_->object_joint_names;
 }
-std::span<const double> Engine::object_q() const noexcept {
-  return impl_->sim->object_positions();
-}
+std::span<const double> Engine::object_q() const noexcept { return impl_->object_q; }
 std::span<const double> Engine::lower_limits() const noexcept { return impl_->lower; }
 std::span<const double> Engine::upper_limits() const noexcept { return impl_->upper; }
 std::size_t Engine::task_count() const noexcept { return impl_->tasks.size(); }
@@ -1421,10 +1616,6 @@ std::vector<std::string> Engine::chart_names() const {
 }
 
 const solver::Solver& Engine::solver() const noexcept { return *impl_->solver; }
-std::size_t Engine::limit_clamps() const noexcept {
-  return impl_->sim->position_clamps() + impl_->sim->velocity_clamps();
-}
-bool Engine::grasping() const noexcept { return impl_->sim->attached(); }
 const std::vector<TransitionRecord>& Engine::transitions() const noexcept {
   return impl_->transitions;
 }
@@ -1433,5 +1624,28 @@ void Engine::on_transition(std::function<void(const TransitionRecord&)> fn) {
   impl_->on_transition = std::move(fn);
 }
 const Diagnostics& Engine::runtime_diagnostics() const noexcept { return impl_->runtime_diags; }
+
+std::unique_ptr<Driver> make_driver(const Engine& engine, Diagnostics& diags) {
+  const Engine::Impl& E = engine.impl();
+  if (!E.driver_type) {
+    diags.error("app.drivers", "the model has no Driver entity and no fallback driver is set", {},
+                "add a Driver{...} to the application, or set DeployOptions::fallback_driver");
+    return nullptr;
+  }
+  if (!E.driver_type->make_driver) {
+    diags.error(E.context.path,
+                "driver type '" + E.driver_type->name + "' has no factory in the registry");
+    return nullptr;
+  }
+  try {
+    std::unique_ptr<Driver> d = E.driver_type->make_driver(E.driver_config, E.context);
+    if (!d) diags.error(E.context.path, "driver type '" + E.driver_type->name + "' made no driver");
+    return d;
+  } catch (const std::exception& ex) {
+    diags.error(E.context.path,
+                "driver type '" + E.driver_type->name + "' failed to start: " + ex.what());
+    return nullptr;
+  }
+}
 
 }  // namespace itasc::runtime

@@ -1,5 +1,6 @@
 #include "itasc/runtime/registry.hpp"
 
+#include "itasc/runtime/driver.hpp"
 #include "itasc/solver/solver.hpp"
 
 namespace itasc::runtime {
@@ -114,6 +115,26 @@ std::vector<PropertySpec> pff_properties(bool joint) {
 }
 
 std::vector<double> copy(std::span<const double> s) { return {s.begin(), s.end()}; }
+
+}  // namespace
+
+std::vector<PropertySpec> driver_properties(std::vector<PropertySpec> own) {
+  std::vector<PropertySpec> p;
+  p.push_back(PropertySpec(std::string(kDriverTypeProperty), V::Text)
+                  .no_default()
+                  .described("the driver type (in a driver file)"));
+  p.push_back(PropertySpec(std::string(kDriverRobotProperty), V::Text)
+                  .no_default()
+                  .described("the robot it drives (must be the Driver entity's)"));
+  p.push_back(PropertySpec(std::string(kDriverPeriodProperty), V::Real)
+                  .no_default()
+                  .at_least(1e-6)
+                  .described("control period (s) when `itasc run` is not given --period"));
+  for (PropertySpec& s : own) p.push_back(std::move(s));
+  return p;
+}
+
+namespace {
 
 Registry make_builtin() {
   Registry r;
@@ -266,6 +287,7 @@ Registry make_builtin() {
       o.warm_start = c.boolean("warm_start");
       return std::unique_ptr<solver::Solver>(std::make_unique<solver::HqpSolver>(layout, o));
     };
+    t.hard_joint_bounds = true;
     r.add(std::move(t));
   }
 
@@ -320,24 +342,24 @@ Registry make_builtin() {
     r.add(std::move(t));
   }
 
-  // Drivers. The engine builds the simulation (it needs the whole scene).
-  r.add({"itasc::SimulationDriver",
-         K::Driver,
-         "built-in kinematic simulation: integrates the joint velocities within the joint "
-         "limits, moves grasped drawers",
-         {PropertySpec("type", V::Text).no_default().described("itasc::SimulationDriver"),
-          PropertySpec("robot", V::Text).no_default().described("the robot it drives"),
-          PropertySpec("period", V::Real)
-              .no_default()
-              .at_least(1e-6)
-              .described("control period (s) when `itasc run` is not given --period"),
-          PropertySpec("initial_positions", V::RealMap)
-              .no_default()
-              .described("initial joint positions by joint name"),
-          PropertySpec("grasp_distance", V::Real)
-              .default_to(0.01)
-              .at_least(0.0)
-              .described("e_grasp attaches a gripper to a handle closer than this (m)")}});
+  // Drivers.
+  {
+    ComponentType t{
+        std::string(SimulationDriver::kType), K::Driver,
+        "built-in kinematic simulation: integrates the joint velocities within the joint "
+        "limits, closes a gripper on e_grasp (a held drawer follows it)",
+        driver_properties({PropertySpec("initial_positions", V::RealMap)
+                               .no_default()
+                               .described("initial joint positions by joint name"),
+                           PropertySpec("grasp_distance", V::Real)
+                               .default_to(0.01)
+                               .at_least(0.0)
+                               .described("e_grasp attaches a gripper to a handle closer than "
+                                          "this (m)")})};
+    t.make_driver = &SimulationDriver::make;
+    t.check_driver = &SimulationDriver::check;
+    r.add(std::move(t));
+  }
   return r;
 }
 

@@ -7,6 +7,8 @@
 #include "alloc_counter.hpp"
 #include "itasc/runtime/components.hpp"
 #include "itasc/runtime/driver.hpp"
+#include "itasc/runtime/properties.hpp"
+#include "itasc/runtime/task_math.hpp"
 
 namespace itasc::runtime {
 namespace {
@@ -95,7 +97,7 @@ TEST(NAxesGeneratorPos, StopHoldsAndANewGoalReplansFromTheCurrentSetpoint) {
   EXPECT_DOUBLE_EQ(g.position()[1], 0.5);
 
   const std::vector<double> wrong{1.0};
-  EXPECT_EQ(g.set_goal(wrong).status, Status::WrongSize);
+  EXPECT_EQ(g.set_goal(wrong).code, StatusCode::WrongSize);
 }
 
 TEST(NAxesGeneratorPos, RelativeGoalIsAnOffsetFromTheStart) {
@@ -127,7 +129,7 @@ TEST(ProportionalFeedForward, DesiredVelocityIsFeedForwardPlusGainTimesError) {
   EXPECT_DOUBLE_EQ(err[1], -1.0);
   EXPECT_DOUBLE_EQ(w[1], 0.5);
   std::vector<double> short_y{1.0};
-  EXPECT_EQ(cc.compute({short_y, yd, ff, {}}, {ydot, err, w}).status, Status::WrongSize);
+  EXPECT_EQ(cc.compute({short_y, yd, ff, {}}, {ydot, err, w}).code, StatusCode::WrongSize);
 }
 
 TEST(JointLimitAvoidance, InactiveInTheMiddlePushesBackNearALimit) {
@@ -142,40 +144,126 @@ TEST(JointLimitAvoidance, InactiveInTheMiddlePushesBackNearALimit) {
   EXPECT_EQ(w[2], 0.0);  // continuous joint: no limit to avoid
 }
 
-TEST(SimulationDriver, IntegratesAndCountsEveryClamp) {
-  SimulationDriver sim({0.0, 0.9}, {-1.0, -1.0}, {1.0, 1.0}, {0.5, 10.0});
-  const std::vector<double> cmd{1.0, 5.0};
-  ASSERT_TRUE(sim.write(cmd, 0.1).ok());
-  std::vector<double> q(2), qd(2);
-  ASSERT_TRUE(sim.read(q, qd).ok());
-  EXPECT_DOUBLE_EQ(q[0], 0.05);  // velocity limit 0.5
-  EXPECT_DOUBLE_EQ(q[1], 1.0);   // position limit
-  EXPECT_NEAR(qd[1], 1.0, 1e-12);
-  EXPECT_EQ(sim.velocity_clamps(), 1u);
-  EXPECT_EQ(sim.position_clamps(), 1u);
-  const std::vector<double> nan_cmd{NAN, 0.0};
-  EXPECT_EQ(sim.write(nan_cmd, 0.1).status, Status::NotFinite);
-  ASSERT_TRUE(sim.read(q, qd).ok());
-  EXPECT_DOUBLE_EQ(q[0], 0.05);  // held
+// A scene of one robot with two joints and one drawer, as the engine would describe it.
+DriverContext two_joint_scene() {
+  DriverContext c;
+  c.name = "sim";
+  c.path = "app.drivers[1]";
+  c.period = 0.1;
+  c.robot = 0;
+  SceneEntity robot;
+  robot.name = "arm";
+  robot.joints = {{"j1", -1.0, 1.0, 0.5, 0.0, true, 0.0}, {"j2", -1.0, 1.0, 10.0, 0.0, true, 0.9}};
+  c.entities.push_back(robot);
+  c.joint_names = {"arm.j1", "arm.j2"};
+  c.frames = {"arm.tool", "drawer.handle", "far.handle"};
+  c.grasp_pairs = {{0, 1, 0}, {0, 2, 1}};
+  return c;
 }
 
-TEST(SimulationDriver, AGraspedDrawerFollowsAlongItsAxisOnly) {
-  SimulationDriver sim({}, {}, {}, {});
-  const int drawer = sim.add_object_joint(0.0, 0.0, 0.45);
+Measured measured_for(const DriverContext& c) {
+  Measured m;
+  m.q.assign(c.joint_names.size(), 0.0);
+  m.qdot.assign(c.joint_names.size(), 0.0);
+  m.object_q.assign(2, 0.0);
+  m.object_q_measured.assign(2, 1);
+  m.grasped.assign(c.grasp_pairs.size(), 0);
+  return m;
+}
+
+TEST(SimulationDriver, IntegratesAndCountsEveryClamp) {
+  const DriverContext ctx = two_joint_scene();
+  SimulationDriver sim(ctx, {});
+  Measured m = measured_for(ctx);
+  Diagnostics d;
+  ASSERT_TRUE(sim.open(m, d));
+  EXPECT_EQ(m.q, (std::vector<double>{0.0, 0.9}));  // the model's initial positions
+  EXPECT_EQ(m.object_q_measured, (std::vector<std::uint8_t>{0, 0}));  // it measures no object
+  Command cmd{{1.0, 5.0}};
+  ASSERT_TRUE(sim.write(cmd, {}).ok());
+  ASSERT_TRUE(sim.read(m).ok());
+  EXPECT_DOUBLE_EQ(m.q[0], 0.05);  // velocity limit 0.5
+  EXPECT_DOUBLE_EQ(m.q[1], 1.0);   // position limit
+  EXPECT_NEAR(m.qdot[1], 1.0, 1e-12);
+  EXPECT_EQ(sim.velocity_clamps(), 1u);
+  EXPECT_EQ(sim.position_clamps(), 1u);
+  EXPECT_EQ(sim.limit_clamps(), 2u);
+  Command nan_cmd{{NAN, 0.0}};
+  EXPECT_EQ(sim.write(nan_cmd, {}).code, StatusCode::NotFinite);
+  ASSERT_TRUE(sim.read(m).ok());
+  EXPECT_DOUBLE_EQ(m.q[0], 0.05);  // held
+  Command short_cmd{{0.0}};
+  EXPECT_EQ(sim.write(short_cmd, {}).code, StatusCode::WrongSize);
+}
+
+TEST(SimulationDriver, InitialPositionsByJointNameAreCheckedAgainstTheScene) {
+  const DriverContext ctx = two_joint_scene();
+  Config cfg;
+  ConfigValue v;
+  v.name = "initial_positions";
+  v.type = ValueType::RealMap;
+  v.given = true;
+  v.texts = {"j2", "j3", "j1"};
+  v.reals = {0.5, 0.0, 2.0};
+  v.model_path = "app.drivers[1].file.initial_positions";
+  cfg.values.push_back(v);
+  Diagnostics d;
+  SimulationDriver::check(cfg, ctx, d);
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d.items()[0].message, "no moving joint 'j3' in arm");
+  EXPECT_EQ(d.items()[0].help, "did you mean 'j1'?");
+  EXPECT_EQ(d.items()[1].message,
+            "initial position 2.000000 of joint 'j1' is outside its limits [-1.000000, 1.000000]");
+  // The factory applies the valid ones.
+  auto sim = SimulationDriver::make(cfg, ctx);
+  Measured m = measured_for(ctx);
+  ASSERT_TRUE(sim->open(m, d));
+  EXPECT_EQ(m.q, (std::vector<double>{0.0, 0.5}));
+}
+
+TEST(SimulationDriver, GraspClosesOnTheNearestPairWithinReach) {
+  const DriverContext ctx = two_joint_scene();
+  SimulationDriver sim(ctx, {0.0, 0.01, {}});
+  Measured m = measured_for(ctx);
+  Diagnostics d;
+  ASSERT_TRUE(sim.open(m, d));
+  std::vector<Eigen::Isometry3d> frames(3, Eigen::Isometry3d::Identity());
+  frames[1].translation() = Eigen::Vector3d(0.02, 0, 0);  // 2 cm: out of reach
+  frames[2].translation() = Eigen::Vector3d(0, 0.03, 0);  // farther
+  DriverView view;
+  view.frames = frames;
+  std::vector<std::string> raised;
+  const EventSink sink = [&](std::string_view e) { raised.emplace_back(e); };
+  sim.on_event("e_grasp", view, sink);
+  EXPECT_EQ(raised, (std::vector<std::string>{"e_grasp_failed"}));
+  EXPECT_EQ(sim.grasp_failure(),
+            "e_grasp at t=0.000000 s: the nearest handle is 0.020000 m away, more than "
+            "grasp_distance 0.010000 m");
+  frames[2].translation() = Eigen::Vector3d(0, 0.005, 0);  // now the far pair is near
+  sim.on_event("e_grasp", view, sink);
+  EXPECT_EQ(raised.back(), "e_grasped");
+  EXPECT_EQ(sim.held(), 1);
+  ASSERT_TRUE(sim.read(m).ok());
+  EXPECT_EQ(m.grasped, (std::vector<std::uint8_t>{0, 1}));
+  sim.on_event("e_unrelated", view, sink);
+  EXPECT_EQ(raised.size(), 2u);
+  sim.on_event("e_release", view, sink);
+  EXPECT_EQ(raised.back(), "e_released");
+  ASSERT_TRUE(sim.read(m).ok());
+  EXPECT_EQ(m.grasped, (std::vector<std::uint8_t>{0, 0}));
+}
+
+TEST(FollowGrasp, AHeldDrawerFollowsAlongItsAxisOnlyWithinItsLimits) {
   const Eigen::Vector3d axis(-1, 0, 0);
   const Eigen::Vector3d grip(0.76, 0.0, 0.75);
-  sim.follow(grip + Eigen::Vector3d(-0.1, 0, 0));
-  EXPECT_EQ(sim.object_positions()[drawer], 0.0);  // not grasped: does not move
-  ASSERT_TRUE(sim.attach(drawer, axis, grip).ok());
-  ASSERT_TRUE(sim.follow(grip + Eigen::Vector3d(-0.2, 0.05, 0.03)).ok());
-  EXPECT_NEAR(sim.object_positions()[drawer], 0.2, 1e-15);
-  ASSERT_TRUE(sim.follow(grip + Eigen::Vector3d(0.1, 0, 0)).ok());
-  EXPECT_EQ(sim.object_positions()[drawer], 0.0);  // pushed shut: stops at its limit
-  ASSERT_TRUE(sim.follow(grip + Eigen::Vector3d(-1.0, 0, 0)).ok());
-  EXPECT_EQ(sim.object_positions()[drawer], 0.45);  // fully open
-  sim.release();
-  ASSERT_TRUE(sim.follow(grip).ok());
-  EXPECT_EQ(sim.object_positions()[drawer], 0.45);
+  EXPECT_NEAR(follow_grasp(0.0, axis, grip, grip + Eigen::Vector3d(-0.2, 0.05, 0.03), 0.0, 0.45),
+              0.2, 1e-15);
+  // Pushed shut: stops at its limit; pulled far: fully open.
+  EXPECT_EQ(follow_grasp(0.0, axis, grip, grip + Eigen::Vector3d(0.1, 0, 0), 0.0, 0.45), 0.0);
+  EXPECT_EQ(follow_grasp(0.0, axis, grip, grip + Eigen::Vector3d(-1.0, 0, 0), 0.0, 0.45), 0.45);
+  // From where it was when grasped.
+  EXPECT_NEAR(follow_grasp(0.1, axis, grip, grip + Eigen::Vector3d(-0.05, 0, 0), 0.0, 0.45), 0.15,
+              1e-15);
 }
 
 }  // namespace

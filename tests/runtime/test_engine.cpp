@@ -13,6 +13,7 @@
 #include "itasc/core/source.hpp"
 #include "itasc/model/catalog.hpp"
 #include "itasc/model/model.hpp"
+#include "itasc/runtime/driver.hpp"
 #include "itasc/runtime/engine.hpp"
 #include "itasc/runtime/registry.hpp"
 #include "itasc/solver/solver.hpp"
@@ -29,6 +30,31 @@ std::optional<model::Model> load(const std::string& file, Diagnostics& d) {
   lo.catalog = &catalog;
   return model::load_and_check(file, lo, d);
 }
+
+// The engine driven by the model's driver, as `itasc run` drives it: read -> update -> write.
+struct Loop {
+  explicit Loop(Engine& engine) : e(engine), m(engine.make_measured()), c(engine.make_command()) {
+    Diagnostics d;
+    driver = make_driver(e, d);
+    EXPECT_TRUE(driver && driver->open(m, d)) << d.size();
+    e.connect(driver.get());
+  }
+  ~Loop() { e.connect(nullptr); }
+  Status start() { return e.start(m); }
+  Status cycle() noexcept {
+    Status s = driver->read(m);
+    if (!s.ok()) return s;
+    s = e.update(m, c);
+    if (s.failed()) return s;
+    const Status w = driver->write(c, e.driver_view());
+    return w.ok() ? s : w;
+  }
+  SimulationDriver& sim() { return dynamic_cast<SimulationDriver&>(*driver); }
+  Engine& e;
+  std::unique_ptr<Driver> driver;
+  Measured m;
+  Command c;
+};
 
 int task_index(const Engine& e, std::string_view name) {
   for (std::size_t i = 0; i < e.task_count(); ++i) {
@@ -96,8 +122,23 @@ TEST_F(Drawer, DeploysEveryEntity) {
   EXPECT_FALSE(e->task(3).feature_space);
   EXPECT_EQ(e->task(3).y.size(), 17u);
   EXPECT_EQ(e->period(), 0.001);
-  // The driver file's initial positions.
+  // The driver file's initial positions, from the driver's first measurement.
+  Loop loop(*e);
+  EXPECT_DOUBLE_EQ(loop.m.q[0], 0.25);
+  ASSERT_EQ(loop.start().code, StatusCode::Working);
   EXPECT_DOUBLE_EQ(e->q()[0], 0.25);
+  // What the driver is given: the scene, the frames of the tasks, one graspable pair.
+  const DriverContext& c = e->driver_context();
+  EXPECT_EQ(c.path, "app.drivers[1]");
+  ASSERT_EQ(c.entities.size(), 2u);
+  EXPECT_EQ(c.entities[0].name, "pr2");
+  EXPECT_EQ(c.entities[0].joints.size(), 17u);
+  EXPECT_TRUE(c.entities[0].urdf.ends_with("robots/pr2.urdf")) << c.entities[0].urdf;
+  EXPECT_FALSE(c.entities[1].robot);
+  ASSERT_EQ(c.grasp_pairs.size(), 1u);
+  EXPECT_EQ(c.frames[c.grasp_pairs[0].tool_frame], "pr2.r_gripper_tool_frame");
+  EXPECT_EQ(c.frames[c.grasp_pairs[0].object_frame], "upper_drawer.handle");
+  EXPECT_EQ(c.grasp_pairs[0].object_joint, 0);
   EXPECT_EQ(e->chart_names(),
             (std::vector<std::string>{"application", "itasc", "pull_drawer_handle",
                                       "keep_joint_config"}));
@@ -142,15 +183,16 @@ TEST_F(Drawer, TaskRowsPredictTheMotionOfTheFeatureCoordinates) {
 TEST_F(Drawer, CyclesAllocateNothing) {
   auto e = deploy(false);
   ASSERT_TRUE(e);
-  ASSERT_TRUE(e->start().ok());
-  ASSERT_FALSE(e->start_generator("approach_trajectory_generator"));
-  ASSERT_FALSE(e->start_generator("desired_joint_config_generator"));
-  for (int i = 0; i < 50; ++i) ASSERT_TRUE(e->cycle().ok());
+  Loop loop(*e);
+  ASSERT_TRUE(loop.start().ok());
+  ASSERT_TRUE(e->start_generator("approach_trajectory_generator").ok());
+  ASSERT_TRUE(e->start_generator("desired_joint_config_generator").ok());
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(loop.cycle().ok());
   const std::size_t events_before = e->events().size();
   {
     itasc::testing::AllocationCounter counter;
     for (int i = 0; i < 2000; ++i) {
-      const Result r = e->cycle();
+      const Status r = loop.cycle();
       if (!r.ok()) {
         ADD_FAILURE() << r.reason;
         break;
@@ -167,23 +209,27 @@ TEST_F(Drawer, CyclesAllocateNothing) {
 TEST_F(Drawer, RunTimeChangesAreCheckedAndNamed) {
   auto e = deploy(false);
   ASSERT_TRUE(e);
-  EXPECT_EQ(e->set_task_priority("keep_joint_config", 7).value_or(""),
-            "priority 7 is not a level of this model (levels: 1, 2, 3)");
-  EXPECT_EQ(e->set_task_enabled("pull_drawer_handel", false).value_or(""),
+  const Outcome p = e->set_task_priority("keep_joint_config", 7);
+  EXPECT_EQ(p.code, StatusCode::InvalidArgument);
+  EXPECT_EQ(p.message, "priority 7 is not a level of this model (levels: 1, 2, 3)");
+  EXPECT_EQ(e->set_task_enabled("pull_drawer_handel", false).message,
             "unknown task 'pull_drawer_handel'; did you mean 'pull_drawer_handle'?");
-  EXPECT_EQ(e->set_task_weight("open_drawer", -1.0).value_or(""),
+  EXPECT_EQ(e->set_task_weight("open_drawer", -1.0).message,
             "weight of task 'open_drawer' must be a finite number >= 0");
-  EXPECT_EQ(e->start_generator("approach").value_or(""), "unknown setpoint generator 'approach'");
-  EXPECT_FALSE(e->set_task_priority("keep_joint_config", 2));
+  EXPECT_EQ(e->start_generator("approach").message, "unknown setpoint generator 'approach'");
+  const Outcome ok = e->set_task_priority("keep_joint_config", 2);
+  EXPECT_TRUE(ok.ok());
+  EXPECT_EQ(ok.message, "");
   EXPECT_EQ(e->task(3).priority, 2);
-  EXPECT_FALSE(e->set_task_enabled("open_drawer", false));
+  EXPECT_TRUE(e->set_task_enabled("open_drawer", false).ok());
   EXPECT_FALSE(e->task(1).enabled);
 }
 
 TEST_F(Drawer, StatechartsCommandTheTasks) {
   auto e = deploy(true);
   ASSERT_TRUE(e);
-  ASSERT_TRUE(e->start().ok());
+  Loop loop(*e);
+  ASSERT_TRUE(loop.start().ok());
   // Entering the lifecycle: the iTaSC level switched the pull off and started reaching.
   EXPECT_FALSE(e->task(1).enabled);
   EXPECT_TRUE(e->task(0).enabled);
@@ -282,10 +328,11 @@ std::unique_ptr<Engine> deploy_with_solver(const std::string& tag, const std::st
 
 // Runs the reaching motion a few cycles so every level has rows.
 void reach(Engine& e) {
-  ASSERT_TRUE(e.start().ok());
-  ASSERT_FALSE(e.start_generator("approach_trajectory_generator"));
-  ASSERT_FALSE(e.start_generator("desired_joint_config_generator"));
-  for (int i = 0; i < 20; ++i) ASSERT_TRUE(e.cycle().ok());
+  Loop loop(e);
+  ASSERT_TRUE(loop.start().ok());
+  ASSERT_TRUE(e.start_generator("approach_trajectory_generator").ok());
+  ASSERT_TRUE(e.start_generator("desired_joint_config_generator").ok());
+  for (int i = 0; i < 20; ++i) ASSERT_TRUE(loop.cycle().ok());
 }
 
 // DESIGN.md section 6: lambda from sigma_min and d = 1 / bound_max.
@@ -398,16 +445,17 @@ TEST(HqpDrawer, CyclesAllocateNothingAndEveryLevelIsSolved) {
   auto e = Engine::deploy(*m, o, d);
   ASSERT_TRUE(e);
   ASSERT_EQ(e->solver().type(), "itasc::HQPVelSolver");
-  ASSERT_TRUE(e->start().ok());
-  ASSERT_FALSE(e->start_generator("approach_trajectory_generator"));
-  ASSERT_FALSE(e->start_generator("desired_joint_config_generator"));
-  for (int i = 0; i < 50; ++i) ASSERT_TRUE(e->cycle().ok());
+  Loop loop(*e);
+  ASSERT_TRUE(loop.start().ok());
+  ASSERT_TRUE(e->start_generator("approach_trajectory_generator").ok());
+  ASSERT_TRUE(e->start_generator("desired_joint_config_generator").ok());
+  for (int i = 0; i < 50; ++i) ASSERT_TRUE(loop.cycle().ok());
   const int cycles = 2000;
   std::vector<std::uint8_t> level_ok(cycles, 1);
   {
     itasc::testing::AllocationCounter counter;
     for (int i = 0; i < cycles; ++i) {
-      const Result r = e->cycle();
+      const Status r = loop.cycle();
       if (!r.ok()) {
         ADD_FAILURE() << r.reason;
         break;
@@ -431,12 +479,13 @@ TEST(HqpDrawer, TheWholeApplicationSolvesEveryLevelOfEveryCycle) {
   ASSERT_TRUE(m);
   auto e = Engine::deploy(*m, {}, d);
   ASSERT_TRUE(e);
-  ASSERT_TRUE(e->start().ok());
+  Loop loop(*e);
+  Status r = loop.start();
   long long cycles = 0, unsolved = 0;
   std::string first;
-  while (!e->finished() && cycles < 30000) {
-    const Result r = e->cycle();
-    ASSERT_TRUE(r.ok()) << r.reason;
+  while (r.code == StatusCode::Working && cycles < 30000) {
+    r = loop.cycle();
+    ASSERT_FALSE(r.failed()) << r.reason;
     ++cycles;
     const auto& levels = e->solver().report().levels;
     for (std::size_t l = 0; l < levels.size(); ++l) {
@@ -447,6 +496,7 @@ TEST(HqpDrawer, TheWholeApplicationSolvesEveryLevelOfEveryCycle) {
       }
     }
   }
+  EXPECT_EQ(r.code, StatusCode::Finished) << e->final_state();
   EXPECT_TRUE(e->completed()) << e->final_state();
   EXPECT_EQ(unsolved, 0) << "first: " << first << " of " << cycles << " cycles";
 }
@@ -471,10 +521,12 @@ TEST(SolverConfig, JointLimitMarginReachesTheBounds) {
     const auto j = static_cast<std::size_t>(
         std::find(names.begin(), names.end(), "pr2.r_elbow_flex_joint") - names.begin());
     ASSERT_LT(j, names.size());
+    Loop loop(*e);
+    ASSERT_TRUE(loop.start().ok());
     std::vector<double> q(e->q().begin(), e->q().end());
     q[j] = e->lower_limits()[j] + 0.05;
-    ASSERT_TRUE(e->set_configuration(q).ok());
-    ASSERT_TRUE(e->cycle().ok());
+    ASSERT_TRUE(loop.sim().set_positions(q).ok());
+    ASSERT_TRUE(loop.cycle().ok());
     qdot_of_joint.push_back(e->qdot()[j]);
   }
   const double vmax = 3.3;  // r_elbow_flex_joint velocity limit in robots/pr2.urdf

@@ -295,8 +295,50 @@ TEST(ItascRun, UsageErrors) {
   EXPECT_NE(out.find("--period takes a positive number of seconds"), std::string::npos) << out;
   EXPECT_EQ(run_cli("examples/open_drawer/app.lua --log run.txt", out), 2);
   EXPECT_NE(out.find("the name must end in .csv or .jsonl"), std::string::npos) << out;
+  EXPECT_EQ(run_cli("examples/open_drawer/app.lua --period 5", out), 2);
+  EXPECT_NE(out.find("itasc run: --period 5 is out of range: a control period is between 1e-06 "
+                     "and 1 s"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(run_cli("examples/open_drawer/app.lua --duration 1e6", out), 2);
+  EXPECT_NE(out.find("itasc run: --duration 1e+06 is too long: at most 86400 s (a day)"),
+            std::string::npos)
+      << out;
+  EXPECT_EQ(run_cli("examples/open_drawer/app.lua --duration 86400 --period 1e-6", out), 2);
+  EXPECT_NE(out.find("would be more than 1e+08 cycles: shorten --duration or lengthen --period"),
+            std::string::npos)
+      << out;
   EXPECT_EQ(run_cli("examples/does_not_exist/app.lua", out), 2);
   EXPECT_NE(out.find("cannot read model file examples/does_not_exist/app.lua"),
+            std::string::npos)
+      << out;
+}
+
+// A log that cannot be written (a full disk) fails the run with the reason, instead of a run
+// that looks fine and a truncated log.
+TEST(ItascRun, LogWriteErrorsAreReported) {
+  const fs::path link =
+      fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_full.csv");
+  fs::remove(link);
+  fs::create_symlink("/dev/full", link);
+  std::string out;
+  EXPECT_EQ(
+      run_cli("examples/open_drawer/app.lua --quiet --duration 0.5 --log " + link.string(), out),
+      3);
+  fs::remove(link);
+  EXPECT_NE(
+      out.find("itasc run: writing log file " + link.string() + " failed: No space left on device"),
+      std::string::npos)
+      << out;
+}
+
+// --duration longer than the application: the run ends when the application does, and the
+// summary gives that time, not the end of the duration.
+TEST(ItascRun, DurationBeyondTheEndReportsWhenTheFinalStateWasReached) {
+  std::string out;
+  ASSERT_EQ(run_cli("examples/open_drawer/app.lua --quiet --duration 20", out), 0) << out;
+  EXPECT_NE(out.find("completed: drawer_opening reached its final state root.stopped at t = "
+                     "12.186 s (12186 cycles"),
             std::string::npos)
       << out;
 }

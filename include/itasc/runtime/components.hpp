@@ -1,6 +1,6 @@
 // The computation components the registry deploys: setpoint generators, constraint controllers
 // and the joint-limit avoidance task. Each is a value type sized at construction; the per-cycle
-// methods are noexcept, allocate nothing and return a Result.
+// methods are noexcept, allocate nothing and return a Status.
 #pragma once
 
 #include <cstddef>
@@ -21,12 +21,12 @@ class SetpointGenerator {
   virtual std::size_t size() const noexcept = 0;
   // Begin producing setpoints from the task's current outputs `current` (so the first setpoint
   // is where the task is: no jump).
-  virtual Result start(std::span<const double> current) noexcept = 0;
+  virtual Status start(std::span<const double> current) noexcept = 0;
   // Hold the current setpoint, with zero velocity.
   virtual void stop() noexcept = 0;
   // A new goal while running (or before start); generators without goals ignore it.
-  virtual Result set_goal(std::span<const double> goal) noexcept = 0;
-  virtual Result step(double dt) noexcept = 0;
+  virtual Status set_goal(std::span<const double> goal) noexcept = 0;
+  virtual Status step(double dt) noexcept = 0;
   virtual std::span<const double> position() const noexcept = 0;
   virtual std::span<const double> velocity() const noexcept = 0;
   virtual bool running() const noexcept = 0;
@@ -44,10 +44,10 @@ class NAxesGeneratorPos final : public SetpointGenerator {
                     std::vector<double> goal = {}, bool relative = false);
 
   std::size_t size() const noexcept override { return pos_.size(); }
-  Result start(std::span<const double> current) noexcept override;
+  Status start(std::span<const double> current) noexcept override;
   void stop() noexcept override;
-  Result set_goal(std::span<const double> goal) noexcept override;
-  Result step(double dt) noexcept override;
+  Status set_goal(std::span<const double> goal) noexcept override;
+  Status step(double dt) noexcept override;
   std::span<const double> position() const noexcept override { return pos_; }
   std::span<const double> velocity() const noexcept override { return vel_; }
   bool running() const noexcept override { return running_; }
@@ -59,7 +59,7 @@ class NAxesGeneratorPos final : public SetpointGenerator {
   double time() const noexcept { return t_; }             // since the profile began
 
  private:
-  Result plan() noexcept;  // a profile from pos_ (at rest) to target_
+  Status plan() noexcept;  // a profile from pos_ (at rest) to target_
   void sample() noexcept;
 
   std::vector<double> max_vel_, max_acc_;
@@ -84,10 +84,10 @@ class SimpleGenerator final : public SetpointGenerator {
   explicit SimpleGenerator(std::vector<double> setpoint);
 
   std::size_t size() const noexcept override { return pos_.size(); }
-  Result start(std::span<const double> current) noexcept override;
+  Status start(std::span<const double> current) noexcept override;
   void stop() noexcept override { running_ = false; }
-  Result set_goal(std::span<const double> goal) noexcept override;
-  Result step(double) noexcept override { return {}; }
+  Status set_goal(std::span<const double> goal) noexcept override;
+  Status step(double) noexcept override { return {}; }
   std::span<const double> position() const noexcept override { return pos_; }
   std::span<const double> velocity() const noexcept override { return vel_; }
   bool running() const noexcept override { return running_; }
@@ -118,7 +118,7 @@ class ConstraintController {
  public:
   virtual ~ConstraintController() = default;
   virtual std::size_t outputs() const noexcept = 0;
-  virtual Result compute(const CcInput& in, const CcOutput& out) noexcept = 0;
+  virtual Status compute(const CcInput& in, const CcOutput& out) noexcept = 0;
   // Where the outputs should be when no setpoint generator feeds the task (its rest setpoint).
   virtual bool has_own_setpoint() const noexcept { return false; }
   // Most rows are usually weightless (inactive); the engine then gives each row its own solver
@@ -133,7 +133,7 @@ class ProportionalFeedForward final : public ConstraintController {
   ProportionalFeedForward(std::vector<double> k_p, std::vector<double> weights,
                           std::vector<double> k_d = {});
   std::size_t outputs() const noexcept override { return k_p_.size(); }
-  Result compute(const CcInput& in, const CcOutput& out) noexcept override;
+  Status compute(const CcInput& in, const CcOutput& out) noexcept override;
 
   std::span<const double> k_p() const noexcept { return k_p_; }
   std::span<const double> weights() const noexcept { return w_; }
@@ -151,7 +151,7 @@ class JointLimitAvoidance final : public ConstraintController {
   JointLimitAvoidance(std::vector<double> lower, std::vector<double> upper, double margin,
                       double k_p);
   std::size_t outputs() const noexcept override { return lower_.size(); }
-  Result compute(const CcInput& in, const CcOutput& out) noexcept override;
+  Status compute(const CcInput& in, const CcOutput& out) noexcept override;
   bool has_own_setpoint() const noexcept override { return true; }
   bool sparse_rows() const noexcept override { return true; }
 

@@ -1,72 +1,69 @@
-// Drivers connect the engine to a robot: read the joint state, write joint velocities. The
-// built-in SimulationDriver integrates the commands and simulates the scene's articulated
-// objects (a grasped drawer follows the gripper along its axis). Other drivers (MuJoCo, ROS)
-// implement the same interface; nothing here assumes the simulation.
+// The built-in driver, itasc::SimulationDriver: a kinematic simulation of the scene behind the
+// io.hpp Driver interface, as the MuJoCo and ROS drivers are. It integrates the commanded joint
+// velocities within the URDF limits and simulates a gripper: e_grasp closes it on the nearest
+// graspable pair of DriverContext::grasp_pairs within `grasp_distance` (e_grasped, else
+// e_grasp_failed), e_release opens it (e_released). It does not measure the objects: a
+// kinematic simulation has no drawer physics, so a held drawer moves as the engine's estimate
+// moves it (it follows the gripper, see Measured::grasped).
 #pragma once
 
-#include <Eigen/Core>
 #include <cstddef>
 #include <span>
+#include <string>
+#include <utility>
 #include <vector>
 
-#include "itasc/runtime/status.hpp"
+#include "itasc/runtime/io.hpp"
 
 namespace itasc::runtime {
 
-class Driver {
- public:
-  virtual ~Driver() = default;
-  virtual std::size_t dof() const noexcept = 0;
-  virtual Result read(std::span<double> q, std::span<double> qdot) noexcept = 0;
-  virtual Result write(std::span<const double> qdot, double dt) noexcept = 0;
-};
+class Config;
 
-// itasc::SimulationDriver: q += clamp(qdot, +-vmax) dt, then q is clamped to [lower, upper].
-// Every clamp is counted (a controller that respects the limits never triggers one).
 class SimulationDriver final : public Driver {
  public:
-  SimulationDriver(std::vector<double> q0, std::vector<double> lower, std::vector<double> upper,
-                   std::vector<double> velocity_limit);
+  static constexpr std::string_view kType = "itasc::SimulationDriver";
 
-  std::size_t dof() const noexcept override { return q_.size(); }
-  Result read(std::span<double> q, std::span<double> qdot) noexcept override;
-  Result write(std::span<const double> qdot, double dt) noexcept override;
+  struct Options {
+    double period = 0.0;           // its `period` property (0: none)
+    double grasp_distance = 0.01;  // m
+    // Initial positions by robot joint index (Engine::joint_names() order): its
+    // `initial_positions`, over the model's initial configuration.
+    std::vector<std::pair<int, double>> initial_positions;
+  };
 
-  // Puts the robot joints at q (clamped to the limits), at rest. Tools and tests.
-  Result set_positions(std::span<const double> q) noexcept;
+  SimulationDriver(const DriverContext& context, Options options);
+  // The registry's factory: options from the checked properties of a Driver entity.
+  static std::unique_ptr<Driver> make(const Config& config, const DriverContext& context);
+  // The checks the factory cannot report: joint names and limits of `initial_positions`.
+  static void check(const Config& config, const DriverContext& context, Diagnostics& diags);
 
-  // Uncontrolled joints of the scene's objects (the drawer), with their limits. Setup only.
-  int add_object_joint(double q0, double lower, double upper);
-  std::span<const double> object_positions() const noexcept { return q_obj_; }
-  void set_object_position(int j, double v) noexcept;
+  bool open(Measured& first, Diagnostics& diags) override;
+  Status read(Measured& measured) noexcept override;
+  // q += clamp(qdot, +-vmax) dt, then q is clamped to [lower, upper]; every clamp is counted.
+  Status write(const Command& command, const DriverView& view) noexcept override;
+  void on_event(std::string_view event, const DriverView& view, const EventSink& raise) override;
+  void close() noexcept override;
+  double period() const noexcept override { return options_.period; }
+  std::size_t limit_clamps() const noexcept override { return position_clamps_ + velocity_clamps_; }
 
-  // While attached, object joint `j` (prismatic, moving its child along the world unit vector
-  // `axis` per metre of joint travel) follows the projection on `axis` of the grasp point's
-  // motion since the grasp; motion across the axis is not transmitted.
-  Result attach(int j, const Eigen::Vector3d& axis, const Eigen::Vector3d& grasp_point) noexcept;
-  void release() noexcept { n_attached_ = 0; }
-  bool attached() const noexcept { return n_attached_ > 0; }
-  // Updates the attached object joints from the current grasp point (world).
-  Result follow(const Eigen::Vector3d& grasp_point) noexcept;
-
+  // Tools and tests: puts the robot joints at q (clamped to the limits), at rest.
+  Status set_positions(std::span<const double> q) noexcept;
+  std::span<const double> positions() const noexcept { return q_; }
+  // The grasp pair held (index into DriverContext::grasp_pairs), -1 when the gripper is open.
+  int held() const noexcept { return held_; }
   std::size_t position_clamps() const noexcept { return position_clamps_; }
   std::size_t velocity_clamps() const noexcept { return velocity_clamps_; }
-  // Clamps in the last write, for logs and events.
-  int last_clamps() const noexcept { return last_clamps_; }
+  // Why the last e_grasp failed ("" when it did not).
+  const std::string& grasp_failure() const noexcept { return grasp_failure_; }
 
  private:
-  struct Attachment {
-    int joint = -1;
-    Eigen::Vector3d axis = Eigen::Vector3d::Zero();
-    Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
-    double q0 = 0.0;
-  };
+  const DriverContext* context_;
+  Options options_;
+  double dt_ = 0.001;
   std::vector<double> q_, qdot_, lower_, upper_, vmax_;
-  std::vector<double> q_obj_, lower_obj_, upper_obj_;
-  std::vector<Attachment> attached_;  // capacity fixed at construction
-  std::size_t n_attached_ = 0;
+  int held_ = -1;
   std::size_t position_clamps_ = 0, velocity_clamps_ = 0;
-  int last_clamps_ = 0;
+  std::string grasp_failure_;
 };
 
 }  // namespace itasc::runtime

@@ -1,15 +1,25 @@
 // The execution engine (M1 -> M0): deploys a verified, compiled model (every entity from the
 // component registry, parameters from .cpf files and inline config tables, TaskSettings applied)
-// and runs the control cycle:
-//   driver read -> kinematics -> each VKC's chi_f and J_f -> each CC's ydot_d and rows
-//   (A = C_q - C_f H J_q) -> solver -> joint velocities to the driver; setpoint generators
-//   advance; the statecharts step on the events raised.
-// After deploy() the cycle allocates nothing and runs no Lua unless events are to be processed.
+// and runs the control cycle the caller's loop drives (ruckig-style, see io.hpp):
+//   measured -> kinematics -> each VKC's chi_f and J_f -> each CC's ydot_d and rows
+//   (A = C_q - C_f H J_q) -> solver -> command; setpoint generators advance; the statecharts
+//   step on the events raised, which also reach the connected Driver.
+// After start() the cycle allocates nothing and runs no Lua unless events are to be processed.
 //
 //   Diagnostics diags;
 //   auto engine = runtime::Engine::deploy(model, {}, diags);   // nullptr: see diags
-//   engine->start();                                           // statecharts enter
-//   while (!engine->finished()) if (!engine->cycle().ok()) break;
+//   auto driver = runtime::make_driver(*engine, diags);        // the model's Driver
+//   runtime::Measured measured = engine->make_measured();
+//   runtime::Command command = engine->make_command();
+//   driver->open(measured, diags);
+//   engine->connect(driver.get());
+//   runtime::Status s = engine->start(measured);
+//   while (s.code == runtime::StatusCode::Working) {
+//     if (!driver->read(measured).ok()) break;
+//     s = engine->update(measured, command);
+//     if (s.failed() || !driver->write(command, engine->driver_view()).ok()) break;
+//   }
+//   driver->close();
 #pragma once
 
 #include <Eigen/Core>
@@ -24,6 +34,7 @@
 
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/model/model.hpp"
+#include "itasc/runtime/io.hpp"
 #include "itasc/runtime/registry.hpp"
 #include "itasc/runtime/status.hpp"
 
@@ -33,6 +44,8 @@ struct DeployOptions {
   const Registry* registry = nullptr;  // nullptr: builtin_registry()
   double period = 0.0;                 // s; 0: the driver's `period` property, else 0.001
   bool load_statecharts = true;        // false: tasks run as deployed, nothing coordinates
+  // The driver type make_driver() builds when the model has no Driver entity ("": none).
+  std::string fallback_driver = "itasc::SimulationDriver";
 };
 
 // One task as the log and the command line see it (views into the engine's buffers).
@@ -75,10 +88,25 @@ class Engine {
   Engine(const Engine&) = delete;
   Engine& operator=(const Engine&) = delete;
 
-  // Enters the statecharts (each level's initial state) and processes the events that raises.
-  Result start();
-  // One control period.
-  Result cycle() noexcept;
+  // The robot boundary, sized for this deployment (values: the model's initial state).
+  Measured make_measured() const;
+  Command make_command() const;
+  // What a driver of this deployment is given (DriverContext) and sees each period.
+  const DriverContext& driver_context() const noexcept;
+  DriverView driver_view() const noexcept;
+  // Events the statecharts raise reach `driver` (nullptr: none), and the events it raises
+  // reach the statecharts. Not owned; it must outlive the engine or be disconnected.
+  void connect(Driver* driver) noexcept;
+  // The type of the driver make_driver() builds ("" when none).
+  std::string_view driver_type() const noexcept;
+
+  // Takes the first measurement, enters the statecharts (each level's initial state) and
+  // processes the events that raises. Working (or Finished, or what failed).
+  Status start(const Measured& measured);
+  // One control period: the measurement in, the command out. Working while the application
+  // goes on, Finished when its application-level statechart reached its final state, Emergency
+  // in its emergency state, else the error (the command is then zero).
+  Status update(const Measured& measured, Command& command) noexcept;
 
   double time() const noexcept;
   double period() const noexcept;
@@ -90,19 +118,18 @@ class Engine {
 
   // Run-time changes, as the statecharts make them (also callable from C++). Errors name the
   // problem (unknown task, priority that is no level of the model, ...).
-  std::optional<std::string> set_task_enabled(std::string_view task, bool enabled);
-  std::optional<std::string> set_task_weight(std::string_view task, double weight);
-  std::optional<std::string> set_task_priority(std::string_view task, int priority);
-  std::optional<std::string> start_generator(std::string_view generator);
-  std::optional<std::string> stop_generator(std::string_view generator);
-  std::optional<std::string> set_generator_goal(std::string_view generator,
-                                                std::span<const double> goal);
-  // Raises an event to every statechart and to the engine's own handlers (e_grasp, e_release).
+  Outcome set_task_enabled(std::string_view task, bool enabled);
+  Outcome set_task_weight(std::string_view task, double weight);
+  Outcome set_task_priority(std::string_view task, int priority);
+  Outcome start_generator(std::string_view generator);
+  Outcome stop_generator(std::string_view generator);
+  Outcome set_generator_goal(std::string_view generator, std::span<const double> goal);
+  // Raises an event to every statechart and to the connected driver.
   void raise(std::string_view event);
 
   // Tools and tests: put the robots at `q` (all joints, stacked) and evaluate kinematics,
   // outputs and rows there without stepping time.
-  Result set_configuration(std::span<const double> q);
+  Status set_configuration(std::span<const double> q);
   // The rows of task i as the tasks define them, A = C_q - C_f H J_q (outputs x joints, before
   // joint weighting), at the last evaluation.
   Eigen::MatrixXd task_rows(std::size_t i) const;
@@ -110,19 +137,17 @@ class Engine {
   // Introspection.
   std::span<const std::string> joint_names() const noexcept;         // robots' joints, stacked
   std::span<const double> q() const noexcept;
-  std::span<const double> qdot() const noexcept;                     // last command sent
+  std::span<const double> qdot() const noexcept;                     // last command
   std::span<const std::string> object_joint_names() const noexcept;  // "upper_drawer.upper_drawer_joint"
-  std::span<const double> object_q() const noexcept;
+  std::span<const double> object_q() const noexcept;  // measured, or the engine's estimate
   std::span<const double> lower_limits() const noexcept;
   std::span<const double> upper_limits() const noexcept;
   std::size_t task_count() const noexcept;
   TaskView task(std::size_t i) const noexcept;
   std::vector<std::string> active_states() const;  // per chart: "itasc: root.running.reaching"
   std::vector<std::string> chart_names() const;
-  std::size_t limit_clamps() const noexcept;       // times the simulation had to clamp a joint
   // The deployed solver (its type() and the report() of the last cycle).
   const solver::Solver& solver() const noexcept;
-  bool grasping() const noexcept;
 
   // Statechart transitions and events since deploy (appended only when charts step).
   const std::vector<TransitionRecord>& transitions() const noexcept;
@@ -133,6 +158,7 @@ class Engine {
   const Diagnostics& runtime_diagnostics() const noexcept;
 
   struct Impl;
+  const Impl& impl() const noexcept { return *impl_; }
 
  private:
   explicit Engine(std::unique_ptr<Impl> impl);
@@ -149,6 +175,11 @@ model::Catalog runtime_catalog();
 // pass checks those) and discards the engine. Skipped when earlier passes found errors, as
 // `itasc run` never deploys such a model.
 model::VerificationPass deployment_pass();
+
+// The Driver the model's Driver entity names (its `type`, inline or from its driver file), from
+// the registry the engine was deployed with, with its checked properties; the fallback driver
+// when the model has none. nullptr with a diagnostic when the type has no factory.
+std::unique_ptr<Driver> make_driver(const Engine& engine, Diagnostics& diags);
 
 // Converts an inline config table of the model into a property source.
 PropertySource inline_properties(const dsl::Value& table, std::string model_path,

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "itasc/core/diagnostic.hpp"
+#include "itasc/runtime/status.hpp"
 
 namespace itasc::model {
 struct Model;
@@ -55,6 +56,10 @@ struct Measured {
   // model-defined frames fed from outside), in Engine::external_frame_names() order.
   std::vector<Eigen::Isometry3d> external_frames;
   std::vector<std::uint8_t> external_frames_valid;
+  // (engine, added) One flag per DriverContext::grasp_pairs entry: 1 while the driver holds that
+  // pair's object (the gripper closed on the handle). An object joint it does not measure then
+  // follows the tool frame along the joint's axis, from where both were when the flag rose.
+  std::vector<std::uint8_t> grasped;
 };
 
 // What the engine asks of the robot each period.
@@ -69,6 +74,8 @@ struct SceneJoint {
   double velocity_limit = 0.0;           // from the URDF (before velocity_limit_scale)
   double effort_limit = 0.0;             // from the URDF (0 when not given)
   bool revolute = true;                  // false: prismatic
+  double initial = 0.0;                  // (engine, added) the model's initial position (URDF,
+                                         // or the entity's initial_configuration)
 };
 struct SceneEntity {
   std::string name;                 // model name ("pr2", "upper_drawer")
@@ -93,6 +100,8 @@ struct GraspPair {
 struct DriverContext {
   std::string name;                       // the Driver entity's name
   std::string path;                       // its model path ("app.drivers[1]")
+  int robot = -1;                         // (engine, added) index into `entities` of the robot
+                                          // the Driver entity drives (-1: none named)
   const model::Model* model = nullptr;
   double period = 0.001;                  // s
   std::vector<SceneEntity> entities;      // every robot and object, in model order
@@ -110,30 +119,6 @@ struct DriverView {
   std::span<const double> q;                  // the engine's joint positions
   std::span<const double> object_q;           // the engine's object joint estimate
   double time = 0.0;
-};
-
-enum class StatusCode : std::uint8_t {
-  Ok,                // a component call did what it was asked
-  Working,           // Engine::update: the cycle ran, the application goes on
-  Finished,          // Engine::update: the application reached its final state
-  WrongSize,         // a vector handed over has the wrong length
-  NotFinite,         // NaN or infinity in an input (measured state, setpoint, command)
-  NotConfigured,     // used before start(), or without what it needs
-  KinematicsFailed,  // forward kinematics or a Jacobian could not be computed
-  Singular,          // a VKC or task Jacobian lost rank beyond what damping handles
-  SolverFailed,      // the solver reported an error (its own status is in the reason)
-  DriverFailed,      // the driver could not read or write (timeout, lost connection)
-  Emergency,         // the application entered its emergency state
-};
-
-// Every noexcept call of the runtime returns this: what happened and, when it is not Ok or
-// Working, a reason a user can act on (a string literal: nothing allocates on the cycle path).
-struct [[nodiscard]] Status {
-  StatusCode code = StatusCode::Ok;
-  const char* reason = "";  // static text; "" when fine
-  int index = -1;           // the offending entry (joint, output, task) when it helps, else -1
-
-  bool ok() const noexcept { return code == StatusCode::Ok || code == StatusCode::Working; }
 };
 
 // Raises an event into the engine (a driver's e_grasped, e_grasp_failed, e_released).
@@ -159,6 +144,10 @@ class Driver {
   virtual void close() noexcept {}
   // The period the driver runs at (its `period` property), 0 when it has none.
   virtual double period() const noexcept { return 0.0; }
+  // (engine, added) Times the driver had to clamp a command or a position at a joint limit
+  // since open(), for logs (a controller that respects the limits never triggers one); 0 for
+  // drivers that do not clamp.
+  virtual std::size_t limit_clamps() const noexcept { return 0; }
 };
 
 // A driver type's factory, as the registry holds it (kind Driver).

@@ -13,7 +13,7 @@
 
 #include "itasc/model/catalog.hpp"
 #include "itasc/runtime/components.hpp"
-#include "itasc/runtime/driver.hpp"
+#include "itasc/runtime/io.hpp"
 #include "itasc/runtime/properties.hpp"
 
 namespace itasc::solver {
@@ -59,6 +59,14 @@ struct ComponentType {
       make_controller;
   std::function<std::unique_ptr<solver::Solver>(const Config&, const solver::ProblemLayout&)>
       make_solver;
+  DriverFactory make_driver;
+  // Drivers: the checks of its properties against the scene (joint names, ...) that deploy()
+  // makes, so that `itasc check` reports them without opening the driver. Optional.
+  std::function<void(const Config&, const DriverContext&, Diagnostics&)> check_driver;
+  // Solvers: the solver takes the joint position and velocity limits as hard bounds each
+  // cycle (the engine fills Problem::qdot_min/qdot_max), configured by the properties
+  // `joint_limit_margin` and `joint_limit_gain` of its entry.
+  bool hard_joint_bounds = false;
 };
 
 class Registry {
@@ -80,6 +88,13 @@ class Registry {
 // gets unless its config says otherwise (`joint_limit_margin`, `joint_limit_gain`).
 inline constexpr double kJointLimitMargin = 0.01;
 inline constexpr double kJointLimitGain = 0.5;
+
+// The properties every driver type has, which the engine reads (a driver file's `type`, the
+// `robot` it drives, its control `period`), followed by the type's own.
+inline constexpr std::string_view kDriverTypeProperty = "type";
+inline constexpr std::string_view kDriverRobotProperty = "robot";
+inline constexpr std::string_view kDriverPeriodProperty = "period";
+std::vector<PropertySpec> driver_properties(std::vector<PropertySpec> own = {});
 
 // The built-in types: the paper's and ours.
 const Registry& builtin_registry();
