@@ -1,7 +1,7 @@
 // `itasc run` of the drawer reproduces the trajectory recorded before the engine became a library
 // (issue 11): the caller-owned loop, the driver interface and the split of the engine must not
 // change a single joint position beyond rounding. The reference (tests/runtime/data/
-// open_drawer_q.csv) holds every 25th row of the log and the last one, printed with 17 digits.
+// open_drawer_q.csv, recorded from examples/open_drawer, now examples/02_open_drawer) holds every 25th row of the log and the last one, printed with 17 digits.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -14,12 +14,12 @@
 #include <vector>
 
 #include "itasc/core/source.hpp"
+#include "support.hpp"
 
 namespace itasc::runtime {
 namespace {
 
 namespace fs = std::filesystem;
-const std::string kSource = ITASC_TEST_SOURCE_DIR;
 
 std::vector<std::string> split(const std::string& line) {
   std::vector<std::string> out;
@@ -57,14 +57,12 @@ Table read_csv(const std::string& path) {
 }
 
 TEST(RunRegression, DrawerTrajectoryEqualsTheOneRecordedBeforeTheRefactor) {
-  const char* bin = std::getenv("ITASC_BINARY");
-  ASSERT_NE(bin, nullptr) << "ITASC_BINARY not set";
   const std::string tag = "itasc_" + std::to_string(getpid()) + "_regression";
   const std::string log = (fs::temp_directory_path() / (tag + ".csv")).string();
   const std::string out = (fs::temp_directory_path() / (tag + ".out")).string();
-  const std::string cmd = std::string(bin) + " run " + kSource +
-                          "/examples/open_drawer/app.lua --quiet --log " + log + " > " + out +
-                          " 2>&1";
+  const std::string cmd = itasc::testing::itasc_binary() + " run " +
+                          itasc::testing::source_path("examples/02_open_drawer/app.lua") +
+                          " --quiet --log " + log + " > " + out + " 2>&1";
   const int status = std::system(cmd.c_str());
   const std::string output = read_file(out).value_or("");
   ASSERT_TRUE(WIFEXITED(status)) << output;
@@ -74,7 +72,7 @@ TEST(RunRegression, DrawerTrajectoryEqualsTheOneRecordedBeforeTheRefactor) {
             std::string::npos)
       << output;
 
-  const Table ref = read_csv(kSource + "/tests/runtime/data/open_drawer_q.csv");
+  const Table ref = read_csv(itasc::testing::source_path("tests/runtime/data/open_drawer_q.csv"));
   const Table got = read_csv(log);
   fs::remove(log);
   fs::remove(out);
