@@ -51,6 +51,8 @@ foreach(layer IN LISTS ITASC_LAYERS)
 endforeach()
 # Drivers beside the built-in simulation; each needs the engine's contract (runtime/io.hpp).
 add_subdirectory(src/drivers/mujoco)
+# ROS 1 (itasc_ros).
+add_subdirectory(src/drivers/ros)
 add_subdirectory(src/cli)
 
 if(ITASC_BUILD_TESTS)
