@@ -16,11 +16,18 @@ constexpr int kMaxPathSegments = 32;  // a compound transition through connector
 
 std::string_view step_status_name(StepStatus s) {
   switch (s) {
-    case StepStatus::Idle: return "idle";
-    case StepStatus::Busy: return "busy";
-    case StepStatus::ActionFailed: return "an action failed";
-    case StepStatus::EnterFailed: return "no enabled transition out of root.initial";
-    case StepStatus::StepLimit: return "step limit reached";
+    case StepStatus::Idle:
+      return "idle";
+    case StepStatus::Busy:
+      return "busy";
+    case StepStatus::ActionFailed:
+      return "an action failed";
+    case StepStatus::EnterFailed:
+      return "no enabled transition out of root.initial";
+    case StepStatus::StepLimit:
+      return "step limit reached";
+    case StepStatus::EventLimit:
+      return "event queue full";
   }
   return "?";
 }
@@ -43,6 +50,16 @@ EventId ChartModel::intern_event(std::string_view name) {
   events.emplace_back(name);
   event_index.emplace(std::string(name), id);
   return id;
+}
+
+const ActionSource* ChartModel::action_at(const std::string& file, int line) const {
+  const ActionSource* best = nullptr;
+  for (const ActionSource& a : actions) {
+    if (a.where.file != file || a.where.line > line || a.last_line < line) continue;
+    if (best == nullptr || a.last_line - a.where.line < best->last_line - best->where.line)
+      best = &a;
+  }
+  return best;
 }
 
 std::string ChartModel::transition_label(TransitionId t) const {
@@ -73,10 +90,18 @@ Chart::Chart(FsmHost& host, ChartModel model) : host_(&host), model_(std::move(m
   int depth = 0;
   for (const Node& nd : model_.nodes) depth = std::max(depth, nd.depth);
   active_.reserve(static_cast<std::size_t>(depth) + 1);
-  pending_.reserve(64);
-  current_.reserve(64);
+  entered_.assign(n, 0);
+  // The queue and the table of event names never grow while stepping: both are sized here.
+  queue_capacity_ = static_cast<std::size_t>(std::max(1, run_limits_.max_queued_events));
+  pending_.reserve(queue_capacity_);
+  current_.reserve(queue_capacity_);
   path_.reserve(kMaxPathSegments);
   pending_.push_back(model_.intern_event("e_init_fsm"));
+  known_events_ = model_.events.size();
+  const std::size_t most =
+      known_events_ + static_cast<std::size_t>(std::max(0, run_limits_.max_unknown_events));
+  model_.events.reserve(most);
+  model_.event_index.reserve(most);
 }
 
 Chart::~Chart() {
@@ -86,7 +111,32 @@ Chart::~Chart() {
   }
 }
 
-void Chart::send_event(std::string_view event) { raise(model_.intern_event(event)); }
+void Chart::send_event(std::string_view event) {
+  EventId e = model_.find_event(event);
+  if (e == kNoEvent) {
+    // Learnt at run time (it enables nothing, but traces show it), up to a bound.
+    if (model_.events.size() >=
+        known_events_ + static_cast<std::size_t>(std::max(0, run_limits_.max_unknown_events))) {
+      if (!overflowed_) {
+        overflowed_ = true;
+        const ActionSource* a = running_action_ >= 0
+                                    ? &model_.actions[static_cast<std::size_t>(running_action_)]
+                                    : nullptr;
+        runtime_diags_.error(a != nullptr ? a->path : "root",
+                             "more than " + std::to_string(run_limits_.max_unknown_events) +
+                                 " different event names that no transition of " + model_.file +
+                                 " uses were sent to the chart; '" + std::string(event) +
+                                 "' and later ones are dropped",
+                             a != nullptr ? a->where : model_.nodes[0].where,
+                             "events made up at run time (a number in the name?) reach no "
+                             "transition; send the events the chart names");
+      }
+      return;
+    }
+    e = model_.intern_event(event);
+  }
+  raise(e);
+}
 
 void Chart::send_event(EventId event) {
   if (event >= 0 && static_cast<std::size_t>(event) < model_.events.size()) raise(event);
@@ -101,13 +151,37 @@ void Chart::send_events(std::span<const std::string> events) {
 }
 
 void Chart::raise(EventId e) {
+  if (pending_.size() >= queue_capacity_) {
+    queue_overflow(e);
+    return;
+  }
   pending_.push_back(e);
   for (ChartObserver* o : observers_) o->on_raise(*this, e);
 }
 
+// Once per step() call: which action (or the host) filled the queue, with its line.
+void Chart::queue_overflow(EventId e) {
+  if (overflowed_) return;
+  overflowed_ = true;
+  const ActionSource* a =
+      running_action_ >= 0 ? &model_.actions[static_cast<std::size_t>(running_action_)] : nullptr;
+  const NodeId l = active_leaf();
+  const std::string& state = model_.nodes[static_cast<std::size_t>(l == kNoNode ? 0 : l)].fqn;
+  std::string who = a != nullptr ? "its action " + a->path : "the host";
+  runtime_diags_.error(
+      a != nullptr ? a->path : state,
+      "the event queue of the chart is full (" + std::to_string(queue_capacity_) +
+          " events) while in " + state + ": " + who + " raised more events than one step can " +
+          "take; '" + model_.event_name(e) + "' and later ones are dropped",
+      a != nullptr ? a->where : model_.nodes[static_cast<std::size_t>(l == kNoNode ? 0 : l)].where,
+      "raise each event once (a loop around rfsm.send_events or itasc.raise?); the queue holds "
+      "RunLimits::max_queued_events events");
+}
+
 std::string_view Chart::active_leaf_fqn() const {
   const NodeId l = active_leaf();
-  return l == kNoNode ? std::string_view() : std::string_view(model_.nodes[static_cast<std::size_t>(l)].fqn);
+  return l == kNoNode ? std::string_view()
+                      : std::string_view(model_.nodes[static_cast<std::size_t>(l)].fqn);
 }
 
 std::vector<std::string> Chart::active_fqns() const {
@@ -135,7 +209,8 @@ bool Chart::idle() const {
 }
 
 void Chart::reset() {
-  for (std::size_t i = 0; i < model_.nodes.size(); ++i) detail::release_doo(*this, static_cast<NodeId>(i));
+  for (std::size_t i = 0; i < model_.nodes.size(); ++i)
+    detail::release_doo(*this, static_cast<NodeId>(i));
   active_.clear();
   std::fill(active_child_.begin(), active_child_.end(), kNoNode);
   std::fill(leaf_done_.begin(), leaf_done_.end(), 0);
@@ -174,25 +249,47 @@ StepResult Chart::run() noexcept {
   StepResult r = step(run_limits_.max_steps);
   if (r.status == StepStatus::Busy) {
     r.status = StepStatus::StepLimit;
-    const NodeId l = active_leaf();
-    std::string why = "run() stopped after " + std::to_string(run_limits_.max_steps) + " steps";
-    std::string help;
-    if (pending_.empty() && l != kNoNode && model_.nodes[static_cast<std::size_t>(l)].has_doo) {
-      why += ": the doo of " + model_.nodes[static_cast<std::size_t>(l)].fqn + " never yields idle";
-      help = "yield true (rfsm.yield(true)) when the doo has nothing to do until the next step";
-    } else {
-      why += ": transitions keep raising events for each other";
-    }
-    runtime_diags_.error(l == kNoNode ? "root" : model_.nodes[static_cast<std::size_t>(l)].fqn,
-                         std::move(why), model_.nodes[static_cast<std::size_t>(l == kNoNode ? 0 : l)].where,
-                         std::move(help));
+    step_limit_diagnostic();
   }
   return r;
+}
+
+// Why run() did not come to rest: a doo that never yields idle, a cycle (some state entered
+// twice within the run), or, with no state entered twice, a finite chain longer than the limit.
+void Chart::step_limit_diagnostic() {
+  const NodeId l = active_leaf();
+  const Node& at = model_.nodes[static_cast<std::size_t>(l == kNoNode ? 0 : l)];
+  std::string why = "run() stopped after " + std::to_string(run_limits_.max_steps) + " steps";
+  std::string help;
+  if (pending_.empty() && l != kNoNode && at.has_doo) {
+    why += ": the doo of " + at.fqn + " never yields idle";
+    help = "yield true (rfsm.yield(true)) when the doo has nothing to do until the next step";
+  } else if (reentered_ != kNoNode) {
+    const Node& again = model_.nodes[static_cast<std::size_t>(reentered_)];
+    why += ": an endless loop: " + again.fqn +
+           " was entered again within the same run (transitions keep raising events for each "
+           "other)";
+    help = "a transition back into " + again.fqn +
+           " needs an event that is not raised on every pass, or a guard";
+  } else {
+    why +=
+        " in a chain of transitions that never entered a state twice: not an endless loop, "
+        "but longer than the limit of " +
+        std::to_string(run_limits_.max_steps) + " steps per run; " + at.fqn +
+        " is where it stopped";
+    help =
+        "a chart this long needs a higher step limit (RunLimits::max_steps); or let the chain "
+        "wait for an event between its parts";
+  }
+  runtime_diags_.error(l == kNoNode ? "root" : at.fqn, std::move(why), at.where, std::move(help));
 }
 
 StepResult Chart::step(int n) noexcept {
   StepResult r;
   failed_ = false;
+  overflowed_ = false;
+  reentered_ = kNoNode;
+  ++step_call_;
   bool idle = false;
   // Steps that consume events without a transition do not count (rFSM), so bound them apart.
   int uncounted = 0;
@@ -221,7 +318,9 @@ StepResult Chart::step(int n) noexcept {
     }
   }
   if (!idle) idle = this->idle();
-  r.status = failed_ ? StepStatus::ActionFailed : (idle ? StepStatus::Idle : StepStatus::Busy);
+  r.status = overflowed_ ? StepStatus::EventLimit
+             : failed_   ? StepStatus::ActionFailed
+                         : (idle ? StepStatus::Idle : StepStatus::Busy);
   return r;
 }
 
@@ -288,9 +387,13 @@ bool Chart::enabled(TransitionId t, std::span<const EventId> events) {
   }
   if (!tr.has_guard) return true;
   switch (detail::call_guard(*this, t, events, runtime_diags_)) {
-    case detail::CallResult::True: return true;
-    case detail::CallResult::False: return false;
-    case detail::CallResult::Failed: failed_ = true; return false;
+    case detail::CallResult::True:
+      return true;
+    case detail::CallResult::False:
+      return false;
+    case detail::CallResult::Failed:
+      failed_ = true;
+      return false;
   }
   return false;
 }
@@ -343,7 +446,8 @@ void Chart::exec_transition(TransitionId t, std::span<const EventId> events, Ste
   // Enter: from below the LCA down to the target.
   NodeId chain[64];
   int n = 0;
-  for (NodeId w = tr.tgt; w != l && w != kNoNode && n < 64; w = model_.nodes[static_cast<std::size_t>(w)].parent) {
+  for (NodeId w = tr.tgt; w != l && w != kNoNode && n < 64;
+       w = model_.nodes[static_cast<std::size_t>(w)].parent) {
     chain[n++] = w;
   }
   for (int i = n - 1; i >= 0; --i) {
@@ -356,6 +460,9 @@ void Chart::enter_state(NodeId s, StepResult& r) {
   if (!nd.is_state()) return;
   if (nd.parent != kNoNode) active_child_[static_cast<std::size_t>(nd.parent)] = s;
   active_.push_back(s);
+  std::uint32_t& stamp = entered_[static_cast<std::size_t>(s)];
+  if (stamp == step_call_ && reentered_ == kNoNode) reentered_ = s;
+  stamp = step_call_;
   if (nd.has_entry && !detail::call_state_action(*this, s, true, runtime_diags_)) failed_ = true;
   for (ChartObserver* o : observers_) o->on_enter(*this, s);
   if (nd.is_leaf()) {
@@ -405,8 +512,12 @@ void Chart::run_doo(StepResult& r, bool& idle_out) {
       leaf_done_[i] = 1;  // as rFSM: a failed doo is over, without a completion event
       failed_ = true;
       break;
-    case DooResult::YieldedIdle: idle_out = true; break;
-    case DooResult::Yielded: idle_out = false; break;
+    case DooResult::YieldedIdle:
+      idle_out = true;
+      break;
+    case DooResult::Yielded:
+      idle_out = false;
+      break;
   }
   for (ChartObserver* o : observers_) o->on_doo(*this, l, res);
 }

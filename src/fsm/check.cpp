@@ -16,16 +16,25 @@ namespace {
 
 std::string at(const SourceRegion& w) { return w.file + ":" + std::to_string(w.line); }
 
-// A small Lua tokenizer: enough to find the string literals passed to send_events / raise.
+// A small Lua tokenizer: enough to find the string literals passed to send_events / raise, and
+// the line each token starts on.
 struct Token {
   enum Kind { Name, String, Punct } kind;
   std::string text;
+  int line = 0;
 };
 
 std::vector<Token> tokenize(const std::string& src) {
   std::vector<Token> out;
   std::size_t i = 0;
   const std::size_t n = src.size();
+  // Lines are counted lazily: the line of position `pos` from the last one asked for.
+  int line = 1;
+  std::size_t counted = 0;
+  auto line_at = [&](std::size_t pos) {
+    for (; counted < pos && counted < n; ++counted) line += src[counted] == '\n' ? 1 : 0;
+    return line;
+  };
   auto long_bracket = [&](std::size_t pos, std::size_t& level) {
     // at '[': [[ or [=*[
     std::size_t j = pos + 1;
@@ -39,7 +48,8 @@ std::vector<Token> tokenize(const std::string& src) {
   auto skip_long = [&](std::size_t from, std::size_t level, std::string* text) {
     const std::string close = "]" + std::string(level, '=') + "]";
     const std::size_t end = src.find(close, from);
-    if (text != nullptr) *text = src.substr(from, end == std::string::npos ? std::string::npos : end - from);
+    if (text != nullptr)
+      *text = src.substr(from, end == std::string::npos ? std::string::npos : end - from);
     return end == std::string::npos ? n : end + close.size();
   };
   while (i < n) {
@@ -48,7 +58,8 @@ std::vector<Token> tokenize(const std::string& src) {
       ++i;
     } else if (c == '-' && i + 1 < n && src[i + 1] == '-') {
       std::size_t level = 0;
-      const std::size_t open = i + 2 < n && src[i + 2] == '[' ? long_bracket(i + 2, level) : std::string::npos;
+      const std::size_t open =
+          i + 2 < n && src[i + 2] == '[' ? long_bracket(i + 2, level) : std::string::npos;
       if (open != std::string::npos) {
         i = skip_long(open, level, nullptr);
       } else {
@@ -66,26 +77,27 @@ std::vector<Token> tokenize(const std::string& src) {
           text += src[j++];
         }
       }
-      out.push_back({Token::String, text});
+      out.push_back({Token::String, text, line_at(i)});
       i = j + 1;
     } else if (c == '[') {
       std::size_t level = 0;
       const std::size_t open = long_bracket(i, level);
       if (open != std::string::npos) {
         std::string text;
+        const int at = line_at(i);
         i = skip_long(open, level, &text);
-        out.push_back({Token::String, text});
+        out.push_back({Token::String, text, at});
       } else {
-        out.push_back({Token::Punct, "["});
+        out.push_back({Token::Punct, "[", line_at(i)});
         ++i;
       }
     } else if (std::isalpha(static_cast<unsigned char>(c)) || c == '_') {
       std::size_t j = i;
       while (j < n && (std::isalnum(static_cast<unsigned char>(src[j])) || src[j] == '_')) ++j;
-      out.push_back({Token::Name, src.substr(i, j - i)});
+      out.push_back({Token::Name, src.substr(i, j - i), line_at(i)});
       i = j;
     } else {
-      out.push_back({Token::Punct, std::string(1, c)});
+      out.push_back({Token::Punct, std::string(1, c), line_at(i)});
       ++i;
     }
   }
@@ -95,14 +107,40 @@ std::vector<Token> tokenize(const std::string& src) {
 }  // namespace
 
 // Events some action of these files raises: every string literal among the arguments of
-// `send_events(...)` / `send_event(...)`, and the first one of `raise(...)`.
-std::vector<std::string> scan_raised_events(const std::vector<std::string>& files) {
+// `send_events(...)` / `send_event(...)`, and the first one of `raise(...)`. Every
+// `itasc.raise(event, 'target')` with a literal target goes to `sites`.
+std::vector<std::string> scan_raised_events(const std::vector<std::string>& files,
+                                            std::vector<RaiseSite>* sites) {
   std::vector<std::string> out;
   for (const std::string& f : files) {
     const auto text = read_file(f);
     if (!text) continue;
     const std::vector<Token> toks = tokenize(*text);
+    auto is = [&toks](std::size_t k, Token::Kind kind, const char* t) {
+      return k < toks.size() && toks[k].kind == kind && toks[k].text == t;
+    };
     for (std::size_t i = 0; i + 1 < toks.size(); ++i) {
+      if (sites != nullptr && i >= 2 && is(i, Token::Name, "raise") &&
+          is(i - 1, Token::Punct, ".") && is(i - 2, Token::Name, "itasc") &&
+          is(i + 1, Token::Punct, "(")) {
+        // itasc.raise(a, b): each argument a single string literal, or not looked at.
+        const bool lit_event = i + 2 < toks.size() && toks[i + 2].kind == Token::String;
+        std::size_t k = i + 2;
+        int depth = 1;
+        for (; k < toks.size(); ++k) {
+          if (toks[k].kind != Token::Punct) continue;
+          const std::string& p = toks[k].text;
+          if (p == "(" || p == "{" || p == "[") ++depth;
+          if (p == ")" || p == "}" || p == "]") --depth;
+          if (depth == 0 || (depth == 1 && p == ",")) break;
+        }
+        if (k + 2 < toks.size() && is(k, Token::Punct, ",") && toks[k + 1].kind == Token::String &&
+            toks[k + 2].kind == Token::Punct &&
+            (toks[k + 2].text == ")" || toks[k + 2].text == ",")) {
+          sites->push_back({lit_event && k == i + 3 ? toks[i + 2].text : std::string(),
+                            toks[k + 1].text, SourceRegion{f, toks[i].line, 0}});
+        }
+      }
       if (toks[i].kind != Token::Name) continue;
       const bool all = toks[i].text == "send_events" || toks[i].text == "send_event";
       const bool first_only = toks[i].text == "raise";
@@ -115,7 +153,8 @@ std::vector<std::string> scan_raised_events(const std::vector<std::string>& file
           if (--depth == 0) break;
         }
         if (toks[j].kind == Token::String && depth == 1) {
-          if (std::find(out.begin(), out.end(), toks[j].text) == out.end()) out.push_back(toks[j].text);
+          if (std::find(out.begin(), out.end(), toks[j].text) == out.end())
+            out.push_back(toks[j].text);
           if (first_only) break;
         }
       }
@@ -154,7 +193,8 @@ void check_model(const ChartModel& m, const std::vector<std::string>& known_even
   }
   for (std::size_t i = 1; i < n; ++i) {
     const Node& nd = m.nodes[i];
-    if (reach[i] != 0 || !nd.is_state() || reach[static_cast<std::size_t>(nd.parent)] == 0) continue;
+    if (reach[i] != 0 || !nd.is_state() || reach[static_cast<std::size_t>(nd.parent)] == 0)
+      continue;
     diags.warning(nd.fqn, "unreachable state: no transition leads to it or into it", nd.where,
                   "add a transition with tgt='" + nd.name + "' (or remove the state)");
   }
@@ -197,7 +237,8 @@ void check_model(const ChartModel& m, const std::vector<std::string>& known_even
                  "level or the host sends it";
         }
         diags.warning(t.path + ".events",
-                      "event '" + e + "' of transition " + m.transition_label(static_cast<TransitionId>(ti)) +
+                      "event '" + e + "' of transition " +
+                          m.transition_label(static_cast<TransitionId>(ti)) +
                           " is never raised: no action sends it, it is no completion event, and "
                           "the host does not declare it" +
                           (others == 0 ? std::string()

@@ -3,30 +3,33 @@
 #include <algorithm>
 
 #include "itasc/core/source.hpp"
+#include "itasc/core/suggest.hpp"
 #include "itasc/fsm/host.hpp"
 
 namespace itasc::fsm {
 
-void check_files(std::span<const std::string> paths, Diagnostics& diags) {
-  std::vector<std::string> files;
-  for (const std::string& p : paths) {
-    if (std::find(files.begin(), files.end(), p) == files.end()) files.push_back(p);
-  }
-  if (files.empty()) return;
+namespace {
+
+std::string folder_of(const std::string& f) { return parent_dir(f).empty() ? "." : parent_dir(f); }
+
+// Loads every file once in a host whose sandbox has all their folders as roots; `charts` gets
+// the charts that loaded (null for those that did not), in the order of `files`.
+void load_all(const std::vector<std::string>& files, Diagnostics& diags,
+              std::vector<std::unique_ptr<Chart>>* charts, std::unique_ptr<FsmHost>& host) {
   auto make_host = [&files]() {
-    auto host = std::make_unique<FsmHost>(parent_dir(files[0]).empty() ? "." : parent_dir(files[0]));
-    for (const std::string& f : files) host->sandbox().add_root(parent_dir(f).empty() ? "." : parent_dir(f));
-    return host;
+    auto h = std::make_unique<FsmHost>(folder_of(files[0]));
+    for (const std::string& f : files) h->sandbox().add_root(folder_of(f));
+    return h;
   };
   // First: what every file raises (and declares as sent to it).
   ChartLoadOptions quiet;
   quiet.warn_unraised_events = false;
   std::vector<std::string> raised;
   {
-    auto host = make_host();
+    auto h = make_host();
     for (const std::string& f : files) {
       Diagnostics scratch;
-      if (auto c = host->load(f, scratch, quiet)) {
+      if (auto c = h->load(f, scratch, quiet)) {
         for (const auto* list : {&c->model().raised_events, &c->model().external_events}) {
           raised.insert(raised.end(), list->begin(), list->end());
         }
@@ -36,19 +39,93 @@ void check_files(std::span<const std::string> paths, Diagnostics& diags) {
   // Then the real check, with all of it known.
   ChartLoadOptions options;
   options.external_events = raised;
-  auto host = make_host();
-  for (const std::string& f : files) host->load(f, diags, options);
+  host = make_host();
+  for (const std::string& f : files) {
+    std::unique_ptr<Chart> c = host->load(f, diags, options);
+    if (charts != nullptr) charts->push_back(std::move(c));
+  }
+}
+
+std::vector<std::string> unique_files(std::span<const std::string> paths) {
+  std::vector<std::string> files;
+  for (const std::string& p : paths) {
+    if (std::find(files.begin(), files.end(), p) == files.end()) files.push_back(p);
+  }
+  return files;
+}
+
+}  // namespace
+
+void check_files(std::span<const std::string> paths, Diagnostics& diags) {
+  const std::vector<std::string> files = unique_files(paths);
+  if (files.empty()) return;
+  std::unique_ptr<FsmHost> host;
+  load_all(files, diags, nullptr, host);
+}
+
+void check_charts(std::span<const ChartFile> charts, Diagnostics& diags) {
+  std::vector<std::string> paths;
+  for (const ChartFile& c : charts) paths.push_back(c.file);
+  const std::vector<std::string> files = unique_files(paths);
+  if (files.empty()) return;
+  std::unique_ptr<FsmHost> host;
+  std::vector<std::unique_ptr<Chart>> loaded;
+  load_all(files, diags, &loaded, host);
+
+  // The targets the event bus resolves (EventBus::raise): the raising chart, groups, levels
+  // with a chart, and the charts by name.
+  std::vector<std::string> known{"self", "all", "tasks"};
+  bool any_task = false;
+  for (const ChartFile& c : charts) {
+    const std::string level(level_name(c.level));
+    if (c.level != ChartLevel::Task &&
+        std::find(known.begin(), known.end(), level) == known.end()) {
+      known.push_back(level);
+    }
+    any_task = any_task || c.level == ChartLevel::Task;
+    if (std::find(known.begin(), known.end(), c.name) == known.end()) known.push_back(c.name);
+  }
+  if (any_task) known.emplace_back("task");
+  std::string known_text;
+  for (const std::string& k : known) known_text += (known_text.empty() ? "" : ", ") + k;
+
+  std::vector<std::pair<std::string, int>> reported;  // a file two charts include: once
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    if (loaded[i] == nullptr) continue;
+    const ChartModel& m = loaded[i]->model();
+    for (const RaiseSite& site : m.raise_sites) {
+      if (site.target.empty() ||
+          std::find(known.begin(), known.end(), site.target) != known.end()) {
+        continue;
+      }
+      const std::pair<std::string, int> key{site.where.file, site.where.line};
+      if (std::find(reported.begin(), reported.end(), key) != reported.end()) continue;
+      reported.push_back(key);
+      const ActionSource* action = m.action_at(site.where.file, site.where.line);
+      std::string why = "no chart of the model is called so";
+      if (site.target == "application" || site.target == "itasc") {
+        why = "the model has no statechart at the " + site.target + " level";
+      }
+      std::string help = did_you_mean(site.target, known);
+      if (help.empty()) help = "targets: " + known_text;
+      diags.error(action != nullptr ? action->path : "root",
+                  "itasc.raise" +
+                      (site.event.empty() ? std::string() : "('" + site.event + "', ...)") +
+                      " to unknown target '" + site.target + "': " + why,
+                  site.where, std::move(help));
+    }
+  }
 }
 
 void check_model_fsms(const model::Model& m, Diagnostics& diags) {
-  std::vector<std::string> files;
-  auto add = [&files](const model::Level& l) {
-    if (l.fsm && !l.fsm->file.empty()) files.push_back(l.fsm->file);
+  std::vector<ChartFile> charts;
+  auto add = [&charts](const model::Level& l, ChartLevel level, const std::string& name) {
+    if (l.fsm && !l.fsm->file.empty()) charts.push_back({l.fsm->file, level, name});
   };
-  add(m.application);
-  add(m.itasc);
-  for (const model::Task& t : m.tasks) add(t);
-  check_files(files, diags);
+  add(m.application, ChartLevel::Application, "application");
+  add(m.itasc, ChartLevel::Itasc, "itasc");
+  for (const model::Task& t : m.tasks) add(t, ChartLevel::Task, t.name);
+  check_charts(charts, diags);
 }
 
 model::VerificationPass verification_pass() { return {"fsm", check_model_fsms}; }

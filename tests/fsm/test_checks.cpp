@@ -182,7 +182,7 @@ TEST_F(FsmTest, FileMistakesThatAreNotAboutStates) {
   EXPECT_EQ(c, nullptr);
   ASSERT_EQ(diags.size(), 1u);
   EXPECT_EQ(format_line(diags.items()[0]),
-            dir_ + "/noroot.lua: err@ : an FSM file must return its root state, got a plain table "
+            dir_ + "/noroot.lua:1: err@ : an FSM file must return its root state, got a plain table "
                    "(not made by rfsm.state)");
 
   diags = Diagnostics();

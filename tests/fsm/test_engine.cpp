@@ -1,4 +1,4 @@
-// The step semantics of DESIGN.md section 7, each as a small chart with its expected trace.
+// The step semantics (rFSM's), each as a small chart with its expected trace.
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
@@ -405,8 +405,9 @@ return rfsm.state {
   EXPECT_EQ(d.items()[1].path, "root.b.entry");
   EXPECT_EQ(d.items()[1].message, "instruction limit of 200000 exceeded (an endless loop?)");
   EXPECT_EQ(d.items()[1].where.line, 4);
-  EXPECT_EQ(d.items()[2].path, "root.d.doo");
-  EXPECT_EQ(d.items()[2].message, "instruction limit of 200000 exceeded (an endless loop?)");
+  EXPECT_EQ(format_line(d.items()[2]),
+            dir_ + "/bad.lua:5: err@ root.d.doo: the doo did not yield: instruction limit of "
+                   "200000 exceeded (an endless loop?)");
   EXPECT_TRUE(c->idle());  // a failed doo is over
   EXPECT_TRUE(c->take_diagnostics().empty());
 }

@@ -1,6 +1,6 @@
 // An rFSM-compatible statechart: the tree of states and connectors loaded from an rFSM-style Lua
 // file (ChartModel, plain data a checker or a generator can walk) and its run-time state (Chart).
-// Semantics as rFSM's (DESIGN.md section 7): a step takes every queued event, searches the active
+// Semantics as rFSM's: a step takes every queued event, searches the active
 // configuration from the root down for an enabled transition (higher pn first), and executes one
 // compound transition: exit up to the least common ancestor, effect, enter down.
 #pragma once
@@ -43,8 +43,8 @@ struct Node {
   bool has_entry = false;
   bool has_exit = false;
   bool has_doo = false;
-  bool implicit = false;           // a connector created because a transition referenced it
-  EventId done_event = kNoEvent;   // leaf states: "e_done@<fqn>"
+  bool implicit = false;          // a connector created because a transition referenced it
+  EventId done_event = kNoEvent;  // leaf states: "e_done@<fqn>"
 
   bool is_state() const { return kind == NodeKind::State; }
   bool is_connector() const { return kind == NodeKind::Connector; }
@@ -55,17 +55,33 @@ struct Node {
 
 struct Transition {
   NodeId src = kNoNode;
-  NodeId tgt = kNoNode;           // resolved; a composite target is replaced by its `initial`
-  NodeId written_tgt = kNoNode;   // the node the file named (the composite itself)
-  NodeId owner = kNoNode;         // the state whose table lists the transition
-  std::string path;               // its place in the file: "root[3]" (array entry 3 of root)
-  std::string src_text;           // as written: "hello", ".a.b", "root.a"
+  NodeId tgt = kNoNode;          // resolved; a composite target is replaced by its `initial`
+  NodeId written_tgt = kNoNode;  // the node the file named (the composite itself)
+  NodeId owner = kNoNode;        // the state whose table lists the transition
+  std::string path;              // its place in the file: "root[3]" (array entry 3 of root)
+  std::string src_text;          // as written: "hello", ".a.b", "root.a"
   std::string tgt_text;
-  std::vector<EventId> events;    // empty: enabled in any step that has events (rFSM)
+  std::vector<EventId> events;  // empty: enabled in any step that has events (rFSM)
   int pn = 0;
   bool has_guard = false;
   bool has_effect = false;
   SourceRegion where;
+};
+
+// An action of the chart (entry, exit, doo, guard, effect) as the loader found it: its model path
+// and where its function was written, so that a failure while stepping names a file and a line
+// even when Lua's own message has none (an error object that is a table, a limit).
+struct ActionSource {
+  std::string path;    // "root.hello.entry", "root[2].guard"
+  SourceRegion where;  // the function's first line (the state's line when it is no file's)
+  int last_line = 0;   // the function's last line; 0 when unknown
+};
+
+// A call `itasc.raise(event, target)` with a literal target in one of the chart's files.
+struct RaiseSite {
+  std::string event;  // empty when the event is no literal
+  std::string target;
+  SourceRegion where;  // the line of the call
 };
 
 // Heterogeneous lookup, so that sending a known event by string_view allocates nothing.
@@ -77,13 +93,19 @@ struct StringHash {
 };
 
 struct ChartModel {
-  std::string file;                   // the FSM file, as given to the loader
-  std::vector<Node> nodes;            // nodes[0] is the root
+  std::string file;         // the FSM file, as given to the loader
+  std::vector<Node> nodes;  // nodes[0] is the root
   std::vector<Transition> transitions;
-  std::vector<std::string> events;    // EventId -> name (every event named anywhere)
+  std::vector<std::string> events;  // EventId -> name (every event named anywhere)
   std::unordered_map<std::string, EventId, StringHash, std::equal_to<>> event_index;
   std::vector<std::string> raised_events;  // found in send_events/raise calls of the loaded files
-  std::vector<std::string> external_events;  // the root's `external_events = {...}` (sent by others)
+  std::vector<std::string>
+      external_events;                 // the root's `external_events = {...}` (sent by others)
+  std::vector<ActionSource> actions;   // every action function, in load order
+  std::vector<RaiseSite> raise_sites;  // itasc.raise calls with a literal target
+
+  // The action whose function spans `line` of `file` most narrowly; null when none does.
+  const ActionSource* action_at(const std::string& file, int line) const;
 
   NodeId find(std::string_view fqn) const;  // kNoNode when absent
   EventId find_event(std::string_view name) const;
@@ -99,8 +121,10 @@ enum class StepStatus : std::uint8_t {
   ActionFailed,  // an entry/exit/effect/guard/doo raised an error or hit a sandbox limit; the
                  // step still completed (as rFSM does) and the diagnostics say what failed
   EnterFailed,   // no enabled transition out of root.initial: the chart is not started
-  StepLimit,     // run() stopped after RunLimits::max_steps (a doo that never idles, or
-                 // transitions that keep raising events for each other)
+  StepLimit,     // run() stopped after RunLimits::max_steps (a doo that never idles, a cycle
+                 // of transitions raising events for each other, or a chain longer than that)
+  EventLimit,    // more events were raised than the queue holds (RunLimits::max_queued_events);
+                 // the rest were dropped and the diagnostics say which action raised them
 };
 std::string_view step_status_name(StepStatus s);
 
@@ -128,6 +152,12 @@ class ChartObserver {
 
 struct RunLimits {
   int max_steps = 10'000;  // run(): a chart that keeps itself busy longer than this is stuck
+  // Events waiting for the next step, at most (the queue is allocated once, at load): an action
+  // raising events in a loop is stopped here instead of growing the queue without end.
+  int max_queued_events = 256;
+  // Distinct event names a chart learns at run time beyond those of its file (an event no
+  // transition names still reaches traces); names beyond this are dropped.
+  int max_unknown_events = 256;
 };
 
 class Chart {
@@ -179,6 +209,7 @@ class Chart {
 
   // The host this chart was loaded by (its sandbox runs the actions).
   FsmHost& host() const { return *host_; }
+  // Read at each step; max_queued_events only up to the value at load (the queue's capacity).
   RunLimits& run_limits() { return run_limits_; }
 
   struct LuaRefs;  // registry references of the Lua functions and tables (loader detail)
@@ -198,23 +229,32 @@ class Chart {
   void exit_state(NodeId s, StepResult& r);
   NodeId lca(NodeId src, NodeId tgt) const;
   void raise(EventId e);
+  void queue_overflow(EventId e);
   void run_doo(StepResult& r, bool& idle_out);
+  void step_limit_diagnostic();
 
   FsmHost* host_;
   ChartModel model_;
   std::unique_ptr<LuaRefs> refs_;
-  std::vector<NodeId> active_;            // root ... leaf
-  std::vector<NodeId> active_child_;      // per node
-  std::vector<std::uint8_t> leaf_done_;   // per node
-  std::vector<EventId> pending_;          // queued for the next step
-  std::vector<EventId> current_;          // the events of the running step
-  std::vector<TransitionId> path_;        // the compound transition being searched/executed
+  std::vector<NodeId> active_;           // root ... leaf
+  std::vector<NodeId> active_child_;     // per node
+  std::vector<std::uint8_t> leaf_done_;  // per node
+  std::vector<EventId> pending_;         // queued for the next step
+  std::vector<EventId> current_;         // the events of the running step
+  std::vector<TransitionId> path_;       // the compound transition being searched/executed
   std::vector<ChartObserver*> observers_;
   std::vector<std::unique_ptr<ChartObserver>> owned_observers_;
   Diagnostics runtime_diags_;
   RunLimits run_limits_;
+  std::size_t queue_capacity_ = 0;      // pending_'s, fixed at load
+  std::size_t known_events_ = 0;        // events of the file; later ones are learnt at run time
+  std::vector<std::uint32_t> entered_;  // per node: the step() call that last entered it
+  std::uint32_t step_call_ = 0;
+  NodeId reentered_ = kNoNode;  // the first state entered twice in this step() call
+  int running_action_ = -1;     // index into model_.actions while an action runs
+  bool failed_ = false;         // an action failed during the current step/run call
+  bool overflowed_ = false;     // events were dropped during the current step/run call
   bool started_ = false;
-  bool failed_ = false;  // an action failed during the current step/run call
   bool idle_doo_ = false;  // the last doo resume yielded `true`
 };
 

@@ -22,9 +22,9 @@ namespace itasc::fsm {
 using HostValue = std::variant<std::monostate, bool, double, std::string>;
 
 struct HostCall {
-  std::string_view name;             // "itasc.enable_task"
+  std::string_view name;  // "itasc.enable_task"
   std::span<const HostValue> args;
-  Chart* chart = nullptr;            // the chart whose action is calling (null while loading)
+  Chart* chart = nullptr;  // the chart whose action is calling (null while loading)
 };
 
 // What a host function answers: a value for Lua, or an error that becomes a Lua error (and so a
@@ -92,6 +92,21 @@ class FsmHost {
 // unknown states, doo on composites, missing initial connectors, unreachable states, events
 // nothing raises (warnings), conflicting transitions. Returns false when there are errors.
 bool check_file(const std::string& path, Diagnostics& diags, const ChartLoadOptions& options = {});
+
+// A statechart from text, loaded and stepped in one call (for fuzzing and tests): `text` is
+// written to a private temporary folder as `chart.lua` (nothing else is there to include but the
+// shipped FSM library),
+// loaded in a fresh host with `limits` and an event bus (itasc.raise reaches the chart itself
+// as "application"), started, and then each of `events` is sent and followed by one run().
+// Every problem lands in `diags`; nothing throws, and the limits bound time and memory.
+struct ChartTextResult {
+  bool loaded = false;                   // the text loaded and passed the checks
+  StepStatus status = StepStatus::Idle;  // the worst status of the runs
+  int steps = 0;                         // steps taken over all runs
+  std::vector<std::string> active;       // the active configuration at the end
+};
+ChartTextResult run_chart_text(std::string_view text, std::span<const std::string> events,
+                               Diagnostics& diags, const dsl::SandboxLimits& limits = {}) noexcept;
 
 // The levels of the paper whose statecharts talk by events.
 enum class ChartLevel : std::uint8_t { Application, Itasc, Task };

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "itasc/core/diagnostic.hpp"
+#include "itasc/fsm/host.hpp"
 #include "itasc/model/model.hpp"
 
 namespace itasc::fsm {
@@ -14,7 +15,20 @@ namespace itasc::fsm {
 // by events, so an event one file raises counts as raised for all of them.
 void check_files(std::span<const std::string> paths, Diagnostics& diags);
 
-// check_files on every FSM file of the model.
+// A chart as the runtime attaches it to the event bus: its file, its level and the name
+// itasc.raise targets it by ("application", "itasc", or the task's name).
+struct ChartFile {
+  std::string file;
+  ChartLevel level = ChartLevel::Task;
+  std::string name;
+};
+
+// check_files on the charts' files, and every itasc.raise(event, 'target') with a literal target
+// checked against the charts there are: an unknown target is an error at the line of the call,
+// as it would be at run time.
+void check_charts(std::span<const ChartFile> charts, Diagnostics& diags);
+
+// check_charts on every FSM file of the model.
 void check_model_fsms(const model::Model& m, Diagnostics& diags);
 
 // {"fsm", check_model_fsms}, for model::LoadOptions::passes.
