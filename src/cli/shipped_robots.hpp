@@ -1,8 +1,6 @@
 // The robots and objects the registry ships URDFs for, as `itasc robot NAME` and
 // `itasc sim-node NAME` take them: by exactly the names and aliases `itasc check` accepts in a
-// model's Robot or Object type (runtime::builtin_registry(), the one list). No runtime header
-// here: the ROS command includes the engine's new robot boundary, which the registry's present
-// headers would clash with.
+// model's Robot or Object type (runtime::builtin_registry(), the one list).
 #pragma once
 
 #include <optional>
