@@ -13,7 +13,8 @@ bool is_entity(model::ComponentKind k) {
 
 std::vector<ShippedRobot> shipped_robots() {
   std::vector<ShippedRobot> out;
-  for (const model::ComponentKind kind : {model::ComponentKind::Robot, model::ComponentKind::Object}) {
+  for (const model::ComponentKind kind :
+       {model::ComponentKind::Robot, model::ComponentKind::Object}) {
     for (const runtime::ComponentType& t : runtime::builtin_registry().types()) {
       if (t.kind == kind && !t.urdf.empty()) out.push_back({t.name, t.aliases, t.description});
     }

@@ -50,7 +50,8 @@ std::pair<int, std::string> run_in(const std::filesystem::path& dir, const std::
 }
 
 TEST(Example01, ItascCheckSaysWhatTheReadmeShowsAtEveryStage) {
-  const auto readme = itasc::read_file(itasc::testing::source_path("examples/01_check_a_model/README.md"));
+  const auto readme =
+      itasc::read_file(itasc::testing::source_path("examples/01_check_a_model/README.md"));
   ASSERT_TRUE(readme);
   const std::vector<Block> blocks = command_blocks(*readme);
   ASSERT_EQ(blocks.size(), 4u);
@@ -73,13 +74,15 @@ TEST(Example01, ItascCheckSaysWhatTheReadmeShowsAtEveryStage) {
 }
 
 TEST(Example02, TheDrawerModelHasNoDiagnostic) {
-  const auto [code, out] = run_in(itasc::testing::source_dir(), "itasc check examples/02_open_drawer/app.lua");
+  const auto [code, out] =
+      run_in(itasc::testing::source_dir(), "itasc check examples/02_open_drawer/app.lua");
   EXPECT_EQ(code, 0);
   EXPECT_EQ(out, "examples/02_open_drawer/app.lua: 0 errors, 0 warnings\n");
 }
 
 TEST(Example03, ItascFsmPrintsTheStepsTheReadmeShows) {
-  const auto readme = itasc::read_file(itasc::testing::source_path("examples/03_statechart/README.md"));
+  const auto readme =
+      itasc::read_file(itasc::testing::source_path("examples/03_statechart/README.md"));
   ASSERT_TRUE(readme);
   const std::vector<Block> blocks = command_blocks(*readme);
   ASSERT_EQ(blocks.size(), 1u);
@@ -90,8 +93,9 @@ TEST(Example03, ItascFsmPrintsTheStepsTheReadmeShows) {
 }
 
 TEST(Example03, AFailedGraspIsRetriedTwiceThenTheChartGivesUp) {
-  const std::string events = "e_go,e_reached,e_grasp_failed,e_reached,e_grasp_failed,e_reached,"
-                             "e_grasp_failed";
+  const std::string events =
+      "e_go,e_reached,e_grasp_failed,e_reached,e_grasp_failed,e_reached,"
+      "e_grasp_failed";
   const auto [code, out] = run_in(itasc::testing::source_path("examples/03_statechart"),
                                   "itasc fsm grasp.lua --events " + events);
   EXPECT_EQ(code, 0) << out;

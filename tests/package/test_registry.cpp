@@ -13,7 +13,8 @@
 namespace {
 
 int status_of(const std::string& args) {
-  const int st = std::system((itasc::testing::itasc_binary() + " " + args + " >/dev/null 2>&1").c_str());
+  const int st =
+      std::system((itasc::testing::itasc_binary() + " " + args + " >/dev/null 2>&1").c_str());
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
@@ -36,7 +37,8 @@ TEST(OneRegistry, ItascCheckTakesTheSameNamesInAModel) {
       ASSERT_EQ(r.find(object), r.find("itasc::Cupboard"));
       itasc::testing::ModelCopy m("examples/02_open_drawer", "registry_names");
       m.replace("itasc.lua", "type = \"iTaSC::pr2Robot\"", std::string("type = \"") + robot + "\"");
-      m.replace("itasc.lua", "type = \"itasc::Cupboard\"", std::string("type = \"") + object + "\"");
+      m.replace("itasc.lua", "type = \"itasc::Cupboard\"",
+                std::string("type = \"") + object + "\"");
       EXPECT_EQ(status_of("check " + m.path("app.lua")), 0) << robot << ", " << object;
     }
   }
