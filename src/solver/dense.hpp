@@ -228,7 +228,9 @@ inline int jacobi_svd_carry(MatRef M, Eigen::Index data_rows, int max_sweeps = 8
 }
 
 // Modified Gram-Schmidt with one reorthogonalisation: W (n x r, full column rank) = Q R, Q
-// overwrites W, R (r x r) upper triangular. Returns false if a column is numerically dependent.
+// overwrites W, R (r x r) upper triangular, positive diagonal. Returns false if a column is
+// exactly dependent (nothing left after orthogonalisation); a nearly dependent one is the
+// caller's to keep out (WDLS gives it an orthonormal basis scaled by positive joint weights).
 inline bool mgs_qr(MatRef W, MatRef R) noexcept {
   const Eigen::Index r = W.cols();
   R.setZero();
@@ -264,48 +266,6 @@ inline bool cholesky(MatRef H) noexcept {
     }
   }
   return true;
-}
-
-// Least-squares updating: L (lower, k x k, L = Rᵀ of a QR factor) and c (k, = Qᵀ t) absorb one
-// more row d with target t by Givens rotations, so that L Lᵀ += d dᵀ stays accurate (no normal
-// equations). d and t are destroyed. L's diagonal must be positive.
-inline void givens_add_row(MatRef L, VecRef c, VecRef d, double t) noexcept {
-  const Eigen::Index k = L.rows();
-  for (Eigen::Index j = 0; j < k; ++j) {
-    const double b = d[j];
-    if (b == 0.0) continue;
-    const double a = L(j, j);
-    const double rho = std::hypot(a, b);
-    const double cs = a / rho, sn = b / rho;
-    L(j, j) = rho;
-    double* lj = L.col(j).data();
-    for (Eigen::Index i = j + 1; i < k; ++i) {
-      const double x = lj[i], y = d[i];
-      lj[i] = cs * x + sn * y;
-      d[i] = -sn * x + cs * y;
-    }
-    const double x = c[j];
-    c[j] = cs * x + sn * t;
-    t = -sn * x + cs * t;
-  }
-}
-
-// x <- L⁻¹ x and x <- L⁻ᵀ x with the factor from cholesky().
-inline void solve_lower(const MatRef& L, VecRef x) noexcept {
-  const Eigen::Index k = L.rows();
-  for (Eigen::Index i = 0; i < k; ++i) {
-    double s = x[i];
-    for (Eigen::Index p = 0; p < i; ++p) s -= L(i, p) * x[p];
-    x[i] = s / L(i, i);
-  }
-}
-inline void solve_lower_transpose(const MatRef& L, VecRef x) noexcept {
-  const Eigen::Index k = L.rows();
-  for (Eigen::Index i = k - 1; i >= 0; --i) {
-    double s = x[i];
-    for (Eigen::Index p = i + 1; p < k; ++p) s -= L(p, i) * x[p];
-    x[i] = s / L(i, i);
-  }
 }
 
 namespace detail {
@@ -587,52 +547,7 @@ inline bool tikhonov_csne(const double* R, Eigen::Index ldr, int k, bool trans, 
 #undef ITASC_CSNE_CASE
 }
 
-// Householder QR with column pivoting of T (r x c), in place, for the null space of Tᵀ:
-// on return the first `rank` columns of Q span range(T); Q is applied to Z (n x r) from the
-// right so that Z's columns rank..r-1 span Z·null(Tᵀ). Returns the rank (diagonal of R above
-// `threshold`).
-inline int pivoted_qr_nullspace(MatRef T, MatRef Z, double threshold) noexcept {
-  const Eigen::Index r = T.rows(), c = T.cols();
-  const Eigen::Index steps = std::min(r, c);
-  int rank = 0;
-  for (Eigen::Index k = 0; k < steps; ++k) {
-    // Pivot: the remaining column with the largest remaining norm (recomputed: sizes are small).
-    Eigen::Index best = k;
-    double best_n = -1.0;
-    for (Eigen::Index j = k; j < c; ++j) {
-      const double nj = T.col(j).tail(r - k).squaredNorm();
-      if (nj > best_n) best_n = nj, best = j;
-    }
-    if (std::sqrt(best_n) <= threshold) break;
-    if (best != k) T.col(k).swap(T.col(best));
-    // Householder vector v with v[0] = 1 stored below the diagonal.
-    auto x = T.col(k).tail(r - k);
-    const double alpha = x.norm();
-    const double beta = x[0] >= 0.0 ? -alpha : alpha;
-    const double v0 = x[0] - beta;
-    x.tail(r - k - 1) /= v0;
-    const double tk = -v0 / beta;  // tau = (beta - x0) / beta
-    x[0] = beta;
-    // Apply H = I - tau v vᵀ to the remaining columns.
-    for (Eigen::Index j = k + 1; j < c; ++j) {
-      auto y = T.col(j).tail(r - k);
-      double s = y[0];
-      for (Eigen::Index i = 1; i < r - k; ++i) s += x[i] * y[i];
-      s *= tk;
-      y[0] -= s;
-      for (Eigen::Index i = 1; i < r - k; ++i) y[i] -= s * x[i];
-    }
-    // Z <- Z H (columns k..r-1 of Z).
-    for (Eigen::Index row = 0; row < Z.rows(); ++row) {
-      double s = Z(row, k);
-      for (Eigen::Index i = 1; i < r - k; ++i) s += Z(row, k + i) * x[i];
-      s *= tk;
-      Z(row, k) -= s;
-      for (Eigen::Index i = 1; i < r - k; ++i) Z(row, k + i) -= s * x[i];
-    }
-    ++rank;
-  }
-  return rank;
-}
+// The kernels of the HQP active set (Givens and Householder updates of a factor, triangular
+// solves, the null-space update) are in hqp_kernels.hpp.
 
 }  // namespace itasc::solver::dense

@@ -1,4 +1,5 @@
-// WDLS prioritised velocity solver: DESIGN.md section 6, with P represented as P = Z Zᵀ (Z an
+// WDLS prioritised velocity solver (the formulas of WdlsSolver in solver.hpp), with P represented
+// as P = Z Zᵀ (Z an
 // orthonormal basis of the remaining null space). Then Ly A P Lq⁻¹ = (Ly A Z Rᵀ) Qᵀ with
 // Lq⁻¹ Z = Q R, so its SVD is that of the m x r matrix B = Ly A Z Rᵀ, and (A P)⁺(A P) projects on
 // Z times the row space of A Z: the same numbers as the n x n formulas, at the cost of the
@@ -267,7 +268,7 @@ struct QrSvd {
   }
 };
 
-// The damping rule of DESIGN.md section 6: λ from σ_min and d = 1 / bound_max.
+// The damping rule (WdlsSolver in solver.hpp): λ from σ_min and d = 1 / bound_max.
 double damping(double sigma_min, double d) noexcept {
   if (sigma_min <= d / 2) return d / 2;
   if (sigma_min < d) return std::sqrt(sigma_min * (d - sigma_min));

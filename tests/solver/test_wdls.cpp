@@ -1,5 +1,5 @@
 // The problem structure, the joint-bound helper and the WDLS solver against a reference written
-// here from DESIGN.md section 6 with dynamic-size Eigen and JacobiSVD.
+// here from the formulas of WdlsSolver (solver.hpp) with dynamic-size Eigen and JacobiSVD.
 #include <gtest/gtest.h>
 
 #include <Eigen/QR>
@@ -20,7 +20,7 @@ using namespace itasc::solver::test;
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-// ---- reference: DESIGN.md section 6, literally, on the active rows -------------------------
+// ---- reference: the formulas of solver.hpp, literally, on the active rows ------------------
 struct RefLevel {
   MatrixXd A;
   VectorXd ydot, weight;

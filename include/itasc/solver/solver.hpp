@@ -70,10 +70,13 @@ struct WdlsOptions {
   double pinv_threshold = 1e-9;  // singular values of A P below it are not projected out
 };
 
-// DESIGN.md section 6 exactly, for levels k = 0..N-1 with Lq = diag(sqrt(joint_weight)),
+// The original iTaSC's weighted damped least squares, for levels k = 0..N-1 with
+// Lq = diag(sqrt(joint_weight)),
 // Ly = diag(sqrt(weight)), P = I, q̇ = 0:
 //   SVD of Ly A P Lq⁻¹ = U S Vᵀ; ẏc = ẏ − A q̇; λ from σ_min; q̇ += Lq⁻¹ V S(S² + λ²)⁻¹ Uᵀ Ly ẏc;
 //   P −= (A P)⁺ (A P) (undamped, thresholded).
+// The damping rule, with d = 1 / bound_max: λ = d/2 while σ_min <= d/2, λ = sqrt(σ_min (d − σ_min))
+// while σ_min < d, and λ = 0 from σ_min >= d on.
 // P is kept as an orthonormal null-space basis, so each level costs an SVD of its rows times the
 // remaining freedom only. The hierarchy is exact for uniform joint weights; with other joint
 // weights the formula (as the original's) lets lower levels leak into higher ones.
