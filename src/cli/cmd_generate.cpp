@@ -22,7 +22,9 @@ constexpr std::string_view kUsageText =
     "\n"
     "  --target T   dot: Graphviz diagrams of the model and of every statechart\n"
     "               orocos: the original iTaSC's Orocos deployment (.ops, rttlua, .cpf files)\n"
+    "               cpp: a standalone C++ program with the model compiled in (find_package(itasc))\n"
     "               orocos: the original iTaSC's Orocos deployment (.ops, rttlua, .cpf files)\n"
+    "               cpp: a standalone C++ program with the model compiled in (find_package(itasc))\n"
     "  -o DIR       the output folder; it must not exist (see --force)\n"
     "  --force      write into DIR even when it exists (files of the same name are replaced)\n"
     "\n"
@@ -102,7 +104,7 @@ int run_generate(std::span<const std::string> args, std::ostream& out, std::ostr
   return kOk;
 }
 
-const CommandRegistrar reg{{"generate", "generate a deployment (dot, orocos) from a verified model",
+const CommandRegistrar reg{{"generate", "generate a deployment (dot, orocos, cpp) from a verified model",
                             kUsageText, run_generate}};
 
 }  // namespace

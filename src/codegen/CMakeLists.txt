@@ -1,4 +1,5 @@
 add_library(itasc_codegen
+  cpp.cpp
   deployment.cpp
   dot.cpp
   generate.cpp

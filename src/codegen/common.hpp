@@ -25,5 +25,6 @@ Output generate_dot(const model::Model& m, const Deployment& d, const Options& o
                     Diagnostics& diags);
 Output generate_orocos(const model::Model& m, const Deployment& d, const Options& o,
                        Diagnostics& diags);
+Output generate_cpp(const model::Model& m, const Deployment& d, const Options& o, Diagnostics& diags);
 
 }  // namespace itasc::codegen::detail

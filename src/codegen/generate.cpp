@@ -10,7 +10,7 @@
 namespace itasc::codegen {
 
 namespace {
-constexpr std::array<std::string_view, 2> kNames = {"dot", "orocos"};
+constexpr std::array<std::string_view, 3> kNames = {"dot", "orocos", "cpp"};
 }  // namespace
 
 std::string_view target_name(Target t) { return kNames[static_cast<std::size_t>(t)]; }
@@ -41,6 +41,7 @@ std::optional<Output> generate(const model::Model& m, Target target, const Optio
     case Target::Dot:
       out = detail::generate_dot(m, *d, options, diags);
       break;
+    case Target::Cpp: out = detail::generate_cpp(m, *d, options, diags); break;
     case Target::Orocos:
       out = detail::generate_orocos(m, *d, options, diags);
       break;

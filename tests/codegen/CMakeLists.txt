@@ -1,3 +1,15 @@
 itasc_add_test(test_codegen
   SOURCES test_cli.cpp test_dot.cpp test_orocos.cpp
   LIBS itasc_codegen PkgConfig::TINYXML2)
+
+# The cpp target's program, built against the package installed by tests/package's fixture (a
+# fresh prefix, nothing of the source tree) and compared with `itasc run`. Release only, as the
+# package's consumers: the sanitizer flavour's libraries need its runtime in every program.
+if(NOT ITASC_SANITIZE)
+  add_executable(test_codegen_cpp test_cpp.cpp)
+  target_link_libraries(test_codegen_cpp PRIVATE itasc_codegen itasc_testing GTest::gtest GTest::gtest_main)
+  add_test(NAME Codegen.CppTargetAgainstTheInstalledPackage COMMAND test_codegen_cpp)
+  set_tests_properties(Codegen.CppTargetAgainstTheInstalledPackage PROPERTIES
+    FIXTURES_REQUIRED itasc_installed TIMEOUT 600
+    ENVIRONMENT "ITASC_TEST_PREFIX=${CMAKE_BINARY_DIR}/package-test/prefix;ITASC_BINARY=$<TARGET_FILE:itasc>")
+endif()

@@ -26,9 +26,10 @@ namespace itasc::codegen {
 enum class Target : std::uint8_t {
   Dot,     // Graphviz: the model diagram and one diagram per statechart
   Orocos,  // the original iTaSC's Orocos deployment: .ops and rttlua scripts, .cpf files, tables
+  Cpp,     // a standalone C++ program with the model compiled in, built with find_package(itasc)
 };
 
-std::string_view target_name(Target t);  // "dot", "orocos"
+std::string_view target_name(Target t);  // "dot", "orocos", "cpp"
 std::optional<Target> parse_target(std::string_view name);
 std::span<const std::string_view> target_names();  // every name parse_target accepts
 
