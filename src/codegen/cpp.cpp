@@ -305,7 +305,7 @@ int main(int argc, char** argv) {
   runtime::Measured measured;
   runtime::Command command;
   if (engine) {
-    driver = make_driver(*engine, diags);
+    driver = compiled_in_driver(*engine, diags);
     measured = engine->make_measured();
     command = engine->make_command();
   }
@@ -468,7 +468,7 @@ Output generate_cpp(const model::Model& m, const Deployment& d, const Options& o
     o << "  }\n";
   }
   for (const model::Driver& dr : m.drivers) {
-    o << "  {\n    // Its properties are driver_config()'s: the driver is built by make_driver() below.\n"
+    o << "  {\n    // Its properties are driver_config()'s: the driver is built by compiled_in_driver() below.\n"
       << "    model::Driver& d = m.drivers.emplace_back();\n    d.name = " << str(dr.name) << ";\n"
       << "    d.type = " << str(d.drivers[static_cast<std::size_t>(&dr - m.drivers.data())].type) << ";\n"
       << "    d.robot = ref(" << dr.robot.index << ", " << str(dr.robot.name) << ");\n"
@@ -549,7 +549,7 @@ Output generate_cpp(const model::Model& m, const Deployment& d, const Options& o
     }
   }
   o << "  return c;\n}\n\n"
-    << "std::unique_ptr<runtime::Driver> make_driver(const runtime::Engine& engine, Diagnostics& diags) {\n"
+    << "std::unique_ptr<runtime::Driver> compiled_in_driver(const runtime::Engine& engine, Diagnostics& diags) {\n"
     << "  const runtime::ComponentType* t = runtime::builtin_registry().find(engine.driver_type());\n"
     << "  if (t == nullptr || !t->make_driver) {\n"
     << "    diags.error(\"app.drivers\", \"no driver type '\" + std::string(engine.driver_type()) + \"' in the registry\");\n"

@@ -8,6 +8,7 @@ itasc_add_test(test_codegen
 if(NOT ITASC_SANITIZE)
   add_executable(test_codegen_cpp test_cpp.cpp)
   target_link_libraries(test_codegen_cpp PRIVATE itasc_codegen itasc_testing GTest::gtest GTest::gtest_main)
+  target_link_options(test_codegen_cpp PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
   add_test(NAME Codegen.CppTargetAgainstTheInstalledPackage COMMAND test_codegen_cpp)
   set_tests_properties(Codegen.CppTargetAgainstTheInstalledPackage PROPERTIES
     FIXTURES_REQUIRED itasc_installed TIMEOUT 600
