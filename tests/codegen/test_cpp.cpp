@@ -49,14 +49,17 @@ Csv build_and_run(itasc::testing::ModelCopy& copy, const TempDir& tmp, std::stri
   const fs::path out = tmp.path() / "app";
   CmdRun r = itasc("generate " + copy.path("app.lua") + " --target cpp -o " + out.string());
   EXPECT_EQ(r.status, 0) << r.out;
-  const std::string launcher = shell("command -v ccache").status == 0 ? " -DCMAKE_CXX_COMPILER_LAUNCHER=ccache" : "";
-  r = shell("cmake -S " + out.string() + " -B " + (out / "build").string() + " -G Ninja -DCMAKE_PREFIX_PATH=" +
-            prefix() + launcher + " > /dev/null && cmake --build " + (out / "build").string());
+  const std::string launcher =
+      shell("command -v ccache").status == 0 ? " -DCMAKE_CXX_COMPILER_LAUNCHER=ccache" : "";
+  r = shell("cmake -S " + out.string() + " -B " + (out / "build").string() +
+            " -G Ninja -DCMAKE_PREFIX_PATH=" + prefix() + launcher +
+            " > /dev/null && cmake --build " + (out / "build").string());
   EXPECT_EQ(r.status, 0) << r.out;
   // The program reads nothing of the model: its files are gone.
   fs::remove_all(copy.root());
   const fs::path log = tmp.path() / "generated.csv";
-  r = shell("cd / && env -u ITASC_DATA_DIR " + (out / "build" / "app").string() + " --log " + log.string());
+  r = shell("cd / && env -u ITASC_DATA_DIR " + (out / "build" / "app").string() + " --log " +
+            log.string());
   EXPECT_EQ(r.status, 0) << r.out;
   output = r.out;
   return read_csv(log);
@@ -68,7 +71,8 @@ void expect_same_trajectory(const Csv& run, const Csv& gen) {
   int joints = 0;
   for (std::size_t c = 0; c < run.header.size(); ++c) {
     const std::string& name = run.header[c];
-    if (!(name.starts_with("q[") || name.starts_with("qdot[") || name.starts_with("object[") || name == "time")) {
+    if (!(name.starts_with("q[") || name.starts_with("qdot[") || name.starts_with("object[") ||
+          name == "time")) {
       continue;
     }
     const int g = gen.column(name);
@@ -77,7 +81,8 @@ void expect_same_trajectory(const Csv& run, const Csv& gen) {
     double worst = 0.0;
     std::size_t at = 0;
     for (std::size_t i = 0; i < run.rows.size(); ++i) {
-      const double a = std::stod(run.rows[i][c]), b = std::stod(gen.rows[i][static_cast<std::size_t>(g)]);
+      const double a = std::stod(run.rows[i][c]),
+                   b = std::stod(gen.rows[i][static_cast<std::size_t>(g)]);
       if (std::abs(a - b) > worst) {
         worst = std::abs(a - b);
         at = i;
@@ -95,7 +100,8 @@ void compare_with_itasc_run(itasc::testing::ModelCopy& copy) {
   ASSERT_EQ(run.status, 0) << run.out;
   std::string output;
   const Csv gen = build_and_run(copy, tmp, output);
-  EXPECT_NE(output.find("completed: drawer_opening reached its final state root.stopped"), std::string::npos)
+  EXPECT_NE(output.find("completed: drawer_opening reached its final state root.stopped"),
+            std::string::npos)
       << output;
   expect_same_trajectory(read_csv(run_log), gen);
 }
