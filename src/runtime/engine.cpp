@@ -767,7 +767,10 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
         if (p.name == "urdf" && p.kind == PropertyNode::Kind::Text) urdf_uri = p.text;
       }
     }
-    const std::optional<std::string> urdf = kin::urdf_for_entity(c.shipped_urdf, urdf_uri, m.base_dir);
+    const std::optional<std::string> urdf = kin::urdf_for_entity(
+        // A Model built in code (generated programs) has no catalog's URDF: the registry's.
+        !c.shipped_urdf.empty() ? c.shipped_urdf : (t != nullptr ? t->urdf : std::string()),
+        urdf_uri, m.base_dir);
     if (!urdf) {
       diags.error(path, "no URDF for " + name + ": type '" + c.type +
                             "' ships none and its config has no urdf property",
