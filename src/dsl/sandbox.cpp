@@ -3,6 +3,7 @@
 #include <lua.hpp>
 
 #include <cctype>
+#include <charconv>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -403,8 +404,12 @@ SourceRegion split_location(std::string& message) {
        colon = message.find(':', colon + 1)) {
     std::size_t i = colon + 1;
     while (i < message.size() && std::isdigit(static_cast<unsigned char>(message[i]))) ++i;
-    if (i > colon + 1 && i < message.size() && message[i] == ':') {
-      SourceRegion where{message.substr(0, colon), std::stoi(message.substr(colon + 1, i - colon - 1)), 0};
+    int line = 0;
+    // from_chars, not stoi: a line number too large for an int is text, not an exception.
+    const auto [end, ec] = std::from_chars(message.data() + colon + 1, message.data() + i, line);
+    if (i > colon + 1 && i < message.size() && message[i] == ':' && ec == std::errc() &&
+        end == message.data() + i) {
+      SourceRegion where{message.substr(0, colon), line, 0};
       std::size_t rest = i + 1;
       while (rest < message.size() && message[rest] == ' ') ++rest;
       message = message.substr(rest);

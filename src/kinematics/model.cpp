@@ -1,5 +1,6 @@
 // Forward kinematics and Jacobians. The hot loops work on the Model's folded layout (one step per
 // moving joint, fixed joints merged into origins) with plain 3x3 / 3-vector arithmetic.
+#include <algorithm>
 #include <cmath>
 
 #include "itasc/kinematics/model.hpp"
@@ -42,17 +43,20 @@ std::vector<std::string> Model::q_names() const {
   return out;
 }
 
-std::span<const int> Model::frame_support(int frame) const {
-  if (frame < 0 || frame >= num_frames()) return {};
-  const auto b = static_cast<std::size_t>(support_begin_[frame]);
-  const auto e = static_cast<std::size_t>(support_begin_[frame + 1]);
-  return std::span<const int>(support_).subspan(b, e - b);
+std::vector<int> Model::frame_support(int frame) const {
+  std::vector<int> out;
+  for (int v = frame_motion(frame); v >= 0; v = motions_[static_cast<std::size_t>(v)].parent) {
+    out.push_back(v);
+  }
+  std::reverse(out.begin(), out.end());
+  return out;
 }
 
 Data::Data(const Model& model)
     : frame_pose(static_cast<std::size_t>(model.num_frames()), Eigen::Isometry3d::Identity()),
       joint_R(static_cast<std::size_t>(model.nq()), Eigen::Matrix3d::Identity()),
-      joint_p(static_cast<std::size_t>(model.nq()), Eigen::Vector3d::Zero()) {}
+      joint_p(static_cast<std::size_t>(model.nq()), Eigen::Vector3d::Zero()),
+      path(static_cast<std::size_t>(model.nq()), -1) {}
 
 std::string describe(const Result& r) {
   switch (r.status) {
@@ -221,9 +225,10 @@ Result frame_jacobian(const Model& model, const Data& data, int frame,
   if (J.cols() != model.nq()) return {Status::WrongSize, model.nq(), static_cast<int>(J.cols())};
   J.setZero();
   const Eigen::Vector3d end = data.frame_pose[static_cast<std::size_t>(frame)].translation();
-  for (int v : model.frame_support(frame)) {
-    fill_column(model.motions()[static_cast<std::size_t>(v)], data.joint_R[static_cast<std::size_t>(v)],
-                data.joint_p[static_cast<std::size_t>(v)], end, J, v);
+  const auto& motions = model.motions();
+  for (int v = model.frame_motion(frame); v >= 0; v = motions[static_cast<std::size_t>(v)].parent) {
+    const auto i = static_cast<std::size_t>(v);
+    fill_column(motions[i], data.joint_R[i], data.joint_p[i], end, J, v);
   }
   return {};
 }
@@ -236,17 +241,24 @@ Result frame_pose_jacobian(const Model& model, Data& data,
   if (frame < 0 || frame >= model.num_frames()) return {Status::UnknownFrame, model.num_frames(), frame};
   if (q.size() != nq) return {Status::WrongSize, nq, static_cast<int>(q.size())};
   if (J.cols() != nq) return {Status::WrongSize, nq, static_cast<int>(J.cols())};
-  const auto support = model.frame_support(frame);
-  for (int v : support) {
-    if (!std::isfinite(q[v])) return {Status::NotFinite, 0, v};
+  if (data.path.size() != static_cast<std::size_t>(nq)) {
+    return {Status::WrongSize, nq, static_cast<int>(data.path.size())};  // Data of another model
   }
+  const auto& motions = model.motions();
+  // The support, leaf first, into the preallocated scratch (a path has at most nq joints).
+  std::size_t depth = 0;
+  for (int v = model.frame_motion(frame); v >= 0; v = motions[static_cast<std::size_t>(v)].parent) {
+    if (!std::isfinite(q[v])) return {Status::NotFinite, 0, v};
+    data.path[depth++] = v;
+  }
+  const std::span<const int> support(data.path.data(), depth);
   const Eigen::Matrix3d RW = data.world_T_root.linear();
   const Eigen::Vector3d pW = data.world_T_root.translation();
-  const auto& motions = model.motions();
-  // Along the support every joint's parent is the previous one.
+  // From the root outwards every joint's parent is the previous one.
   const Eigen::Matrix3d* PR = &RW;
   const Eigen::Vector3d* Pp = &pW;
-  for (int v : support) {
+  for (auto it = support.rbegin(); it != support.rend(); ++it) {
+    const int v = *it;
     const auto i = static_cast<std::size_t>(v);
     joint_pose(motions[i], *PR, *Pp, q[v], data.joint_R[i], data.joint_p[i]);
     PR = &data.joint_R[i];

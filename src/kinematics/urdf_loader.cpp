@@ -506,8 +506,6 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
   const int nq = m.nq();
   m.motions_.resize(static_cast<std::size_t>(nq));
   m.tails_.resize(m.links_.size());
-  m.support_begin_.assign(m.links_.size() + 1, 0);
-  std::vector<std::vector<int>> support(m.links_.size());
   m.tails_[0] = {Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), -1, true};
   for (std::size_t li = 1; li < m.links_.size(); ++li) {
     const Link& l = m.links_[li];
@@ -515,7 +513,6 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
     const Model::Tail& up = m.tails_[l.parent_link];
     const Eigen::Matrix3d R = up.R * j.origin.linear();
     const Eigen::Vector3d p = up.R * j.origin.translation() + up.p;
-    support[li] = support[l.parent_link];
     if (j.moves()) {
       Model::Motion& mo = m.motions_[j.q_index];
       mo.R = R;
@@ -533,17 +530,11 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
       if (a == Eigen::Vector3d::UnitZ()) mo.kind = Model::AxisKind::PosZ;
       if (a == -Eigen::Vector3d::UnitZ()) mo.kind = Model::AxisKind::NegZ;
       m.tails_[li] = {Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), j.q_index, true};
-      support[li].push_back(j.q_index);
     } else {
       m.tails_[li] = {R, p, up.motion,
                       R == Eigen::Matrix3d::Identity() && p == Eigen::Vector3d::Zero()};
     }
   }
-  for (std::size_t li = 0; li < m.links_.size(); ++li) {
-    m.support_begin_[li] = static_cast<int>(m.support_.size());
-    m.support_.insert(m.support_.end(), support[li].begin(), support[li].end());
-  }
-  m.support_begin_[m.links_.size()] = static_cast<int>(m.support_.size());
 
   m.lower_.resize(nq);
   m.upper_.resize(nq);

@@ -1,6 +1,7 @@
 #include "itasc/meta/spec.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "itasc/core/suggest.hpp"
@@ -43,6 +44,12 @@ class NumberSpec final : public Spec {
       return false;
     }
     const std::string value = dsl::format_number(v.number, v.integer);
+    // Every number of a model (weights, priorities, placements) is finite; an infinity would
+    // pass the range checks below and fail only when the controller runs.
+    if (std::isinf(v.number)) {
+      d.error(path, "number value=" + value + " is not finite", v.where);
+      return false;
+    }
     if (o_.min && v.number < *o_.min) {
       d.error(path, "number value=" + value + " beneath min=" + bound(*o_.min), v.where);
       return false;

@@ -2,6 +2,8 @@
 // incompatible entities, duplicate names, versions), the compile step, and load_and_check.
 #include <filesystem>
 #include <map>
+#include <unordered_map>
+#include <unordered_set>
 
 #include "itasc/core/source.hpp"
 #include "itasc/core/suggest.hpp"
@@ -58,6 +60,7 @@ class Checker {
     files(app_, "app");
     task_settings();
     scene();
+    drivers();
   }
 
  private:
@@ -75,6 +78,9 @@ class Checker {
     add(entries(itasc_.get("robots")), "app.itasc.robots", "Robot", &robots_);
     add(entries(itasc_.get("objects")), "app.itasc.objects", "Object", &objects_);
     add(entries(itasc_.get("tasks")), "app.itasc.tasks", "Task", &tasks_);
+    for (const Entity& e : robots_) robot_set_.insert(e.name);
+    for (const Entity& e : objects_) object_set_.insert(e.name);
+    for (const Entity& e : tasks_) task_set_.insert(e.name);
     const Value& solver = *itasc_.get("solver");
     all_.push_back({"Solver", str(solver, "name"), where_of(solver, "name"), "app.itasc.solver"});
     add(entries(app_.get("setpoint_generators")), "app.setpoint_generators", "SetpointGenerator",
@@ -114,7 +120,11 @@ class Checker {
     for (const Entity& e : es) out.push_back(e.name);
     return out;
   }
-  static bool has(const std::vector<Entity>& es, std::string_view name) {
+  // Lookups by name are hashed: a model of thousands of tasks is checked in linear time.
+  bool has(const std::vector<Entity>& es, const std::string& name) const {
+    if (&es == &robots_) return robot_set_.count(name) != 0;
+    if (&es == &objects_) return object_set_.count(name) != 0;
+    if (&es == &tasks_) return task_set_.count(name) != 0;
     for (const Entity& e : es) {
       if (e.name == name) return true;
     }
@@ -158,9 +168,11 @@ class Checker {
     if (r == nullptr) return;
     const std::string& s = r->string;
     const auto dot = s.find('.');
+    const bool well_formed = dot != std::string::npos && dot != 0 && dot + 1 != s.size();
+    if (well_formed && (has(robots_, s.substr(0, dot)) || has(objects_, s.substr(0, dot)))) return;
     std::vector<Entity> entities = robots_;
     entities.insert(entities.end(), objects_.begin(), objects_.end());
-    if (dot == std::string::npos || dot == 0 || dot + 1 == s.size()) {
+    if (!well_formed) {
       d_.error("app", std::string("failed to resolve TaskSetting.") + key + ": " + s, r->where,
                std::string("write ") + key + " = \"<robot or object>.<frame>\", e.g. \"" +
                    (entities.empty() ? std::string("pr2") : entities.front().name) +
@@ -168,7 +180,6 @@ class Checker {
       return;
     }
     const std::string entity = s.substr(0, dot);
-    if (has(entities, entity)) return;
     std::string help;
     if (auto m = closest_match(entity, names(entities))) {
       help = "did you mean '" + *m + s.substr(dot) + "'?";
@@ -273,6 +284,8 @@ class Checker {
     const auto& settings = entries(itasc_.get("task_settings"));
     const auto& tasks = entries(itasc_.get("tasks"));
     std::map<std::string, std::size_t> setting_of;  // task name -> first setting
+    std::unordered_map<std::string, std::size_t> task_index;  // task name -> first task
+    for (std::size_t i = 0; i < tasks.size(); ++i) task_index.emplace(str(tasks[i], "name"), i);
     for (std::size_t i = 0; i < settings.size(); ++i) {
       const Value& s = settings[i];
       const std::string path = index("app.itasc.task_settings", i);
@@ -299,9 +312,15 @@ class Checker {
                  s.where);
         continue;
       }
+      if (o1 && str(s, "o1") == str(s, "o2")) {
+        d_.error(
+            join(path, "o2"), "o1 and o2 are the same frame '" + str(s, "o1") + "'",
+            where_of(s, "o2"),
+            "o1 and o2 are the two ends of the task's VKC: a frame never moves relative to itself");
+      }
       // The task's own shape decides which of the two it needs.
-      for (const Value& t : tasks) {
-        if (str(t, "name") != task) continue;
+      if (const auto ti = task_index.find(task); ti != task_index.end()) {
+        const Value& t = tasks[ti->second];
         if (t.get("vkc") != nullptr && !o1) {
           d_.error(path, "task '" + task + "' has a VKC: its TaskSetting needs o1 and o2",
                    s.where, "the VKC spans the space between frame o1 and frame o2");
@@ -312,7 +331,6 @@ class Checker {
                        "constrains)",
                    s.where);
         }
-        break;
       }
     }
     // After a misspelled TaskSetting.task the task it meant has none: said already.
@@ -353,12 +371,29 @@ class Checker {
     need(objects_, "object");
   }
 
+  // One driver per robot: two would both command its joints.
+  void drivers() {
+    const auto& drivers = entries(app_.get("drivers"));
+    std::map<std::string, std::size_t> driver_of;  // robot name -> first driver
+    for (std::size_t i = 0; i < drivers.size(); ++i) {
+      const Value* robot = drivers[i].get("robot");
+      if (robot == nullptr || !has(robots_, robot->string)) continue;  // reported as unresolved
+      auto [it, fresh] = driver_of.emplace(robot->string, i);
+      if (fresh) continue;
+      d_.error(index("app.drivers", i) + ".robot",
+               "robot '" + robot->string + "' has a second Driver", robot->where,
+               "a robot has exactly one driver; the first is at " + at(drivers[it->second].where) +
+                   " (" + index("app.drivers", it->second) + ")");
+    }
+  }
+
   const Value& app_;
   const Value& itasc_;
   std::string base_dir_;
   const Catalog& catalog_;
   Diagnostics& d_;
   std::vector<Entity> all_, robots_, objects_, tasks_;
+  std::unordered_set<std::string> robot_set_, object_set_, task_set_;
   bool scene_resolved_ = true;
   bool settings_resolved_ = true;
 };
@@ -403,6 +438,7 @@ class Compiler {
         t.vkc = std::move(vkc);
       }
       component(*tasks[i].get("cc"), join(p, "cc"), t.cc);
+      task_of_.emplace(t.name, m.tasks.size());  // the first of a name, as Model::find_task
       m.tasks.push_back(std::move(t));
     }
     const auto& scene = entries(itasc.get("scene"));
@@ -430,7 +466,7 @@ class Compiler {
       const Value& s = settings[i];
       TaskSetting ts;
       ts.origin = {s.where, p};
-      ts.task = index_ref(*m.find_task(str(s, "task")), s, "task", p);
+      ts.task = index_ref(task_of_.at(str(s, "task")), s, "task", p);
       if (const Value* w = s.get("weight")) ts.weight = w->number;
       ts.weight_origin = {where_of(s, "weight"), join(p, "weight")};
       ts.priority = static_cast<int>(s.get("priority")->number);
@@ -460,7 +496,7 @@ class Compiler {
       SetpointGenerator g;
       g.name = str(gens[i], "name");
       component(gens[i], p, g);
-      g.task = index_ref(*m.find_task(str(gens[i], "task")), gens[i], "task", p);
+      g.task = index_ref(task_of_.at(str(gens[i], "task")), gens[i], "task", p);
       m.setpoint_generators.push_back(std::move(g));
     }
     const auto& drivers = entries(app_.get("drivers"));
@@ -561,6 +597,7 @@ class Compiler {
 
   const Value& app_;
   std::string base_dir_;
+  std::unordered_map<std::string, std::size_t> task_of_;  // hashed: thousands of tasks are fine
 };
 
 }  // namespace

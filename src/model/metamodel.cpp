@@ -16,6 +16,10 @@ using meta::Sealed;
 using meta::SpecPtr;
 using Dict = std::vector<std::pair<std::string, SpecPtr>>;
 
+// Priorities are ints in the compiled model and the solver: a larger number would wrap around
+// (1e300 would outrank 1).
+constexpr double kMaxPriority = 2147483647.0;
+
 // A `file://name` string.
 class FileUriSpec final : public meta::Spec {
  public:
@@ -177,7 +181,7 @@ SpecPtr build() {
   const SpecPtr task_setting = meta::Object(
       "TaskSetting", {.dict = {{"task", meta::String()},
                                {"weight", meta::Number({.min = 0.0})},
-                               {"priority", meta::Number({.min = 1.0})},
+                               {"priority", meta::Number({.min = 1.0, .max = kMaxPriority})},
                                {"o1", meta::String()},
                                {"o2", meta::String()},
                                {"robot", meta::String()}},

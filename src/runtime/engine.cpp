@@ -2,6 +2,7 @@
 
 #include <Eigen/SVD>
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <map>
 
@@ -232,6 +233,11 @@ struct Engine::Impl {
   std::optional<std::string> set_enabled(std::string_view task, bool on);
   std::optional<std::string> set_weight(std::string_view task, double w);
   std::optional<std::string> set_priority(std::string_view task, int p);
+  std::string level_list() const {
+    std::string levels;
+    for (int x : priorities) levels += (levels.empty() ? "" : ", ") + std::to_string(x);
+    return levels;
+  }
   std::optional<std::string> start_gen(std::string_view g);
   std::optional<std::string> stop_gen(std::string_view g);
   std::optional<std::string> goal(std::string_view g, std::span<const double> v);
@@ -485,9 +491,10 @@ struct Engine::Impl {
         for (FrameAt o : {t.o1, t.o2}) {
           const Entity& e = entities[o.entity];
           if (e.robot) continue;
-          // The nearest prismatic joint that moves the object frame.
+          // The nearest prismatic joint that moves the object frame (walking up: no allocation).
           int joint = -1;
-          for (int qi : e.model.frame_support(o.frame)) {
+          for (int qi = e.model.frame_motion(o.frame); qi >= 0 && joint < 0;
+               qi = e.model.motions()[static_cast<std::size_t>(qi)].parent) {
             if (e.model.q_joint(qi).type == kin::JointType::Prismatic) joint = qi;
           }
           if (joint < 0) continue;
@@ -552,6 +559,12 @@ struct Engine::Impl {
 // Deployment.
 
 namespace {
+
+// Sizes the dense solver can hold (a model asking for more gets a diagnostic with the limit, not
+// an allocation failure): its matrices grow with joints x rows, and every task has its rows in
+// every priority level, so that a statechart can move it without reallocating.
+constexpr int kMaxJoints = 1000;
+constexpr long long kMaxSolverRows = 10000;
 
 struct Deployer {
   const model::Model& m;
@@ -677,7 +690,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       if (!f) {
         diags.error(v->model_path, "no link '" + v->text + "' in " + *urdf, v->where,
                     did_you_mean(v->text, e.model.frame_names()));
-      } else if (!e.model.frame_support(*f).empty()) {
+      } else if (e.model.frame_motion(*f) >= 0) {
         diags.error(v->model_path, "root_link '" + v->text + "' moves with joints of " +
                                        e.model.name() + "; it must be rigidly attached to the root",
                     v->where);
@@ -698,8 +711,9 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
         apply_positions(e.model, *v, tmp, diags, "joint weight");
         std::copy(tmp.data(), tmp.data() + tmp.size(), jw.begin());
       }
+      const std::vector<std::string> q_names = e.model.q_names();
       for (int i = 0; i < e.model.nq(); ++i) {
-        E.joint_names.push_back(name + "." + e.model.q_names()[i]);
+        E.joint_names.push_back(name + "." + q_names[i]);
         E.lower.push_back(e.model.lower_limits()[i]);
         E.upper.push_back(e.model.upper_limits()[i]);
         E.vmax.push_back(e.model.velocity_limits()[i] * (t ? scale : 1.0));
@@ -709,8 +723,9 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     } else {
       e.offset = n_obj;
       n_obj += e.model.nq();
+      const std::vector<std::string> q_names = e.model.q_names();
       for (int i = 0; i < e.model.nq(); ++i) {
-        E.object_joint_names.push_back(name + "." + e.model.q_names()[i]);
+        E.object_joint_names.push_back(name + "." + q_names[i]);
       }
     }
     E.entities.push_back(std::move(e));
@@ -724,6 +739,25 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
                entity_path(m, model::EntityKind::Object, i));
   }
   if (diags.count(Severity::Error) > errors_before) return nullptr;
+  {
+    const SourceRegion where = m.robots.empty() ? m.itasc.origin.where : m.robots[0].origin.where;
+    const std::string path = m.robots.empty() ? "app.itasc.robots" : "app.itasc.robots[1]";
+    if (E.n == 0) {
+      diags.error(path, "no robot of the model has a moving joint: the solver has nothing to move",
+                  where,
+                  "a Robot's URDF needs revolute, continuous or prismatic joints; a thing that "
+                  "does not move is an Object");
+      return nullptr;
+    }
+    if (E.n > kMaxJoints) {
+      diags.error(path,
+                  "the robots have " + std::to_string(E.n) + " moving joints, above the limit of " +
+                      std::to_string(kMaxJoints) +
+                      " (the dense solver's matrices grow with their square)",
+                  where);
+      return nullptr;
+    }
+  }
   auto entity_of = [&](model::EntityKind k, std::size_t i) -> int {
     return static_cast<int>(k == model::EntityKind::Robot ? i : first_object + i);
   };
@@ -886,6 +920,13 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       }
       t.robot = static_cast<int>(st.robot->index);
       t.m = E.entities[t.robot].model.nq();
+      if (t.m == 0) {
+        diags.error(st.robot->origin.path,
+                    "task '" + mt.name + "' constrains the joints of robot '" + st.robot->name +
+                        "', which has no moving joints",
+                    st.robot->origin.where);
+        continue;
+      }
     }
     SizeContext sizes;
     sizes.set("n_outputs", t.m);
@@ -972,6 +1013,23 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
                               ms.type, "app.itasc.solver", diags, ms.origin.where);
   }
   if (diags.count(Severity::Error) > errors_before) return nullptr;
+  {
+    long long rows = 0;
+    for (const Impl::Task& t : E.tasks) rows += t.m;
+    const auto levels = static_cast<long long>(E.priorities.size());
+    if (rows * levels > kMaxSolverRows) {
+      diags.error("app.itasc.task_settings",
+                  std::to_string(E.tasks.size()) + " tasks with " + std::to_string(rows) +
+                      " rows in " + std::to_string(levels) +
+                      (levels == 1 ? " priority level" : " priority levels") +
+                      " make a solver problem of " + std::to_string(rows * levels) +
+                      " rows, above the limit of " + std::to_string(kMaxSolverRows),
+                  m.itasc.origin.where,
+                  "every task has its rows in every level (a statechart can move it there): use "
+                  "fewer distinct priorities or fewer tasks");
+      return nullptr;
+    }
+  }
 
   // Events.
   E.ev_grasp = E.intern("e_grasp");
@@ -1060,6 +1118,13 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
           const std::string* t = name_arg(c, 0);
           const double* p = num_arg(c, 1);
           if (!t || !p) return fsm::HostReply::fail("itasc.set_priority(task, priority) expected");
+          // A priority that is no int (1e300, 2.5, nan) is no level: say so with the number
+          // as written, never cast it (a cast would print 1e300 as -2147483648).
+          if (!(*p >= INT_MIN && *p <= INT_MAX) || std::floor(*p) != *p) {
+            return fsm::HostReply::fail(
+                "priority " + dsl::format_number(*p, false) +
+                " is not a level of this model (levels: " + ip->level_list() + ")");
+          }
           return reply(ip->set_priority(*t, static_cast<int>(*p)));
         });
     E.host->register_function(
@@ -1171,10 +1236,8 @@ std::optional<std::string> Engine::Impl::set_priority(std::string_view task, int
   if (ti < 0) return E.unknown("task", task, E.task_names());
   const auto it = std::find(E.priorities.begin(), E.priorities.end(), p);
   if (it == E.priorities.end()) {
-    std::string levels;
-    for (int x : E.priorities) levels += (levels.empty() ? "" : ", ") + std::to_string(x);
-    return "priority " + std::to_string(p) + " is not a level of this model (levels: " + levels +
-           ")";
+    return "priority " + std::to_string(p) +
+           " is not a level of this model (levels: " + E.level_list() + ")";
   }
   Impl::Task& t = E.tasks[ti];
   E.activate(t, t.level, false);

@@ -359,6 +359,16 @@ struct Checker {
 
   bool range_ok(const PropertySpec& s, double v, const std::string& label, const SourceRegion& w,
                 const std::string& path) const {
+    // An inline Lua value can be nan or inf (0/0, math.huge); both pass the comparisons below
+    // and would only fail when the component runs.
+    if (std::isnan(v)) {
+      diags.error(path, label + ": number value=nan is not a number", w);
+      return false;
+    }
+    if (std::isinf(v)) {
+      diags.error(path, label + ": number value=" + format_real(v) + " is not finite", w);
+      return false;
+    }
     if (v < s.min) {
       diags.error(path, label + ": number value=" + format_real(v) + " beneath min=" +
                             format_real(s.min), w);

@@ -104,8 +104,15 @@ class Model {
   const Eigen::VectorXd& initial_configuration() const { return initial_; }
   bool controlled() const { return controlled_; }
 
-  // The q indices that move `frame`, from the root outwards.
-  std::span<const int> frame_support(int frame) const;
+  // The q indices that move `frame`, from the root outwards (allocates: for setup and reports;
+  // the loop walks frame_motion() and Motion::parent instead).
+  std::vector<int> frame_support(int frame) const;
+  // The nearest moving joint at or above `frame` (its q index), -1 when no joint moves it. The
+  // others follow through motions()[v].parent: the tree stores one parent per joint, never a
+  // frame's whole ancestry, so memory stays linear in the depth (a 20 000-link chain is fine).
+  int frame_motion(int frame) const {
+    return frame < 0 || frame >= num_frames() ? -1 : tails_[static_cast<std::size_t>(frame)].motion;
+  }
 
   // Internal layout, used by the algorithms (kept public for them, not for users).
   enum class AxisKind : std::uint8_t { PosX, NegX, PosY, NegY, PosZ, NegZ, General };
@@ -138,8 +145,6 @@ class Model {
   Eigen::VectorXd lower_, upper_, velocity_, initial_;
   std::vector<Motion> motions_;  // indexed by q
   std::vector<Tail> tails_;      // indexed by frame
-  std::vector<int> support_;     // concatenated supports
-  std::vector<int> support_begin_;  // num_frames + 1 offsets into support_
 };
 
 // Loads a URDF. Problems (unreadable file, malformed XML, missing parent, cycle, unknown joint
@@ -165,6 +170,8 @@ struct Data {
   // World rotation and origin of every moving joint's frame, by q index.
   std::vector<Eigen::Matrix3d> joint_R;
   std::vector<Eigen::Vector3d> joint_p;
+  // Scratch for frame_pose_jacobian: one frame's support, leaf first (nq entries).
+  std::vector<int> path;
 };
 
 enum class Status : std::uint8_t {
