@@ -265,7 +265,7 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
                     (text ? text : "") + "'",
                 axis->GetLineNum());
           ok = false;
-        } else if (v.norm() < 1e-12) {
+        } else if (v.stableNorm() < 1e-12) {  // stable: the norm of 1e155 0 0 overflows
           error(path + ".axis", "axis is zero: '" + std::string(text) + "'", axis->GetLineNum());
           ok = false;
         }
@@ -482,7 +482,8 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
         default: j.type = JointType::Fixed; break;
       }
       if (j.moves()) {
-        j.axis = Eigen::Vector3d(uj->axis.x, uj->axis.y, uj->axis.z).normalized();
+        // stableNormalized: normalized() squares first, and 1e155 0 0 became 0 0 0.
+        j.axis = Eigen::Vector3d(uj->axis.x, uj->axis.y, uj->axis.z).stableNormalized();
         j.velocity_limit = uj->limits ? uj->limits->velocity : kInf;
         if (j.type == JointType::Continuous) {
           j.lower = -kInf;

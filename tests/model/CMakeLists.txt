@@ -1,1 +1,2 @@
-itasc_add_test(test_model SOURCES test_model.cpp test_corpus.cpp LIBS itasc_model)
+itasc_add_test(test_model SOURCES test_model.cpp test_corpus.cpp test_robust.cpp
+  LIBS itasc_model itasc_runtime)
