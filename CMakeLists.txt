@@ -13,6 +13,7 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 option(ITASC_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ITASC_BUILD_TESTS "Build the test suites" ON)
 option(ITASC_BUILD_BENCHMARKS "Build the benchmark program" ON)
+option(ITASC_FUZZ "Build the libFuzzer targets of fuzz/ (clang) instead of the program and tests" OFF)
 
 # No -march=native: KDL's Eigen-based types crossing the library boundary need the default ABI.
 add_compile_options(-Wall -Wextra -Wpedantic -Werror)
@@ -23,6 +24,15 @@ if(ITASC_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
   add_compile_definitions(ITASC_SANITIZE=1)
+endif()
+if(ITASC_FUZZ)
+  # Coverage for libFuzzer and the sanitizers on every library; float-cast-overflow catches a
+  # double too large for the int it is cast to. Clang's warnings differ from GCC's, which -Werror
+  # is tuned for: they stay warnings here.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined,float-cast-overflow
+                      -fno-sanitize-recover=all -fno-omit-frame-pointer -Wno-error)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  add_compile_definitions(ITASC_SANITIZE=1 ITASC_FUZZ=1)
 endif()
 
 find_package(PkgConfig REQUIRED)
@@ -47,6 +57,11 @@ foreach(layer IN LISTS ITASC_LAYERS)
     add_subdirectory(src/${layer})
   endif()
 endforeach()
+if(ITASC_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
+  return()
+endif()
 add_subdirectory(src/cli)
 
 if(ITASC_BUILD_TESTS)
