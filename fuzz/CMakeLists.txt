@@ -7,7 +7,7 @@ foreach(t IN LISTS ITASC_FUZZ_TARGETS)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   target_include_directories(fuzz_${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
-target_include_directories(fuzz_model PRIVATE ${ITASC_SOURCE_DIR}/src/cli)
+target_include_directories(fuzz_model PRIVATE ${PROJECT_SOURCE_DIR}/src/cli)
 target_link_libraries(fuzz_model PRIVATE itasc_runtime itasc_model itasc_kinematics itasc_fsm)
 target_link_libraries(fuzz_cpf PRIVATE itasc_runtime)
 target_link_libraries(fuzz_urdf PRIVATE itasc_kinematics)
@@ -18,8 +18,8 @@ add_custom_target(fuzz DEPENDS fuzz_model fuzz_cpf fuzz_urdf fuzz_statechart)
 # fuzzing from the seed corpus (scripts/fuzz.sh --smoke).
 foreach(t IN LISTS ITASC_FUZZ_TARGETS)
   add_test(NAME fuzz_smoke_${t}
-           COMMAND ${ITASC_SOURCE_DIR}/scripts/fuzz.sh --smoke ${t} 4
-           WORKING_DIRECTORY ${ITASC_SOURCE_DIR})
+           COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh --smoke ${t} 4
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(fuzz_smoke_${t} PROPERTIES
                        ENVIRONMENT "ITASC_FUZZ_BUILD=${CMAKE_BINARY_DIR}" TIMEOUT 300)
 endforeach()

@@ -2,8 +2,7 @@
 file(GLOB ITASC_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(itasc ${ITASC_CLI_SOURCES})
 foreach(layer IN LISTS ITASC_LAYERS)
-  if(TARGET itasc_${layer})
-    target_link_libraries(itasc PRIVATE itasc_${layer})
-  endif()
+  target_link_libraries(itasc PRIVATE itasc_${layer})
 endforeach()
+target_link_libraries(itasc PRIVATE itasc_ros)  # `itasc sim-node`, the RosDriver registry entry
 set_target_properties(itasc PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
