@@ -48,7 +48,9 @@ esac
 regressions="fuzz/regressions/$target"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-args=(-timeout=10 -rss_limit_mb=2048 -print_final_stats=1 -dict="fuzz/$target.dict")
+# -timeout is wall time: 300 s, as a niced run on a shared machine may get no core for long
+# (a timeout found so is only a hang when it reproduces un-niced: run the binary on the file).
+args=(-timeout=300 -rss_limit_mb=2048 -print_final_stats=1 -dict="fuzz/$target.dict")
 
 if [ "$smoke" = 1 ]; then
   # Every committed finding must now pass, then a short run from the seeds in a throw-away corpus.

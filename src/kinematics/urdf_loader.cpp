@@ -105,6 +105,36 @@ Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   return T;
 }
 
+std::string_view urdfdom_type_name(int type) {
+  switch (type) {
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    default:
+      return "another type";
+  }
+}
+
+bool finite_values(const urdf::Joint& j) {
+  const urdf::Pose& p = j.parent_to_joint_origin_transform;
+  const double v[] = {p.position.x, p.position.y, p.position.z, p.rotation.x, p.rotation.y,
+                      p.rotation.z, p.rotation.w, j.axis.x,     j.axis.y,     j.axis.z};
+  for (double x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  if (j.limits) {
+    for (double x : {j.limits->lower, j.limits->upper, j.limits->velocity, j.limits->effort}) {
+      if (!std::isfinite(x)) return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 // Builds the Model's internal layout; a friend of Model.
@@ -469,6 +499,24 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
     if (parent_joint[old] >= 0) {
       const XmlJoint& xj = joints[parent_joint[old]];
       const auto uj = urdf->getJoint(xj.name);
+      // tinyxml2 (our checks) and urdfdom's TinyXML (the values) must read the same document; a
+      // construct they read differently (a bare '&' in a name) would leave a null joint here.
+      const char* differs = nullptr;
+      if (!uj) {
+        differs = "urdfdom sees no joint of that name";
+      } else if (xj.type != urdfdom_type_name(uj->type)) {
+        differs = "urdfdom reads another joint type";
+      } else if (xj.type != "continuous" && xj.type != "fixed" && !uj->limits) {
+        differs = "urdfdom sees no <limit>";
+      } else if (!finite_values(*uj)) {
+        differs = "urdfdom reads a value that is not finite";
+      }
+      if (differs != nullptr) {
+        error(joint_path(xj.name),
+              "joint '" + xj.name + "' reads differently in urdfdom: " + differs, xj.line,
+              "write plain XML: names of letters, digits and '_', entities such as &amp; in full");
+        return finish();
+      }
       Joint j;
       j.name = xj.name;
       j.line = xj.line;

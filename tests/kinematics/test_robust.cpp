@@ -152,5 +152,22 @@ TEST(ScratchOfAnotherModel, IsASizeErrorNotAnOverrun) {
   EXPECT_EQ(describe(r), "wrong size: expected 5, got 2");
 }
 
+// Found by fuzz_urdf (fuzz/regressions/urdf/bare-ampersand-in-joint-name.urdf): tinyxml2 reads
+// a bare '&' in a name as text, urdfdom's parser does not, and the joint was then missing from
+// urdfdom's view (a null dereference).
+TEST(ParsersDisagree, ABareAmpersandIsADiagnosticNotACrash) {
+  const std::string xml =
+      "<robot name=\"r\">\n<link name=\"a\"/>\n<link name=\"b\"/>\n"
+      "<joint name=\"j&\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>\n"
+      "</robot>\n";
+  Diagnostics diags;
+  EXPECT_FALSE(load_urdf_string(xml, diags, {}, "amp.urdf").has_value());
+  std::string text;
+  for (const Diagnostic& d : diags.items()) text += format_line(d) + "\n";
+  EXPECT_EQ(text,
+            "amp.urdf:4: err@ joint[j&]: joint 'j&' reads differently in urdfdom: urdfdom sees no "
+            "joint of that name\n");
+}
+
 }  // namespace
 }  // namespace itasc::kinematics
