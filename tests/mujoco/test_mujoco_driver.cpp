@@ -593,3 +593,49 @@ TEST(MujocoDriver, UnstableStepIsReportedWithTheJoint) {
 }
 
 }  // namespace
+
+namespace {
+
+// The properties as a driver file gives them: checked against mujoco_driver_properties(), then
+// decoded; a misspelled joint is reported at the property's line by the registry's check.
+TEST(MujocoDriver, PropertiesFromAFileAreDecodedAndChecked) {
+  const std::string cpf =
+      "<?xml version=\"1.0\"?>\n"
+      "<properties>\n"
+      "  <simple name=\"substeps\" type=\"uint\"><value>4</value></simple>\n"
+      "  <simple name=\"servo_bandwidth\" type=\"double\"><value>50</value></simple>\n"
+      "  <simple name=\"integrator\" type=\"string\"><value>implicit</value></simple>\n"
+      "  <simple name=\"gravity_compensation\" type=\"bool\"><value>0</value></simple>\n"
+      "  <struct name=\"force_limits\" type=\"gains\">\n"
+      "    <simple name=\"r_elbow_flex_joint\" type=\"double\"><value>12</value></simple>\n"
+      "  </struct>\n"
+      "  <struct name=\"velocity_gains\" type=\"gains\">\n"
+      "    <simple name=\"r_wrist_flex_jiont\" type=\"double\"><value>3</value></simple>\n"
+      "  </struct>\n"
+      "</properties>\n";
+  Diagnostics diags;
+  const auto source = rt::parse_cpf(cpf, "mujoco.cpf", "app.drivers[1].config[1]", diags);
+  ASSERT_TRUE(source.has_value()) << render(diags);
+  const auto specs = itasc::drivers::mujoco_driver_properties();
+  const rt::Config config = rt::check_config(specs, std::span(&*source, 1), {},
+                                             "itasc::MujocoDriver", "app.drivers[1]", diags);
+  ASSERT_TRUE(diags.empty()) << render(diags);
+  const MujocoOptions o = MujocoOptions::from(config);
+  EXPECT_EQ(o.substeps, 4);
+  EXPECT_EQ(o.servo_bandwidth, 50.0);
+  EXPECT_TRUE(o.implicit);
+  EXPECT_FALSE(o.gravity_compensation);
+  EXPECT_TRUE(o.gravity);                    // the default
+  EXPECT_DOUBLE_EQ(o.grasp_distance, 0.01);  // the default
+  ASSERT_EQ(o.force_limits.size(), 1u);
+  EXPECT_EQ(o.force_limits[0].joint, "r_elbow_flex_joint");
+  EXPECT_EQ(o.force_limits[0].value, 12.0);
+
+  itasc::drivers::check_mujoco_driver(config, drawer_context(), diags);
+  EXPECT_EQ(render(diags),
+            "mujoco.cpf:10: err@ app.drivers[1].velocity_gains: MujocoDriver: no moving joint "
+            "'r_wrist_flex_jiont' in the scene's robots\n");
+  EXPECT_EQ(diags.items()[0].help, "did you mean 'r_wrist_flex_joint'?");
+}
+
+}  // namespace

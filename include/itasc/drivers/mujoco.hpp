@@ -8,7 +8,7 @@
 // `grasp_distance`; the drawer then moves because the arm pulls it against its friction.
 //
 //   Diagnostics diags;
-//   MujocoDriver driver(MujocoOptions::from(config, context, diags), context);
+//   MujocoDriver driver(MujocoOptions::from(config), context);
 //   Measured m = ...;                         // sized as Engine::make_measured()
 //   if (!driver.open(m, diags)) { /* diags name the entity and its URDF */ }
 //   driver.read(m); driver.write(command, view);  // each control period: `substeps` steps
@@ -59,7 +59,8 @@ struct MujocoOptions {
   std::vector<JointValue> initial_positions;  // robot `robot`'s joints, by URDF name
   std::vector<JointValue> velocity_gains;     // N m s/rad or N s/m, by URDF joint name
   std::vector<JointValue> force_limits;       // N m or N, by URDF joint name (else the effort)
-  SourceRegion where;                         // where the properties were written (diagnostics)
+  // Where each of the three was written, for diagnostics (unknown when built by hand).
+  SourceRegion initial_positions_at, velocity_gains_at, force_limits_at;
 
   static MujocoOptions from(const runtime::Config& config);
 };
@@ -67,6 +68,12 @@ struct MujocoOptions {
 // The factory the registry holds (runtime::DriverFactory).
 std::unique_ptr<runtime::Driver> make_mujoco_driver(const runtime::Config& config,
                                                     const runtime::DriverContext& context);
+// The checks of the properties against the scene that open() makes too (joint names with a
+// did-you-mean, initial positions within the limits), for `itasc check`.
+void check_mujoco_driver(const runtime::Config& config, const runtime::DriverContext& context,
+                         Diagnostics& diags);
+bool check_mujoco_options(const MujocoOptions& options, const runtime::DriverContext& context,
+                          Diagnostics& diags);
 
 // Per robot joint: command (servo setpoint) versus measured velocity over the run.
 struct VelocityTracking {

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 #include "itasc/core/suggest.hpp"
 #include "itasc/drivers/mujoco.hpp"
@@ -86,17 +87,17 @@ MujocoOptions MujocoOptions::from(const runtime::Config& c) {
   o.gravity_compensation = c.boolean("gravity_compensation");
   o.implicit = c.text("integrator") == "implicit";
   o.contacts = c.boolean("contacts");
-  auto map = [&](std::string_view name, std::vector<JointValue>& out) {
+  auto map = [&](std::string_view name, std::vector<JointValue>& out, SourceRegion& where) {
     if (const runtime::ConfigValue* v = c.find(name)) {
       for (std::size_t k = 0; k < v->texts.size() && k < v->reals.size(); ++k) {
         out.push_back({v->texts[k], v->reals[k]});
       }
-      if (name == "initial_positions") o.where = v->where;
+      where = v->where;
     }
   };
-  map("initial_positions", o.initial_positions);
-  map("velocity_gains", o.velocity_gains);
-  map("force_limits", o.force_limits);
+  map("initial_positions", o.initial_positions, o.initial_positions_at);
+  map("velocity_gains", o.velocity_gains, o.velocity_gains_at);
+  map("force_limits", o.force_limits, o.force_limits_at);
   return o;
 }
 
@@ -218,7 +219,70 @@ int find_joint(const runtime::DriverContext& ctx, std::string_view entity, const
   return index;
 }
 
+const runtime::SceneJoint* scene_joint(const runtime::DriverContext& ctx, int at) {
+  for (const runtime::SceneEntity& se : ctx.entities) {
+    if (se.robot && at >= se.offset && at < se.offset + static_cast<int>(se.joints.size())) {
+      return &se.joints[static_cast<std::size_t>(at - se.offset)];
+    }
+  }
+  return nullptr;
+}
+
+// The properties' per-joint values, by robot joint index (NaN: not given).
+struct Overrides {
+  std::vector<double> initial, gain, force;
+};
+
+std::optional<Overrides> resolve(const MujocoOptions& opt, const runtime::DriverContext& ctx,
+                                 Diagnostics& diags) {
+  const std::size_t errors = diags.count(Severity::Error);
+  const std::size_t n = ctx.joint_names.size();
+  const double none = std::numeric_limits<double>::quiet_NaN();
+  Overrides o{std::vector<double>(n, none), std::vector<double>(n, none),
+              std::vector<double>(n, none)};
+  // initial_positions name the driver's robot's joints (the first robot when it names none).
+  std::string robot = opt.robot;
+  for (const runtime::SceneEntity& se : ctx.entities) {
+    if (robot.empty() && se.robot) robot = se.name;
+  }
+  for (const JointValue& jv : opt.initial_positions) {
+    const int at =
+        find_joint(ctx, robot, jv.joint, "initial_positions", opt.initial_positions_at, diags);
+    if (at < 0) continue;
+    const runtime::SceneJoint* j = scene_joint(ctx, at);
+    if (jv.value < j->lower || jv.value > j->upper) {
+      diags.error(ctx.path + ".initial_positions",
+                  "MujocoDriver: initial position " + std::to_string(jv.value) + " of joint '" +
+                      jv.joint + "' is outside its limits [" + std::to_string(j->lower) + ", " +
+                      std::to_string(j->upper) + "]",
+                  opt.initial_positions_at);
+      continue;
+    }
+    o.initial[static_cast<std::size_t>(at)] = jv.value;
+  }
+  for (const JointValue& jv : opt.velocity_gains) {
+    const int at = find_joint(ctx, {}, jv.joint, "velocity_gains", opt.velocity_gains_at, diags);
+    if (at >= 0) o.gain[static_cast<std::size_t>(at)] = jv.value;
+  }
+  for (const JointValue& jv : opt.force_limits) {
+    const int at = find_joint(ctx, {}, jv.joint, "force_limits", opt.force_limits_at, diags);
+    if (at >= 0) o.force[static_cast<std::size_t>(at)] = jv.value;
+  }
+  if (diags.count(Severity::Error) > errors) return std::nullopt;
+  return o;
+}
+
 }  // namespace
+
+bool check_mujoco_options(const MujocoOptions& options, const runtime::DriverContext& context,
+                          Diagnostics& diags) {
+  return resolve(options, context, diags).has_value();
+}
+
+void check_mujoco_driver(const runtime::Config& config, const runtime::DriverContext& context,
+                         Diagnostics& diags) {
+  (void)check_mujoco_options(MujocoOptions::from(config), context, diags);
+}
 
 bool MujocoDriver::Impl::build(runtime::Measured& first, Diagnostics& diags) {
   const std::size_t nq = ctx.joint_names.size(), no = ctx.object_joint_names.size();
@@ -247,6 +311,8 @@ bool MujocoDriver::Impl::build(runtime::Measured& first, Diagnostics& diags) {
   }
   if (diags.count(Severity::Error) > errors_before) return false;
 
+  const std::optional<Overrides> given = resolve(opt, ctx, diags);
+  if (!given) return false;
   const std::optional<detail::SceneMjcf> doc = detail::write_scene_mjcf(ctx, opt, entities, diags);
   if (!doc) return false;
   xml = doc->xml;
@@ -325,29 +391,8 @@ bool MujocoDriver::Impl::build(runtime::Measured& first, Diagnostics& diags) {
       d->qpos[(se.robot ? q_adr : obj_q_adr)[se.offset + i]] = v;
     }
   }
-  std::string robot = opt.robot;
-  if (robot.empty()) {
-    for (const runtime::SceneEntity& se : ctx.entities) {
-      if (se.robot) {
-        robot = se.name;
-        break;
-      }
-    }
-  }
-  for (const JointValue& jv : opt.initial_positions) {
-    const int at = find_joint(ctx, robot, jv.joint, "initial_positions", opt.where, diags);
-    if (at < 0) continue;
-    const int j = m->dof_jntid[v_adr[at]];
-    if (m->jnt_limited[j] &&
-        (jv.value < m->jnt_range[2 * j] || jv.value > m->jnt_range[2 * j + 1])) {
-      diags.error(ctx.path + ".initial_positions",
-                  "MujocoDriver: initial position " + std::to_string(jv.value) + " of joint '" +
-                      jv.joint + "' is outside its limits [" + std::to_string(m->jnt_range[2 * j]) +
-                      ", " + std::to_string(m->jnt_range[2 * j + 1]) + "]",
-                  opt.where);
-      continue;
-    }
-    d->qpos[q_adr[at]] = jv.value;
+  for (std::size_t i = 0; i < nq; ++i) {
+    if (!std::isnan(given->initial[i])) d->qpos[q_adr[i]] = given->initial[i];
   }
   if (diags.count(Severity::Error) > errors_before) return false;
   mj_forward(m, d);
@@ -360,19 +405,14 @@ bool MujocoDriver::Impl::build(runtime::Measured& first, Diagnostics& diags) {
     if (!se.robot) continue;
     for (std::size_t i = 0; i < se.joints.size(); ++i) {
       const std::size_t at = static_cast<std::size_t>(se.offset) + i;
-      kv[at] = opt.servo_bandwidth * (d->qM[m->dof_Madr[v_adr[at]]] + m->dof_armature[v_adr[at]]);
+      kv[at] = opt.servo_bandwidth * d->qM[m->dof_Madr[v_adr[at]]];  // M_ii, armature included
       force_limit[at] = se.joints[i].effort_limit;
     }
   }
-  for (const JointValue& jv : opt.velocity_gains) {
-    const int at = find_joint(ctx, {}, jv.joint, "velocity_gains", opt.where, diags);
-    if (at >= 0) kv[at] = jv.value;
+  for (std::size_t i = 0; i < nq; ++i) {
+    if (!std::isnan(given->gain[i])) kv[i] = given->gain[i];
+    if (!std::isnan(given->force[i])) force_limit[i] = given->force[i];
   }
-  for (const JointValue& jv : opt.force_limits) {
-    const int at = find_joint(ctx, {}, jv.joint, "force_limits", opt.where, diags);
-    if (at >= 0) force_limit[at] = jv.value;
-  }
-  if (diags.count(Severity::Error) > errors_before) return false;
   for (std::size_t i = 0; i < nq; ++i) {
     const int a = actuator[i];
     m->actuator_gainprm[a * mjNGAIN] = kv[i];
@@ -380,6 +420,12 @@ bool MujocoDriver::Impl::build(runtime::Measured& first, Diagnostics& diags) {
     m->actuator_forcelimited[a] = force_limit[i] > 0.0;
     m->actuator_forcerange[2 * a] = -force_limit[i];
     m->actuator_forcerange[2 * a + 1] = force_limit[i];
+    // The setpoint is clamped to the URDF velocity limit, as a joint controller does.
+    const runtime::SceneJoint* j = scene_joint(ctx, static_cast<int>(i));
+    const bool vlimited = j && std::isfinite(j->velocity_limit) && j->velocity_limit > 0.0;
+    m->actuator_ctrllimited[a] = vlimited;
+    m->actuator_ctrlrange[2 * a] = vlimited ? -j->velocity_limit : 0.0;
+    m->actuator_ctrlrange[2 * a + 1] = vlimited ? j->velocity_limit : 0.0;
   }
 
   command.assign(nq, 0.0);
