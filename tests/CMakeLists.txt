@@ -31,5 +31,7 @@ foreach(layer IN LISTS ITASC_LAYERS)
 endforeach()
 # Drivers beside the built-in simulation.
 add_subdirectory(mujoco)
+# The ROS driver (src/drivers/ros), against a real rosmaster.
+add_subdirectory(ros)
 # The package as a user gets it: examples, install, consumers.
 add_subdirectory(package)

@@ -7,9 +7,8 @@
 #include "itasc/codegen/generate.hpp"
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
+#include "itasc/load.hpp"
 #include "itasc/model/model.hpp"
-#include "itasc/runtime/engine.hpp"
-#include "verify.hpp"
 
 namespace itasc::cli {
 namespace {
@@ -21,6 +20,8 @@ constexpr std::string_view kUsageText =
     "nothing) and generates the M0 deployment of target T into the new folder DIR.\n"
     "\n"
     "  --target T   dot: Graphviz diagrams of the model and of every statechart\n"
+    "               orocos: the original iTaSC's Orocos deployment (.ops, rttlua, .cpf files)\n"
+    "               orocos: the original iTaSC's Orocos deployment (.ops, rttlua, .cpf files)\n"
     "  -o DIR       the output folder; it must not exist (see --force)\n"
     "  --force      write into DIR even when it exists (files of the same name are replaced)\n"
     "\n"
@@ -72,11 +73,7 @@ int run_generate(std::span<const std::string> args, std::ostream& out, std::ostr
 
   // The same verification as `itasc check`: a model with errors is not a deployment.
   Diagnostics diags;
-  model::LoadOptions lo;
-  lo.catalog = &registry_catalog();
-  lo.passes = verification_passes();
-  lo.passes.push_back(runtime::deployment_pass());
-  std::optional<model::Model> m = model::load_and_check(file, lo, diags);
+  std::optional<model::Model> m = load(file, {}, diags);
   std::optional<codegen::Output> output;
   if (m && !diags.has_errors()) {
     codegen::Options options;
@@ -100,8 +97,8 @@ int run_generate(std::span<const std::string> args, std::ostream& out, std::ostr
   return kOk;
 }
 
-const CommandRegistrar reg{
-    {"generate", "generate a deployment (dot) from a verified model", kUsageText, run_generate}};
+const CommandRegistrar reg{{"generate", "generate a deployment (dot, orocos) from a verified model",
+                            kUsageText, run_generate}};
 
 }  // namespace
 }  // namespace itasc::cli

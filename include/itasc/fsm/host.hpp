@@ -22,9 +22,9 @@ namespace itasc::fsm {
 using HostValue = std::variant<std::monostate, bool, double, std::string>;
 
 struct HostCall {
-  std::string_view name;             // "itasc.enable_task"
+  std::string_view name;  // "itasc.enable_task"
   std::span<const HostValue> args;
-  Chart* chart = nullptr;            // the chart whose action is calling (null while loading)
+  Chart* chart = nullptr;  // the chart whose action is calling (null while loading)
 };
 
 // What a host function answers: a value for Lua, or an error that becomes a Lua error (and so a
@@ -38,7 +38,7 @@ struct HostReply {
 
 using HostFunction = std::function<HostReply(const HostCall&)>;
 
-struct LoadOptions {
+struct ChartLoadOptions {
   // Events the host (or another level) sends into this chart: the "never raised" check counts
   // them as raised, on top of FsmHost::declared_events().
   std::vector<std::string> external_events;
@@ -70,7 +70,7 @@ class FsmHost {
   // Loads an rFSM file (which returns its root state), resolves and checks it. Returns null when
   // there are errors; warnings are added to `diags` either way. The host must outlive the chart.
   std::unique_ptr<Chart> load(const std::string& path, Diagnostics& diags,
-                              const LoadOptions& options = {});
+                              const ChartLoadOptions& options = {});
 
   // The chart whose action is running (for host functions and rfsm.send_events); null otherwise.
   Chart* current_chart() const { return current_; }
@@ -91,11 +91,26 @@ class FsmHost {
 // Loads `path` in a fresh host (root: the file's folder) and adds every problem to `diags`:
 // unknown states, doo on composites, missing initial connectors, unreachable states, events
 // nothing raises (warnings), conflicting transitions. Returns false when there are errors.
-bool check_file(const std::string& path, Diagnostics& diags, const LoadOptions& options = {});
+bool check_file(const std::string& path, Diagnostics& diags, const ChartLoadOptions& options = {});
+
+// A statechart from text, loaded and stepped in one call (for fuzzing and tests): `text` is
+// written to a private temporary folder as `chart.lua` (nothing else is there to include but the
+// shipped FSM library),
+// loaded in a fresh host with `limits` and an event bus (itasc.raise reaches the chart itself
+// as "application"), started, and then each of `events` is sent and followed by one run().
+// Every problem lands in `diags`; nothing throws, and the limits bound time and memory.
+struct ChartTextResult {
+  bool loaded = false;                   // the text loaded and passed the checks
+  StepStatus status = StepStatus::Idle;  // the worst status of the runs
+  int steps = 0;                         // steps taken over all runs
+  std::vector<std::string> active;       // the active configuration at the end
+};
+ChartTextResult run_chart_text(std::string_view text, std::span<const std::string> events,
+                               Diagnostics& diags, const dsl::SandboxLimits& limits = {}) noexcept;
 
 // The levels of the paper whose statecharts talk by events.
-enum class Level : std::uint8_t { Application, Itasc, Task };
-std::string_view level_name(Level l);  // "application", "itasc", "task"
+enum class ChartLevel : std::uint8_t { Application, Itasc, Task };
+std::string_view level_name(ChartLevel l);  // "application", "itasc", "task"
 
 enum class RaiseStatus : std::uint8_t { Delivered, UnknownTarget };
 
@@ -104,7 +119,7 @@ enum class RaiseStatus : std::uint8_t { Delivered, UnknownTarget };
 // "all", or "self"/"" (the raising chart).
 class EventBus {
  public:
-  void attach(Chart& chart, Level level, std::string name);
+  void attach(Chart& chart, ChartLevel level, std::string name);
   void detach(const Chart& chart);
 
   // Queues `event` in the target charts (for their next step). `from` is the raising chart
@@ -132,7 +147,7 @@ class EventBus {
  private:
   struct Member {
     Chart* chart;
-    Level level;
+    ChartLevel level;
     std::string name;
   };
   std::vector<Member> members_;
