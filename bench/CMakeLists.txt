@@ -8,3 +8,5 @@ target_link_libraries(itasc_bench PRIVATE benchmark::benchmark PkgConfig::KDL KD
 foreach(layer IN LISTS ITASC_LAYERS)
   target_link_libraries(itasc_bench PRIVATE itasc_${layer})
 endforeach()
+# MujocoDrawer/* runs the drawer on itasc::MujocoDriver, which registers itself when linked whole.
+target_link_libraries(itasc_bench PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,itasc_mujoco>")

@@ -67,6 +67,7 @@ class Logger {
     std::string h = "time";
     for (const std::string& n : e.joint_names()) h += ",q[" + n + "]";
     for (const std::string& n : e.joint_names()) h += ",qdot[" + n + "]";
+    for (const std::string& n : e.joint_names()) h += ",qdot_measured[" + n + "]";
     for (const std::string& n : e.object_joint_names()) h += ",object[" + n + "]";
     for (std::size_t i = 0; i < e.task_count(); ++i) {
       const runtime::TaskView t = e.task(i);
@@ -85,7 +86,9 @@ class Logger {
     out_ << h;
   }
 
-  void write(const runtime::Engine& e, std::size_t clamps, std::size_t& event_cursor) {
+  // `measured`: the joint velocities the driver reported (qdot is the command).
+  void write(const runtime::Engine& e, std::span<const double> measured, std::size_t clamps,
+             std::size_t& event_cursor) {
     line_.clear();
     const auto& events = e.events();
     std::string evs;
@@ -98,6 +101,7 @@ class Logger {
       num(e.time());
       array("q", e.q());
       array("qdot", e.qdot());
+      array("qdot_measured", measured);
       array("objects", e.object_q());
       line_ += ",\"tasks\":{";
       for (std::size_t i = 0; i < e.task_count(); ++i) {
@@ -134,6 +138,7 @@ class Logger {
       num(e.time());
       list(e.q());
       list(e.qdot());
+      list(measured);
       list(e.object_q());
       for (std::size_t i = 0; i < e.task_count(); ++i) {
         const runtime::TaskView t = e.task(i);
@@ -325,11 +330,15 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   runtime::Status r = engine->start(measured);
   std::size_t event_cursor = 0;
   const long long cycles_max = std::llround(limit / engine->period());
+  struct Tracking {
+    double sumsq = 0.0, max = 0.0;
+  };
+  std::vector<Tracking> tracking(command.qdot.size());
   long long cycles = 0;
   std::string log_error;
   auto log_row = [&] {
     if (!logger || !log_error.empty()) return;
-    logger->write(*engine, driver->limit_clamps(), event_cursor);
+    logger->write(*engine, measured.qdot, driver->limit_clamps(), event_cursor);
     if (!log) log_error = std::strerror(errno);
   };
   log_row();
@@ -338,6 +347,12 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       std::chrono::duration<double>(engine->period()));
   while (r.code == runtime::StatusCode::Working && cycles < cycles_max && log_error.empty()) {
     r = driver->read(measured);
+    // Velocity tracking: what the robot did against what the last command asked.
+    for (std::size_t i = 0; i < tracking.size(); ++i) {
+      const double e = std::abs(measured.qdot[i] - command.qdot[i]);
+      tracking[i].sumsq += e * e;
+      tracking[i].max = std::max(tracking[i].max, e);
+    }
     if (!r.ok()) break;
     r = engine->update(measured, command);
     ++cycles;
@@ -383,6 +398,19 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
     for (std::size_t i = 0; i < engine->object_joint_names().size(); ++i) {
       out << "  " << engine->object_joint_names()[i] << " = " << fixed(engine->object_q()[i], 4)
           << '\n';
+    }
+    // A driver that measures the robot (physics, hardware) shows how far it followed the
+    // commands; the kinematic simulation follows them exactly and prints nothing here.
+    double worst = 0.0;
+    for (const Tracking& t : tracking) worst = std::max(worst, t.max);
+    if (worst > 0.0 && cycles > 0) {
+      out << "velocity tracking (measured - commanded), rms / largest:\n";
+      for (std::size_t i = 0; i < tracking.size(); ++i) {
+        std::string line = "  " + engine->joint_names()[i];
+        line.resize(std::max<std::size_t>(line.size() + 1, 30), ' ');
+        out << line << fixed(std::sqrt(tracking[i].sumsq / static_cast<double>(cycles)), 5)
+            << " / " << fixed(tracking[i].max, 5) << '\n';
+      }
     }
     if (driver->limit_clamps() > 0) {
       out << "  the driver clamped a joint at its limits " << driver->limit_clamps() << " times\n";

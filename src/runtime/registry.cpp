@@ -136,6 +136,13 @@ std::vector<PropertySpec> driver_properties(std::vector<PropertySpec> own) {
 
 namespace {
 
+// Filled by RegisterBuiltin objects during static initialisation (a function-local static, so
+// that it exists whichever translation unit's initialiser runs first).
+std::vector<ComponentType (*)()>& registered() {
+  static std::vector<ComponentType (*)()> v;
+  return v;
+}
+
 Registry make_builtin() {
   Registry r;
 
@@ -360,10 +367,13 @@ Registry make_builtin() {
     t.check_driver = &SimulationDriver::check;
     r.add(std::move(t));
   }
+  for (ComponentType (*make)() : registered()) r.add(make());
   return r;
 }
 
 }  // namespace
+
+RegisterBuiltin::RegisterBuiltin(ComponentType (*make)()) { registered().push_back(make); }
 
 const Registry& builtin_registry() {
   static const Registry r = make_builtin();

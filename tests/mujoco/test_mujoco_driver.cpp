@@ -16,8 +16,10 @@
 #include <sstream>
 
 #include "alloc_counter.hpp"
+#include "itasc/core/source.hpp"
 #include "itasc/drivers/mujoco.hpp"
 #include "itasc/kinematics/model.hpp"
+#include "support.hpp"
 
 namespace {
 
@@ -26,7 +28,7 @@ using itasc::drivers::MujocoDriver;
 using itasc::drivers::MujocoOptions;
 namespace rt = itasc::runtime;
 
-const std::string kRobots = std::string(ITASC_SOURCE_DIR) + "/robots/";
+const std::string kRobots = itasc::testing::source_path("robots") + "/";
 
 std::string render(const Diagnostics& d) {
   std::string out;
@@ -53,9 +55,15 @@ rt::SceneEntity entity(const std::string& name, bool robot, const std::string& u
   for (int i = 0; i < km->nq(); ++i) {
     const auto& j = km->q_joint(i);
     const auto uj = u->getJoint(j.name);
-    e.joints.push_back({j.name, j.lower, j.upper, j.velocity_limit,
-                        uj && uj->limits ? uj->limits->effort : 0.0,
-                        j.type != itasc::kinematics::JointType::Prismatic});
+    rt::SceneJoint sj;
+    sj.name = j.name;
+    sj.lower = j.lower;
+    sj.upper = j.upper;
+    sj.velocity_limit = j.velocity_limit;
+    sj.effort_limit = uj && uj->limits ? uj->limits->effort : 0.0;
+    sj.revolute = j.type != itasc::kinematics::JointType::Prismatic;
+    sj.initial = km->initial_configuration()[i];
+    e.joints.push_back(sj);
   }
   return e;
 }
@@ -82,6 +90,7 @@ rt::DriverContext drawer_context(const Eigen::Isometry3d& cupboard = at(0.8, 0, 
     c.object_joint_names.push_back("upper_drawer." + j.name);
   c.frames = {"pr2.r_gripper_tool_frame", "upper_drawer.handle", "upper_drawer.cupboard"};
   c.grasp_pairs.push_back({0, 1, 0});
+  c.robot = 0;
   return c;
 }
 
@@ -379,12 +388,19 @@ TEST(MujocoDriver, GraspIsAWeldThatPullsTheDrawer) {
   EXPECT_EQ(events_of(*rig.driver, "e_grasp"), std::vector<std::string>{"e_grasped"});
   EXPECT_TRUE(rig.driver->grasping());
   const double held = rig.driver->grasp_pair_distance(0);  // 3 mm, kept by the weld
-  double worst = 0.0;
+  double worst = 0.0, friction = 0.0;
   for (int k = 0; k < 2000; ++k) {
     arm.command(rig, T0.translation() + pull * (k * 0.001), T0.linear(), pull);
     ASSERT_TRUE(rig.period().ok());
     worst = std::max(worst, std::abs(rig.driver->grasp_pair_distance(0) - held));
+    // The drawer slides against its dry friction: MuJoCo's friction force on its dof.
+    for (int e = 0; e < rig.d()->nefc; ++e) {
+      if (rig.d()->efc_type[e] == mjCNSTR_FRICTION_DOF && k > 500) {
+        friction = std::max(friction, std::abs(rig.d()->efc_force[e]));
+      }
+    }
   }
+  EXPECT_NEAR(friction, 8.0, 0.1);  // robots/cupboard.urdf's <dynamics friction="8"/>
   EXPECT_NEAR(rig.measured.object_q[0], 0.2, 0.01);
   EXPECT_LT(worst, 0.002);
 
@@ -582,6 +598,13 @@ TEST(MujocoDriver, UnstableStepIsReportedWithTheJoint) {
   o.force_limits = {{"r_wrist_roll_joint", 0.0}};
   Rig rig(o, drawer_context());
   ASSERT_TRUE(rig.opened) << render(rig.diags);
+  // open() warned.
+  ASSERT_EQ(rig.diags.size(), 1u);
+  EXPECT_EQ(rig.diags.items()[0].severity, itasc::Severity::Warning);
+  EXPECT_NE(rig.diags.items()[0].message.find("the servo of joint 'pr2.r_wrist_roll_joint' is too "
+                                              "stiff for its inertia"),
+            std::string::npos)
+      << rig.diags.items()[0].message;
   rig.command.qdot[rig.joint("r_wrist_roll_joint")] = 1.0;
   rt::Status s;
   for (int k = 0; k < 1000 && s.ok(); ++k) s = rig.period();

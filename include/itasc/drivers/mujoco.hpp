@@ -27,15 +27,19 @@
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/runtime/io.hpp"
 #include "itasc/runtime/properties.hpp"
+#include "itasc/runtime/registry.hpp"
 
 struct mjModel_;
 struct mjData_;
 
 namespace itasc::drivers {
 
-// The properties of itasc::MujocoDriver (the SimulationDriver's, so that changing `type` is
-// enough, plus the physics ones), for the registry and `itasc components`.
+// The properties of itasc::MujocoDriver beside every driver's (type, robot, period): the
+// SimulationDriver's (so that changing `type` is enough) and the physics ones.
 std::vector<runtime::PropertySpec> mujoco_driver_properties();
+// Its registry entry (kind Driver, factory and check); the library registers it as a built-in
+// type (runtime::RegisterBuiltin) in the programs that link it whole.
+runtime::ComponentType mujoco_driver_type();
 
 // One named override ("r_wrist_roll_joint" = 2.0), as written in a RealMap property.
 struct JointValue {
@@ -100,6 +104,8 @@ class MujocoDriver final : public runtime::Driver {
                 const runtime::EventSink& raise) override;
   void close() noexcept override;
   double period() const noexcept override;
+  // Setpoints beyond a joint's URDF velocity limit, clamped, since open().
+  std::size_t limit_clamps() const noexcept override;
 
   // Introspection for tools, summaries and tests (valid after open()).
   bool grasping() const noexcept;

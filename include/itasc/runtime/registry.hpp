@@ -96,7 +96,17 @@ inline constexpr std::string_view kDriverRobotProperty = "robot";
 inline constexpr std::string_view kDriverPeriodProperty = "period";
 std::vector<PropertySpec> driver_properties(std::vector<PropertySpec> own = {});
 
-// The built-in types: the paper's and ours.
+// The built-in types: the paper's and ours, and those of the libraries above the runtime that
+// registered with RegisterBuiltin.
 const Registry& builtin_registry();
+
+// Types defined in libraries above the runtime (drivers such as itasc::MujocoDriver, which need
+// the engine's contract but which the runtime cannot depend on) join the built-in ones: such a
+// library holds one static RegisterBuiltin, which adds its type before main() runs, and is
+// linked whole (CMake: $<LINK_LIBRARY:WHOLE_ARCHIVE,lib>) into the programs that offer it.
+class RegisterBuiltin {
+ public:
+  explicit RegisterBuiltin(ComponentType (*make)());
+};
 
 }  // namespace itasc::runtime

@@ -10,6 +10,7 @@ add_library(MuJoCo::mujoco ALIAS itasc_mujoco_lib)
 
 add_library(itasc_mujoco
   mujoco_driver.cpp
+  register.cpp
   scene_mjcf.cpp)
 target_link_libraries(itasc_mujoco
   PUBLIC itasc_core itasc_runtime

@@ -30,12 +30,6 @@ std::vector<runtime::PropertySpec> mujoco_driver_properties() {
   using runtime::PropertySpec;
   using V = runtime::ValueType;
   return {
-      PropertySpec("type", V::Text).no_default().described("itasc::MujocoDriver"),
-      PropertySpec("robot", V::Text).no_default().described("the robot it drives"),
-      PropertySpec("period", V::Real)
-          .no_default()
-          .at_least(1e-6)
-          .described("control period (s) when `itasc run` is not given --period"),
       PropertySpec("initial_positions", V::RealMap)
           .no_default()
           .described("initial joint positions by joint name"),
@@ -112,7 +106,15 @@ struct MujocoDriver::Impl {
   // Robot joints (Engine::joint_names() order) and object joints (object_joint_names() order).
   std::vector<int> q_adr, v_adr, actuator;
   std::vector<int> obj_q_adr, obj_v_adr;
-  std::vector<double> kv, force_limit;
+  // The servo of robot joint i: tau = kp (q_ref - q) + kv (u - qdot), q_ref integrating the
+  // setpoint u (a PI velocity loop, as joint controllers have: no steady error under a load
+  // such as gravity or a drawer's friction). Clamped to +-force_limit (0: unlimited).
+  std::vector<double> kv, kp, force_limit, velocity_limit, q_ref, setpoint;
+  std::size_t clamps = 0;
+  // The robot joint whose servo is stiffest for its inertia at this timestep (explicit Euler is
+  // stable for (kv dt + kp dt^2) / M_ii below about 2), and that number.
+  int stiffest = -1;
+  double stiffness = 0.0;
   bool compensating = false;  // gravity compensation on the robot joints
   int last_fastest = -1;      // the fastest joint after the last good step
   // Grasp pairs: weld, tool body, object body.
@@ -241,7 +243,9 @@ std::optional<Overrides> resolve(const MujocoOptions& opt, const runtime::Driver
   Overrides o{std::vector<double>(n, none), std::vector<double>(n, none),
               std::vector<double>(n, none)};
   // initial_positions name the driver's robot's joints (the first robot when it names none).
-  std::string robot = opt.robot;
+  std::string robot = ctx.robot >= 0 && ctx.robot < static_cast<int>(ctx.entities.size())
+                          ? ctx.entities[static_cast<std::size_t>(ctx.robot)].name
+                          : opt.robot;
   for (const runtime::SceneEntity& se : ctx.entities) {
     if (robot.empty() && se.robot) robot = se.name;
   }
@@ -381,14 +385,10 @@ bool MujocoDriver::Impl::build(runtime::Measured& first, Diagnostics& diags) {
     object_body.push_back(m->eq_obj2id[weld.back()]);
   }
 
-  // Initial state: each URDF's initial configuration, the driver's initial_positions on top.
-  for (std::size_t k = 0; k < ctx.entities.size(); ++k) {
-    const runtime::SceneEntity& se = ctx.entities[k];
-    const kinematics::Model& km = entities[k].kinematics;
+  // Initial state: the model's initial positions, the driver's initial_positions on top.
+  for (const runtime::SceneEntity& se : ctx.entities) {
     for (std::size_t i = 0; i < se.joints.size(); ++i) {
-      const int qi = *km.joint_index(se.joints[i].name);
-      const double v = km.initial_configuration()[km.joints()[qi].q_index];
-      d->qpos[(se.robot ? q_adr : obj_q_adr)[se.offset + i]] = v;
+      d->qpos[(se.robot ? q_adr : obj_q_adr)[se.offset + i]] = se.joints[i].initial;
     }
   }
   for (std::size_t i = 0; i < nq; ++i) {
@@ -413,19 +413,43 @@ bool MujocoDriver::Impl::build(runtime::Measured& first, Diagnostics& diags) {
     if (!std::isnan(given->gain[i])) kv[i] = given->gain[i];
     if (!std::isnan(given->force[i])) force_limit[i] = given->force[i];
   }
+  // Critically damped position loop: kp = kv^2 / (4 M_ii), i.e. kv bandwidth / 4.
+  kp.assign(nq, 0.0);
+  velocity_limit.assign(nq, INFINITY);
+  q_ref.assign(nq, 0.0);
+  setpoint.assign(nq, 0.0);
   for (std::size_t i = 0; i < nq; ++i) {
     const int a = actuator[i];
-    m->actuator_gainprm[a * mjNGAIN] = kv[i];
+    kp[i] = kv[i] * kv[i] / (4.0 * d->qM[m->dof_Madr[v_adr[i]]]);
+    q_ref[i] = d->qpos[q_adr[i]];
+    // force = ctrl - kp q - kv qdot, with ctrl = kp q_ref + kv u set each step.
+    m->actuator_gainprm[a * mjNGAIN] = 1.0;
+    m->actuator_biasprm[a * mjNBIAS + 1] = -kp[i];
     m->actuator_biasprm[a * mjNBIAS + 2] = -kv[i];
     m->actuator_forcelimited[a] = force_limit[i] > 0.0;
     m->actuator_forcerange[2 * a] = -force_limit[i];
     m->actuator_forcerange[2 * a + 1] = force_limit[i];
+    m->actuator_ctrllimited[a] = 0;
+    const double M = d->qM[m->dof_Madr[v_adr[i]]], h = m->opt.timestep;
+    const double sigma = (kv[i] * h + kp[i] * h * h) / M;
+    if (sigma > stiffness) {
+      stiffness = sigma;
+      stiffest = m->dof_jntid[v_adr[i]];
+    }
+    if (!opt.implicit && sigma > 2.0) {
+      diags.warning(ctx.path + ".velocity_gains",
+                    "MujocoDriver: the servo of joint '" + ctx.joint_names[i] +
+                        "' is too stiff for its inertia at a timestep of " + std::to_string(h) +
+                        " s ((kv dt + kp dt^2) / M = " + std::to_string(sigma) +
+                        ", stable below 2): expect the step to become unstable",
+                    opt.velocity_gains_at,
+                    "lower its gain, raise substeps, or use integrator = \"implicit\"");
+    }
     // The setpoint is clamped to the URDF velocity limit, as a joint controller does.
     const runtime::SceneJoint* j = scene_joint(ctx, static_cast<int>(i));
-    const bool vlimited = j && std::isfinite(j->velocity_limit) && j->velocity_limit > 0.0;
-    m->actuator_ctrllimited[a] = vlimited;
-    m->actuator_ctrlrange[2 * a] = vlimited ? -j->velocity_limit : 0.0;
-    m->actuator_ctrlrange[2 * a + 1] = vlimited ? j->velocity_limit : 0.0;
+    if (j && std::isfinite(j->velocity_limit) && j->velocity_limit > 0.0) {
+      velocity_limit[i] = j->velocity_limit;
+    }
   }
 
   command.assign(nq, 0.0);
@@ -476,6 +500,9 @@ Status MujocoDriver::read(runtime::Measured& out) noexcept {
     out.object_q[i] = I.d->qpos[I.obj_q_adr[i]];
     out.object_q_measured[i] = 1;
   }
+  for (std::size_t p = 0; p < out.grasped.size() && p < I.weld.size(); ++p) {
+    out.grasped[p] = I.m->eq_active[I.weld[p]];
+  }
   out.time = I.d->time;
   return {StatusCode::Ok};
 }
@@ -491,11 +518,26 @@ Status MujocoDriver::write(const runtime::Command& cmd, const runtime::DriverVie
       return {StatusCode::NotFinite, "MujocoDriver: command velocity not finite",
               static_cast<int>(i)};
     }
-    I.d->ctrl[I.actuator[i]] = cmd.qdot[i];
     I.command[i] = cmd.qdot[i];
+    const double v = std::clamp(cmd.qdot[i], -I.velocity_limit[i], I.velocity_limit[i]);
+    if (v != cmd.qdot[i]) ++I.clamps;
+    I.setpoint[i] = v;
   }
+  const double dt = I.m->opt.timestep;
   for (int s = 0; s < I.opt.substeps; ++s) {
     mj_step1(I.m, I.d);
+    for (std::size_t i = 0; i < I.setpoint.size(); ++i) {
+      // The reference integrates the setpoint; it stays within the force limit's reach of the
+      // joint (anti-windup: a blocked joint does not wind up a jump for later).
+      double& r = I.q_ref[i];
+      r += I.setpoint[i] * dt;
+      const double q = I.d->qpos[I.q_adr[i]];
+      if (I.force_limit[i] > 0.0 && I.kp[i] > 0.0) {
+        const double reach = I.force_limit[i] / I.kp[i];
+        r = std::clamp(r, q - reach, q + reach);
+      }
+      I.d->ctrl[I.actuator[i]] = I.kp[i] * r + I.kv[i] * I.setpoint[i];
+    }
     I.compensate_gravity();
     mj_step2(I.m, I.d);
     bool runaway = false;
@@ -504,11 +546,13 @@ Status MujocoDriver::write(const runtime::Command& cmd, const runtime::DriverVie
       // Nothing after this is physics (MuJoCo resets the state after a bad step): stop here,
       // naming the joint that ran away (the fastest one before MuJoCo's reset).
       I.failed = true;
-      return {StatusCode::DriverFailed, I.unstable_reason(runaway ? joint : I.last_fastest)};
+      // The culprit: the joint that ran away, else (MuJoCo reset the state) a servo too stiff
+      // for Euler, else the fastest joint of the last good step.
+      const int culprit = runaway ? joint : I.stiffness > 2.0 ? I.stiffest : I.last_fastest;
+      return {StatusCode::DriverFailed, I.unstable_reason(culprit)};
     }
     I.last_fastest = joint;
   }
-  mj_kinematics(I.m, I.d);  // body poses of the state read() reports (grasp distances)
   ++I.periods;
   for (std::size_t i = 0; i < I.command.size(); ++i) {
     const double e = std::abs(I.d->qvel[I.v_adr[i]] - I.command[i]);
@@ -529,6 +573,7 @@ void MujocoDriver::on_event(std::string_view event, const runtime::DriverView&,
     return;
   }
   if (event != "e_grasp") return;
+  mj_kinematics(I.m, I.d);  // body poses of the state read() reported (the step's are older)
   int best = -1;
   double best_d = std::numeric_limits<double>::infinity();
   for (std::size_t p = 0; p < I.weld.size(); ++p) {
@@ -561,10 +606,16 @@ void MujocoDriver::on_event(std::string_view event, const runtime::DriverView&,
 void MujocoDriver::close() noexcept {
   Impl& I = *impl_;
   if (!I.m) return;
-  for (std::size_t i = 0; i < I.actuator.size(); ++i) I.d->ctrl[I.actuator[i]] = 0.0;
+  // Hold where the joints are, at rest.
+  for (std::size_t i = 0; i < I.actuator.size(); ++i) {
+    I.setpoint[i] = 0.0;
+    I.q_ref[i] = I.d->qpos[I.q_adr[i]];
+    I.d->ctrl[I.actuator[i]] = I.kp[i] * I.q_ref[i];
+  }
 }
 
 double MujocoDriver::period() const noexcept { return impl_->opt.period; }
+std::size_t MujocoDriver::limit_clamps() const noexcept { return impl_->clamps; }
 
 bool MujocoDriver::grasping() const noexcept {
   const Impl& I = *impl_;
@@ -580,6 +631,7 @@ double MujocoDriver::grasp_pair_distance(int p) const noexcept {
   if (!I.m || p < 0 || p >= static_cast<int>(I.weld.size())) {
     return std::numeric_limits<double>::infinity();
   }
+  mj_kinematics(I.m, I.d);  // the poses of the state read() reports (the step's are older)
   mjtNum dp[3];
   mju_sub3(dp, I.d->xpos + 3 * I.object_body[p], I.d->xpos + 3 * I.tool_body[p]);
   return mju_norm3(dp);

@@ -208,6 +208,12 @@ struct Writer {
         if (j->dynamics) {
           bodies << " damping=\"" << num(j->dynamics->damping) << "\" frictionloss=\""
                  << num(j->dynamics->friction) << "\"";
+          // MuJoCo's dry friction is a soft constraint: with its default softness a joint held
+          // by friction creeps at a speed proportional to the force on it (cm/s under an arm's
+          // pull). Stiffer (2 ms, 99.99% impedance), a jammed drawer stays jammed.
+          if (j->dynamics->friction > 0.0) {
+            bodies << " solreffriction=\"0.002 1\" solimpfriction=\"0.9999 0.9999 0.001\"";
+          }
         }
         bodies << "/>\n";
       }
@@ -297,13 +303,14 @@ std::optional<SceneMjcf> write_scene_mjcf(const runtime::DriverContext& ctx,
   const std::string assets = w.assets.str();
   if (!assets.empty()) x << "  <asset>\n" << assets << "  </asset>\n";
   x << "  <worldbody>\n" << w.bodies.str() << "  </worldbody>\n";
-  // Velocity servos; gains are set after compiling (they depend on the inertia at q0).
+  // Joint servos; gains are set after compiling (they depend on the inertia at q0).
   x << "  <actuator>\n";
   for (const runtime::SceneEntity& se : ctx.entities) {
     if (!se.robot) continue;
     for (const runtime::SceneJoint& j : se.joints) {
       const std::string n = xml_escape(mj_name(se.name, j.name));
-      x << "    <velocity name=\"" << n << "\" joint=\"" << n << "\" kv=\"1\"/>\n";
+      x << "    <general name=\"" << n << "\" joint=\"" << n
+        << "\" gaintype=\"fixed\" biastype=\"affine\" gainprm=\"1\" biasprm=\"0 0 -1\"/>\n";
     }
   }
   x << "  </actuator>\n";
@@ -319,7 +326,8 @@ std::optional<SceneMjcf> write_scene_mjcf(const runtime::DriverContext& ctx,
       out.weld_names.push_back("grasp" + std::to_string(p));
       x << "    <weld name=\"" << out.weld_names.back() << "\" body1=\""
         << xml_escape(body_of(g.tool_frame)) << "\" body2=\"" << xml_escape(body_of(g.object_frame))
-        << "\" active=\"false\" solref=\"" << num(opt.weld_time_constant) << " 1\"/>\n";
+        << "\" active=\"false\" solref=\"" << num(opt.weld_time_constant)
+        << " 1\" solimp=\"0.999 0.9999 0.001\"/>\n";
     }
     x << "  </equality>\n";
   }
