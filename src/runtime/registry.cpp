@@ -148,6 +148,13 @@ ComponentType shipped(ComponentType t, std::string urdf, std::vector<std::string
   return t;
 }
 
+// Filled by RegisterBuiltin objects during static initialisation (a function-local static, so
+// that it exists whichever translation unit's initialiser runs first).
+std::vector<ComponentType (*)()>& registered() {
+  static std::vector<ComponentType (*)()> v;
+  return v;
+}
+
 Registry make_builtin() {
   Registry r;
 
@@ -380,10 +387,13 @@ Registry make_builtin() {
     t.check_driver = &SimulationDriver::check;
     r.add(std::move(t));
   }
+  for (ComponentType (*make)() : registered()) r.add(make());
   return r;
 }
 
 }  // namespace
+
+RegisterBuiltin::RegisterBuiltin(ComponentType (*make)()) { registered().push_back(make); }
 
 const Registry& builtin_registry() {
   static const Registry r = make_builtin();

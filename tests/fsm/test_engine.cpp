@@ -406,8 +406,9 @@ return rfsm.state {
   EXPECT_EQ(d.items()[1].message, "instruction limit of 200000 exceeded (an endless loop?)");
   EXPECT_EQ(d.items()[1].where.line, 4);
   EXPECT_EQ(format_line(d.items()[2]),
-            dir_ + "/bad.lua:5: err@ root.d.doo: the doo did not yield: instruction limit of "
-                   "200000 exceeded (an endless loop?)");
+            dir_ +
+                "/bad.lua:5: err@ root.d.doo: the doo did not yield: instruction limit of "
+                "200000 exceeded (an endless loop?)");
   EXPECT_TRUE(c->idle());  // a failed doo is over
   EXPECT_TRUE(c->take_diagnostics().empty());
 }
