@@ -11,3 +11,9 @@ itasc_add_test(test_ros
   LIBS itasc_ros)
 target_compile_definitions(test_ros PRIVATE ITASC_ROBOT_DOUBLE="$<TARGET_FILE:ros_robot_double>")
 add_dependencies(test_ros ros_robot_double itasc)
+
+# The latency measurement (scripts/bench_ros.sh), not a test.
+add_executable(ros_latency ros_latency.cpp ros_harness.cpp robot_double_client.cpp)
+target_link_libraries(ros_latency PRIVATE itasc_ros)
+target_compile_definitions(ros_latency PRIVATE ITASC_ROBOT_DOUBLE="$<TARGET_FILE:ros_robot_double>")
+add_dependencies(ros_latency ros_robot_double)
