@@ -37,6 +37,7 @@ constexpr std::string_view kUsageText =
     "  --base-topic T          the base's Twist topic (e.g. /cmd_vel)\n"
     "  --split N               publish the joints in N messages per period\n"
     "  --shuffle SEED          in a shuffled order (seeded)\n"
+    "  --speed F               simulated seconds per wall-clock second (default 1)\n"
     "  --report FILE           at exit, write the final positions and counts as JSON\n"
     "\n"
     "exit status: 0 stopped by a signal, 1 the URDF has errors or no master answers, 2 usage\n";
@@ -93,6 +94,11 @@ int run(std::span<const std::string> args, std::ostream& out, std::ostream& err)
     } else if (a == "--period") {
       if (!to_number(v, options.period) || !(options.period >= 1e-4 && options.period <= 1.0)) {
         err << "itasc sim-node: --period takes seconds in [0.0001, 1], got '" << v << "'\n";
+        return kUsage;
+      }
+    } else if (a == "--speed") {
+      if (!to_number(v, options.speed) || !(options.speed >= 0.01 && options.speed <= 100.0)) {
+        err << "itasc sim-node: --speed takes a factor in [0.01, 100], got '" << v << "'\n";
         return kUsage;
       }
     } else if (a == "--command") {

@@ -70,6 +70,9 @@ struct SimNodeOptions {
   // order (real robots publish arms, grippers and bases separately, in any order).
   int split = 1;
   unsigned shuffle_seed = 0;  // 0: URDF order
+  // Simulated time per wall-clock time: 2 publishes every period / 2 of wall time (stamps stay
+  // wall-clock). Tests run the drawer application twice as fast.
+  double speed = 1.0;
 };
 struct SimNodeReport {
   std::vector<double> q;            // final positions, SimNodeOptions::joints order

@@ -144,7 +144,8 @@ bool run_sim_node(const SimNodeOptions& options, const std::atomic<bool>& stop,
     msgs[p].velocity.resize(members[p].size());
   }
 
-  const auto dt = std::chrono::nanoseconds(static_cast<long long>(options.period * 1e9));
+  const auto dt = std::chrono::nanoseconds(
+      static_cast<long long>(options.period / std::max(options.speed, 1e-3) * 1e9));
   std::vector<double> qdot(n, 0.0);
   auto next = std::chrono::steady_clock::now();
   while (!stop.load() && ros::ok()) {
