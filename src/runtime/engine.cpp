@@ -191,6 +191,7 @@ struct Engine::Impl {
         s.last_leaf = n.fqn;
         impl->transitions.push_back(r);
         if (impl->on_transition) impl->on_transition(impl->transitions.back());
+        if (impl->driver) impl->driver->on_transition(r.chart, r.from, r.to);
       }
     }
   };
@@ -1516,6 +1517,13 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
   }
   for (std::size_t i = 0; i < E.tasks.size(); ++i) E.monitor(static_cast<int>(i));
   E.time += E.period;
+  if (E.driver != nullptr) {
+    try {
+      E.driver->poll_events(E.sink);  // (ros) events from outside, e.g. a ROS topic
+    } catch (...) {
+      return fail(StatusCode::DriverFailed, "the driver's events could not be queued (out of memory?)");
+    }
+  }
   if (!E.pending.empty()) {
     try {
       E.process_events();

@@ -365,8 +365,24 @@ Registry make_builtin() {
 
 }  // namespace
 
+namespace {
+std::vector<ComponentType (*)()>& added_types() {
+  static std::vector<ComponentType (*)()> v;
+  return v;
+}
+}  // namespace
+
+bool add_builtin_type(ComponentType (*make)()) {
+  added_types().push_back(make);
+  return true;
+}
+
 const Registry& builtin_registry() {
-  static const Registry r = make_builtin();
+  static const Registry r = [] {
+    Registry reg = make_builtin();
+    for (ComponentType (*make)() : added_types()) reg.add(make());
+    return reg;
+  }();
   return r;
 }
 

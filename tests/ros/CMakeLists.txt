@@ -12,6 +12,13 @@ itasc_add_test(test_ros
 target_compile_definitions(test_ros PRIVATE ITASC_ROBOT_DOUBLE="$<TARGET_FILE:ros_robot_double>")
 add_dependencies(test_ros ros_robot_double itasc)
 
+# The drawer application over ROS, end to end (itasc run, itasc sim-node, a master per test).
+itasc_add_test(test_ros_drawer
+  SOURCES test_ros_drawer.cpp ros_harness.cpp robot_double_client.cpp
+  LIBS itasc_kinematics)
+target_compile_definitions(test_ros_drawer PRIVATE ITASC_ROBOT_DOUBLE="$<TARGET_FILE:ros_robot_double>")
+add_dependencies(test_ros_drawer ros_robot_double itasc)
+
 # The latency measurement (scripts/bench_ros.sh), not a test.
 add_executable(ros_latency ros_latency.cpp ros_harness.cpp robot_double_client.cpp)
 target_link_libraries(ros_latency PRIVATE itasc_ros)

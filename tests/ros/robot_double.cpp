@@ -10,7 +10,8 @@
 //        [--fault none|silence|nan|drop|stale] [--fault-joint b] [--fault-after 20]
 // The fault begins --fault-after periods after the first command arrived (so a slow start
 // of the driver under test does not matter).
-//        [--event e_start] --record FILE
+//        [--event e_start [--event-after S]] --record FILE
+//   transition <text>, state <text>    what itasc published on /itasc/transitions, /itasc/state
 #include <geometry_msgs/Twist.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
@@ -155,13 +156,26 @@ int main(int argc, char** argv) {
                                                   std::lock_guard<std::mutex> lock(m);
                                                   record.push_back("event " + msg->data);
                                                 }));
+  for (const char* kind : {"transition", "state"}) {
+    subs.push_back(nh.subscribe<std_msgs::String>(
+        std::string("/itasc/") + (kind[0] == 't' ? "transitions" : "state"), 100,
+        [&, kind](const std_msgs::String::ConstPtr& msg) {
+          std::lock_guard<std::mutex> lock(m);
+          record.push_back(std::string(kind) + " " + msg->data);
+        }));
+  }
   ros::Publisher events =
       nh.advertise<std_msgs::String>("/itasc/common_events_in", 10, /*latch=*/true);
-  if (!a["--event"].empty()) {
+  const double event_after = a["--event-after"].empty() ? 0.0 : std::stod(a["--event-after"]);
+  bool event_sent = false;
+  auto send_event = [&] {
+    if (event_sent || a["--event"].empty()) return;
     std_msgs::String s;
     s.data = a["--event"];
     events.publish(s);
-  }
+    event_sent = true;
+  };
+  if (event_after <= 0.0) send_event();
   ros::Publisher pub = nh.advertise<sensor_msgs::JointState>("/joint_states", 100);
   ros::AsyncSpinner spinner(1);
   spinner.start();
@@ -172,6 +186,9 @@ int main(int argc, char** argv) {
       std::chrono::duration<double>(period));
   auto next = std::chrono::steady_clock::now();
   for (long step = 0; !g_stop;) {
+    if (!event_sent &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >= event_after)
+      send_event();
     if (commanded) ++step;
     if (step == fault_after && !faulted) {
       std::lock_guard<std::mutex> lock(m);

@@ -65,6 +65,10 @@ RobotRecord RobotDouble::stop() {
       std::string rest;
       std::getline(l, rest);
       r.events.push_back(rest.empty() ? rest : rest.substr(1));
+    } else if (kind == "transition" || kind == "state") {
+      std::string rest;
+      std::getline(l, rest);
+      (kind == "state" ? r.states : r.transitions).push_back(rest.empty() ? rest : rest.substr(1));
     } else if (kind == "q") {
       double v;
       while (l >> v) r.q.push_back(v);

@@ -21,6 +21,7 @@ struct RobotRecord {
   std::vector<Cmd> cmds;
   std::vector<Tf> tfs;
   std::vector<std::string> events;
+  std::vector<std::string> transitions, states;
   std::vector<double> q;  // final positions
   std::vector<Cmd> on(const std::string& topic) const;
 };

@@ -30,6 +30,7 @@
 
 namespace itasc::runtime {
 struct PropertySpec;
+struct ComponentType;
 class Config;
 }  // namespace itasc::runtime
 
@@ -52,8 +53,11 @@ class RosDriver final : public runtime::Driver {
   double period() const noexcept override;
 
   // Events that arrived on events_in_topic since the last call, oldest first, handed to
-  // `raise` (the engine raises them in the statecharts). Not on the allocation-free path.
-  void poll_events(const runtime::EventSink& raise);
+  // `raise` (the engine raises them in the statecharts). Allocates only when there are some.
+  void poll_events(const runtime::EventSink& raise) override;
+  // Publishes the transition on transitions_topic and every chart's active state on
+  // state_topic (latched).
+  void on_transition(std::string_view chart, std::string_view from, std::string_view to) override;
   // Publishes a text on the events-out topic (transitions and states as the engine reports
   // them: "transition application: root.a -> root.b").
   void publish_text(std::string_view text);
@@ -69,9 +73,16 @@ class RosDriver final : public runtime::Driver {
   std::unique_ptr<Impl> impl_;
 };
 
-// The properties of the registry's itasc::RosDriver entry, and the factory that reads them.
+// The properties of the registry's itasc::RosDriver entry (beside the common type, robot and
+// period), the factory that reads them, the checks `itasc check` makes against the scene, and
+// the registry entry itself (src/cli/ros_types.cpp adds it to the built-in registry).
 std::vector<runtime::PropertySpec> ros_driver_properties();
 RosDriverOptions ros_driver_options(const runtime::Config& config);
+void check_ros_driver(const runtime::Config& config, const runtime::DriverContext& context,
+                      Diagnostics& diags);
+runtime::ComponentType ros_driver_type();
+// The joints as the robot's messages name them (the URDF's names), in the engine's order.
+std::vector<std::string> ros_joint_names(const runtime::DriverContext& context);
 std::unique_ptr<runtime::Driver> make_ros_driver(const runtime::Config& config,
                                                  const runtime::DriverContext& context);
 

@@ -41,6 +41,10 @@ struct RosDriverOptions {
   bool tf_root_links = true;        // also world -> <root link> of every robot
   std::string events_in_topic = "/itasc/common_events_in";
   std::string events_out_topic = "/itasc/common_events_out";
+  // Each statechart transition as "chart: from -> to", and (latched) every chart's active state
+  // as "application: root.running; itasc: root.running.opening; ...".
+  std::string transitions_topic = "/itasc/transitions";
+  std::string state_topic = "/itasc/state";
   double grasp_distance = 0.005;  // m: e_grasp succeeds this close to the object frame
   // Where the application expects the robot to start (the simulation driver's property of the
   // same name, so one driver file serves both): open() fails when a joint is farther than

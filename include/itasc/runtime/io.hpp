@@ -148,6 +148,16 @@ class Driver {
   // since open(), for logs (a controller that respects the limits never triggers one); 0 for
   // drivers that do not clamp.
   virtual std::size_t limit_clamps() const noexcept { return 0; }
+  // (ros, added) Events the driver received from outside since the last period (the ROS
+  // driver's events topic), handed to `raise`; the engine raises them in the statecharts. Called
+  // once per period by Engine::update; a driver with nothing to hand over must not allocate.
+  virtual void poll_events(const EventSink& raise) { (void)raise; }
+  // (ros, added) Each statechart transition as it happens ("itasc", "root.running.reaching",
+  // "root.running.grasping"; `from` is "" when the chart enters), for drivers that publish them.
+  // Not on the allocation-free path: called while events are processed.
+  virtual void on_transition(std::string_view chart, std::string_view from, std::string_view to) {
+    (void)chart, (void)from, (void)to;
+  }
 };
 
 // A driver type's factory, as the registry holds it (kind Driver).

@@ -96,7 +96,12 @@ inline constexpr std::string_view kDriverRobotProperty = "robot";
 inline constexpr std::string_view kDriverPeriodProperty = "period";
 std::vector<PropertySpec> driver_properties(std::vector<PropertySpec> own = {});
 
-// The built-in types: the paper's and ours.
+// The built-in types: the paper's and ours, and those of libraries linked into the program beside
+// the runtime, which add themselves with add_builtin_type().
 const Registry& builtin_registry();
+// (ros, added) Adds a type defined outside the runtime (itasc_ros's itasc::RosDriver, which
+// depends on the runtime) to builtin_registry(); called from a static initialiser of the program
+// (src/cli/ros_types.cpp), before the first builtin_registry() call. Returns true.
+bool add_builtin_type(ComponentType (*make)());
 
 }  // namespace itasc::runtime

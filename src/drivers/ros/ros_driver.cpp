@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 
@@ -21,14 +22,29 @@ struct RosDriver::Impl {
   std::size_t joints = 0;
   std::vector<std::string> joint_names;
   std::vector<runtime::GraspPair> grasp_pairs;
+  std::vector<std::uint8_t> grasped;  // per grasp pair: 1 while e_grasp holds it
+  std::vector<std::pair<std::string, std::string>> active;  // chart -> active leaf
   std::unique_ptr<detail::RosLink> link;
 };
+
+std::vector<std::string> ros_joint_names(const runtime::DriverContext& context) {
+  // The engine's names are "<entity>.<joint>"; a robot's messages use the URDF's.
+  std::vector<std::string> names = context.joint_names;
+  for (const runtime::SceneEntity& e : context.entities) {
+    if (!e.robot) continue;
+    for (std::size_t k = 0; k < e.joints.size(); ++k) {
+      const std::size_t i = static_cast<std::size_t>(e.offset) + k;
+      if (i < names.size()) names[i] = e.joints[k].name;
+    }
+  }
+  return names;
+}
 
 namespace {
 detail::LinkSetup link_setup(RosDriverOptions options, const runtime::DriverContext& context) {
   detail::LinkSetup s;
   s.options = std::move(options);
-  s.joints = context.joint_names;
+  s.joints = ros_joint_names(context);
   s.frames = context.frames;
   if (s.options.tf_root_links) {
     for (const runtime::SceneEntity& e : context.entities)
@@ -58,8 +74,9 @@ RosDriver::RosDriver(RosDriverOptions options, const runtime::DriverContext& con
     : impl_(std::make_unique<Impl>()) {
   impl_->path = context.path;
   impl_->joints = context.joint_names.size();
-  impl_->joint_names = context.joint_names;
+  impl_->joint_names = ros_joint_names(context);
   impl_->grasp_pairs = context.grasp_pairs;
+  impl_->grasped.assign(context.grasp_pairs.size(), 0);
   impl_->link = std::make_unique<detail::RosLink>(link_setup(std::move(options), context));
 }
 
@@ -128,6 +145,8 @@ bool RosDriver::open(Measured& first, Diagnostics& diags) {
 Status RosDriver::read(Measured& measured) noexcept {
   if (measured.q.size() != impl_->joints || measured.qdot.size() != impl_->joints)
     return {StatusCode::WrongSize, "measured.q/qdot not sized by Engine::make_measured()", -1};
+  if (measured.grasped.size() == impl_->grasped.size())
+    std::copy(impl_->grasped.begin(), impl_->grasped.end(), measured.grasped.begin());
   return status(impl_->link->read(measured.q.data(), measured.qdot.data(), measured.time));
 }
 
@@ -143,16 +162,25 @@ void RosDriver::on_event(std::string_view event, const DriverView& view,
     // Grasping over ROS means being close enough; closing the gripper is the robot's business
     // (it sees e_grasp on the events-out topic).
     double best = std::numeric_limits<double>::infinity();
-    for (const runtime::GraspPair& g : impl_->grasp_pairs) {
+    std::size_t nearest = 0;
+    for (std::size_t i = 0; i < impl_->grasp_pairs.size(); ++i) {
+      const runtime::GraspPair& g = impl_->grasp_pairs[i];
       if (g.tool_frame < 0 || g.object_frame < 0 ||
           static_cast<std::size_t>(std::max(g.tool_frame, g.object_frame)) >= view.frames.size())
         continue;
       const auto t = static_cast<std::size_t>(g.tool_frame);
       const auto o = static_cast<std::size_t>(g.object_frame);
-      best = std::min(best, (view.frames[t].translation() - view.frames[o].translation()).norm());
+      const double d = (view.frames[t].translation() - view.frames[o].translation()).norm();
+      if (d < best) best = d, nearest = i;
     }
-    raise(best <= impl_->link->options().grasp_distance ? "e_grasped" : "e_grasp_failed");
+    if (best <= impl_->link->options().grasp_distance) {
+      impl_->grasped[nearest] = 1;  // the engine moves the held object with the gripper
+      raise("e_grasped");
+    } else {
+      raise("e_grasp_failed");
+    }
   } else if (event == "e_release") {
+    std::fill(impl_->grasped.begin(), impl_->grasped.end(), 0);
     raise("e_released");
   }
 }
@@ -161,6 +189,25 @@ void RosDriver::poll_events(const runtime::EventSink& raise) {
   std::vector<std::string> pending;
   impl_->link->take_events(pending);
   for (const std::string& e : pending) raise(e);
+}
+
+void RosDriver::on_transition(std::string_view chart, std::string_view from, std::string_view to) {
+  using Text = detail::RosLink::Text;
+  impl_->link->publish_text(std::string(chart) + ": " +
+                                std::string(from.empty() ? "(start)" : from) + " -> " +
+                                std::string(to),
+                            Text::Transition);
+  auto it = std::find_if(impl_->active.begin(), impl_->active.end(),
+                         [&](const auto& a) { return a.first == chart; });
+  if (it == impl_->active.end()) {
+    impl_->active.emplace_back(std::string(chart), std::string(to));
+  } else {
+    it->second = std::string(to);
+  }
+  std::string state;
+  for (const auto& [c, leaf] : impl_->active)
+    state += (state.empty() ? "" : "; ") + c + ": " + leaf;
+  impl_->link->publish_text(state, Text::State);
 }
 
 void RosDriver::publish_text(std::string_view text) {

@@ -79,7 +79,7 @@ struct RosLink::Impl {
   std::unique_ptr<ros::AsyncSpinner> spinner;
   ros::Subscriber joint_states, events_in;
   std::vector<ros::Publisher> joint_pubs;
-  ros::Publisher group_pub, base_pub, tf_pub, events_out;
+  ros::Publisher group_pub, base_pub, tf_pub, events_out, transitions_out, state_out;
 
   // The measurement, shared with the spinner thread.
   std::mutex m;
@@ -309,6 +309,10 @@ bool RosLink::open(double* q0, double* qdot0, std::string& error, std::string& h
   if (o.tf) d.tf_pub = d.nh->advertise<tf2_msgs::TFMessage>("/tf", 16);
   if (!o.events_out_topic.empty())
     d.events_out = d.nh->advertise<std_msgs::String>(o.events_out_topic, 64);
+  if (!o.transitions_topic.empty())
+    d.transitions_out = d.nh->advertise<std_msgs::String>(o.transitions_topic, 64);
+  if (!o.state_topic.empty())
+    d.state_out = d.nh->advertise<std_msgs::String>(o.state_topic, 1, /*latch=*/true);
   d.spinner = std::make_unique<ros::AsyncSpinner>(1, &d.queue);
   d.spinner->start();
   d.publisher = std::thread([&d] { d.publish_loop(); });
@@ -543,12 +547,16 @@ void RosLink::take_events(std::vector<std::string>& out) {
   impl_->events.clear();
 }
 
-void RosLink::publish_text(const std::string& text) {
+void RosLink::publish_text(const std::string& text, Text topic) {
   Impl& d = *impl_;
-  if (!d.opened || d.closed || !d.events_out) return;
+  if (!d.opened || d.closed) return;
+  ros::Publisher& p = topic == Text::Event        ? d.events_out
+                      : topic == Text::Transition ? d.transitions_out
+                                                  : d.state_out;
+  if (!p) return;
   std_msgs::String s;
   s.data = text;
-  d.events_out.publish(s);
+  p.publish(s);
 }
 
 void RosLink::close() noexcept {
@@ -573,6 +581,8 @@ void RosLink::close() noexcept {
   d.base_pub.shutdown();
   d.tf_pub.shutdown();
   d.events_out.shutdown();
+  d.transitions_out.shutdown();
+  d.state_out.shutdown();
   d.nh.reset();
 }
 

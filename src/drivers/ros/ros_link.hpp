@@ -48,7 +48,8 @@ class RosLink {
   LinkStatus write(const double* qdot, std::size_t n, const Eigen::Isometry3d* frames,
                    std::size_t n_frames) noexcept;
   void take_events(std::vector<std::string>& out);
-  void publish_text(const std::string& text);
+  enum class Text : std::uint8_t { Event, Transition, State };
+  void publish_text(const std::string& text, Text topic = Text::Event);
   void close() noexcept;
   std::vector<double> latencies() const;
   const RosDriverOptions& options() const noexcept;

@@ -2,7 +2,11 @@
 // the factory that turns the checked values into RosDriverOptions.
 #include "itasc/runtime/properties.hpp"
 
+#include <algorithm>
+
+#include "itasc/core/suggest.hpp"
 #include "itasc/drivers/ros.hpp"
+#include "itasc/runtime/registry.hpp"
 
 namespace itasc::drivers {
 
@@ -36,11 +40,6 @@ std::vector<PropertySpec> ros_driver_properties() {
       PropertySpec("base_joints", ValueType::TextArray)
           .no_default()
           .described("the base's x, y and yaw joints of the URDF, commanded through the Twist"),
-      PropertySpec("period", ValueType::Real)
-          .default_to(d.period)
-          .at_least(1e-4)
-          .at_most(1.0)
-          .described("s, the robot's JointState period (the loop runs at the robot's rate)"),
       PropertySpec("timeout_periods", ValueType::Count)
           .default_to(d.timeout_periods)
           .at_least(2)
@@ -69,7 +68,13 @@ std::vector<PropertySpec> ros_driver_properties() {
           .described("std_msgs/String events raised in the statecharts"),
       PropertySpec("events_out_topic", ValueType::Text)
           .default_to(d.events_out_topic)
-          .described("std_msgs/String: the statecharts' events and transitions"),
+          .described("std_msgs/String: the events the statecharts send the driver"),
+      PropertySpec("transitions_topic", ValueType::Text)
+          .default_to(d.transitions_topic)
+          .described("std_msgs/String: each statechart transition, \"chart: from -> to\""),
+      PropertySpec("state_topic", ValueType::Text)
+          .default_to(d.state_topic)
+          .described("std_msgs/String, latched: every chart's active state"),
       PropertySpec("grasp_distance", ValueType::Real)
           .default_to(d.grasp_distance)
           .at_least(0.0)
@@ -110,7 +115,7 @@ RosDriverOptions ros_driver_options(const runtime::Config& c) {
   texts("group_joints", o.group_joints);
   text("base_command_topic", o.base_command_topic);
   texts("base_joints", o.base_joints);
-  real("period", o.period);
+  real("period", o.period);  // the engine sets it from the common `period` (make_ros_driver)
   if (c.find("timeout_periods") != nullptr)
     o.timeout_periods = static_cast<int>(c.integer("timeout_periods"));
   real("connect_timeout", o.connect_timeout);
@@ -121,6 +126,8 @@ RosDriverOptions ros_driver_options(const runtime::Config& c) {
   if (c.find("tf_root_links") != nullptr) o.tf_root_links = c.boolean("tf_root_links");
   text("events_in_topic", o.events_in_topic);
   text("events_out_topic", o.events_out_topic);
+  text("transitions_topic", o.transitions_topic);
+  text("state_topic", o.state_topic);
   real("grasp_distance", o.grasp_distance);
   text("node_name", o.node_name);
   if (c.find("initial_positions") != nullptr) {
@@ -135,7 +142,52 @@ RosDriverOptions ros_driver_options(const runtime::Config& c) {
 
 std::unique_ptr<runtime::Driver> make_ros_driver(const runtime::Config& config,
                                                  const runtime::DriverContext& context) {
-  return std::make_unique<RosDriver>(ros_driver_options(config), context);
+  RosDriverOptions o = ros_driver_options(config);
+  o.period = context.period;  // the engine's: the driver's `period`, or `itasc run --period`
+  return std::make_unique<RosDriver>(std::move(o), context);
+}
+
+void check_ros_driver(const runtime::Config& config, const runtime::DriverContext& context,
+                      Diagnostics& diags) {
+  // Every joint a property names must be one of the robots' (by its URDF name).
+  const std::vector<std::string> joints = ros_joint_names(context);
+  auto check = [&](const char* property, std::span<const std::string> names) {
+    const runtime::ConfigValue* v = config.find(property);
+    for (const std::string& n : names) {
+      if (std::find(joints.begin(), joints.end(), n) != joints.end()) continue;
+      diags.error(
+          v != nullptr && !v->model_path.empty() ? v->model_path : context.path + "." + property,
+          "'" + n + "' is no joint of the robots", v != nullptr ? v->where : SourceRegion{},
+          did_you_mean(n, joints));
+    }
+  };
+  check("group_joints", config.texts("group_joints"));
+  check("base_joints", config.texts("base_joints"));
+  check("initial_positions", config.texts("initial_positions"));
+  if (config.given("base_joints") && config.texts("base_joints").size() != 3) {
+    const runtime::ConfigValue* v = config.find("base_joints");
+    diags.error(v->model_path.empty() ? context.path + ".base_joints" : v->model_path,
+                "a planar base needs three joints (x, y, yaw), got " +
+                    std::to_string(config.texts("base_joints").size()),
+                v->where);
+  }
+  if (config.given("base_joints") != (config.find("base_command_topic") != nullptr &&
+                                      !config.text("base_command_topic").empty())) {
+    diags.error(context.path,
+                "base_joints and base_command_topic go together: give both or neither", {},
+                "base_command_topic is the base's geometry_msgs/Twist topic, e.g. /cmd_vel");
+  }
+}
+
+runtime::ComponentType ros_driver_type() {
+  runtime::ComponentType t{
+      "itasc::RosDriver", model::ComponentKind::Driver,
+      "a robot over ROS 1: sensor_msgs/JointState in, joint velocities out (per joint, group or "
+      "JointState; a planar base as geometry_msgs/Twist), TF, events",
+      runtime::driver_properties(ros_driver_properties())};
+  t.make_driver = &make_ros_driver;
+  t.check_driver = &check_ros_driver;
+  return t;
 }
 
 }  // namespace itasc::drivers

@@ -1,0 +1,282 @@
+// The drawer application over ROS: examples/02_open_drawer with one word of its driver file
+// changed (itasc::SimulationDriver -> itasc::RosDriver), run by `itasc run` against
+// `itasc sim-node pr2` through a real rosmaster. Judged as the built-in simulation's run is
+// (tests/runtime/test_open_drawer.cpp), from the positions the simulated robot published (the
+// log's q) and its own report; TF checked against `itasc robot --frame`; an event published by a
+// plain ROS node changes the statecharts and the state topic says so.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <regex>
+#include <sstream>
+#include <thread>
+
+#include "itasc/core/diagnostic.hpp"
+#include "itasc/kinematics/catalog.hpp"
+#include "itasc/kinematics/model.hpp"
+#include "robot_double_client.hpp"
+#include "ros_harness.hpp"
+#include "support.hpp"
+
+namespace itasc::drivers {
+namespace {
+
+using itasc::testing::ChildProcess;
+using itasc::testing::ModelCopy;
+using itasc::testing::read_text;
+using itasc::testing::RobotDouble;
+using itasc::testing::RobotRecord;
+using itasc::testing::RosMaster;
+
+struct Log {
+  std::map<std::string, std::size_t> column;
+  std::vector<std::vector<std::string>> rows;
+  std::size_t col(const std::string& name) const {
+    const auto it = column.find(name);
+    if (it == column.end()) ADD_FAILURE() << "no column " << name;
+    return it == column.end() ? 0 : it->second;
+  }
+  double num(std::size_t row, const std::string& name) const {
+    return std::strtod(rows[row][col(name)].c_str(), nullptr);
+  }
+  const std::string& text(std::size_t row, const std::string& name) const {
+    return rows[row][col(name)];
+  }
+};
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+Log read_log(const std::string& path) {
+  Log log;
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  const auto header = split_csv(line);
+  for (std::size_t i = 0; i < header.size(); ++i) log.column[header[i]] = i;
+  while (std::getline(in, line)) log.rows.push_back(split_csv(line));
+  return log;
+}
+
+class RosDrawerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string error;
+    ASSERT_TRUE(master_.start(error)) << error;
+    // One word of the driver file changed: the same application on a ROS robot.
+    ASSERT_EQ(app_.replace("pr2driver.lua", "\"itasc::SimulationDriver\"", "\"itasc::RosDriver\""),
+              1);
+    // A shared test machine can stall a process for longer than the default 10 periods (0.1 s):
+    // the run must not stop for that here (the fault tests cover the timeout).
+    ASSERT_EQ(app_.replace("pr2driver.lua", "grasp_distance = 0.005,",
+                           "grasp_distance = 0.005, timeout_periods = 100,"),
+              1);
+    // The simulated robot starts where the driver file says the application starts.
+    const std::string driver = read_text(app_.path("pr2driver.lua"));
+    const std::regex entry(R"((\w+_joint) = (-?[0-9.]+),)");
+    for (auto it = std::sregex_iterator(driver.begin(), driver.end(), entry);
+         it != std::sregex_iterator(); ++it)
+      initial_.push_back((*it)[1].str() + "=" + (*it)[2].str());
+    ASSERT_EQ(initial_.size(), 17u);
+  }
+
+  // The simulated PR2 at 100 Hz of simulated time, twice as fast as the wall clock, its joint
+  // states in three messages in a shuffled order.
+  void start_sim_node() {
+    std::vector<std::string> argv{itasc::testing::itasc_binary(),
+                                  "sim-node",
+                                  "pr2",
+                                  "--period",
+                                  "0.01",
+                                  "--speed",
+                                  "2",
+                                  "--split",
+                                  "3",
+                                  "--shuffle",
+                                  "5",
+                                  "--report",
+                                  master_.dir() + "/sim.json"};
+    for (const std::string& s : initial_) {
+      argv.push_back("--set");
+      argv.push_back(s);
+    }
+    ASSERT_TRUE(sim_.start(argv, master_.dir() + "/sim.log"));
+  }
+
+  // `itasc run` with the ROS driver; returns its exit status.
+  int run_itasc(const std::vector<std::string>& extra = {}) {
+    std::vector<std::string> argv{
+        itasc::testing::itasc_binary(), "run", app_.path("app.lua"), "--period", "0.01", "--log",
+        master_.dir() + "/run.csv"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    ChildProcess run;
+    if (!run.start(argv, master_.dir() + "/run.out")) return -1;
+    const int status = run.wait(120.0);
+    if (status < 0) run.stop();
+    output_ = read_text(master_.dir() + "/run.out");
+    return status;
+  }
+
+  RosMaster master_;
+  ModelCopy app_{"examples/02_open_drawer", "drawer_ros"};
+  std::vector<std::string> initial_;
+  ChildProcess sim_;
+  std::string output_;
+};
+
+TEST_F(RosDrawerTest, OpensTheDrawerWithTheSameAcceptanceAsTheSimulation) {
+  RobotDouble tf_listener;  // records /tf and the state topics; publishes no joints
+  ASSERT_TRUE(tf_listener.start({"--joints", ""}, master_.dir()));
+  // Every cycle's frames on /tf, so the last one is the last cycle's.
+  ASSERT_EQ(app_.replace("pr2driver.lua", "timeout_periods = 100,",
+                         "timeout_periods = 100, tf_period = 0,"),
+            1);
+  start_sim_node();
+  ASSERT_EQ(run_itasc(), 0) << output_ << read_text(master_.dir() + "/sim.log");
+  EXPECT_EQ(sim_.stop(2), 0);
+  const RobotRecord rec = tf_listener.stop();
+  EXPECT_THAT(output_, ::testing::HasSubstr("driver itasc::RosDriver"));
+  EXPECT_THAT(output_, ::testing::HasSubstr(
+                           "completed: drawer_opening reached its final state root.stopped"));
+
+  const Log log = read_log(master_.dir() + "/run.csv");
+  ASSERT_GT(log.rows.size(), 500u) << output_;
+  const std::size_t last = log.rows.size() - 1;
+  std::size_t grasp = 0, release = 0;
+  for (std::size_t i = 0; i < log.rows.size() && grasp == 0; ++i)
+    if (log.text(i, "events").find("e_grasp") != std::string::npos) grasp = i;
+  ASSERT_GT(grasp, 0u) << output_;
+  // Reached before the grasp, within 2 mm; the ROS driver's grasp closed.
+  EXPECT_LT(log.num(grasp, "pull_drawer_handle.distance"), 0.002);
+  EXPECT_NE((log.text(grasp, "events") + log.text(grasp + 1, "events")).find("e_grasped"),
+            std::string::npos);
+  double on_handle = 0.0, opened = 0.0;
+  for (std::size_t i = grasp; i < log.rows.size(); ++i) {
+    if (log.text(i, "events").find("e_release") != std::string::npos) {
+      release = i;
+      break;
+    }
+    on_handle = std::max(on_handle, log.num(i, "pull_drawer_handle.distance"));
+  }
+  ASSERT_GT(release, grasp);
+  for (std::size_t i = 0; i < log.rows.size(); ++i)
+    opened = std::max(opened, log.num(i, "object[upper_drawer.upper_drawer_joint]"));
+  EXPECT_LT(on_handle, 0.005);
+  EXPECT_GE(opened, 0.30);
+  EXPECT_EQ(log.text(last, "state[application]"), "root.stopped");
+
+  // What the robot did: every published position inside the URDF's limits, no command it had
+  // to clamp, and where it ended is where the engine last measured it.
+  Diagnostics d;
+  const auto pr2 = kinematics::load_urdf_file(*kinematics::resolve_urdf_argument("pr2"), d);
+  ASSERT_TRUE(pr2);
+  const std::vector<std::string> names = pr2->q_names();
+  Eigen::VectorXd q_last(pr2->nq());
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const std::string c = "q[pr2." + names[j] + "]";
+    for (std::size_t i = 0; i < log.rows.size(); ++i) {
+      ASSERT_GE(log.num(i, c), pr2->lower_limits()[static_cast<int>(j)]) << c;
+      ASSERT_LE(log.num(i, c), pr2->upper_limits()[static_cast<int>(j)]) << c;
+    }
+    q_last[static_cast<int>(j)] = log.num(last, c);
+  }
+  const std::string report = read_text(master_.dir() + "/sim.json");
+  EXPECT_THAT(report, ::testing::HasSubstr("\"position_clamps\": 0"));
+  EXPECT_THAT(report, ::testing::HasSubstr("\"velocity_clamps\": 0"));
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const std::regex value("\"" + names[j] + "\": (-?[0-9.e-]+)");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(report, m, value)) << names[j] << "\n" << report;
+    EXPECT_NEAR(std::stod(m[1].str()), q_last[static_cast<int>(j)], 1e-3) << names[j];
+  }
+
+  // TF: the last tool frame broadcast is the one `itasc robot --frame` computes at the last
+  // measured q (the PR2 stands at the world origin in this scene).
+  const auto tool = std::find_if(rec.tfs.rbegin(), rec.tfs.rend(), [](const RobotRecord::Tf& t) {
+    return t.child == "itasc/pr2/r_gripper_tool_frame";
+  });
+  ASSERT_NE(tool, rec.tfs.rend()) << rec.tfs.size() << " transforms recorded";
+  EXPECT_EQ(tool->parent, "world");
+  std::ostringstream qs;
+  qs.precision(17);
+  for (int j = 0; j < q_last.size(); ++j) qs << (j ? "," : "") << q_last[j];
+  ChildProcess robot_cmd;
+  const std::string json = master_.dir() + "/frame.json";
+  ASSERT_TRUE(robot_cmd.start({itasc::testing::itasc_binary(), "robot", "pr2", "--q", qs.str(),
+                               "--frame", "r_gripper_tool_frame", "--format", "json"},
+                              json));
+  ASSERT_EQ(robot_cmd.wait(30.0), 0);
+  const std::string frame = read_text(json);
+  const std::string num = "(-?[0-9.eE+-]+)";
+  std::smatch pm, rm;
+  ASSERT_TRUE(std::regex_search(
+      frame, pm, std::regex("\"position\": \\[" + num + ", " + num + ", " + num + "\\]")));
+  ASSERT_TRUE(std::regex_search(
+      frame, rm,
+      std::regex("\"rotation\": \\[\\[" + num + ", " + num + ", " + num + "\\], \\[" + num + ", " +
+                 num + ", " + num + "\\], \\[" + num + ", " + num + ", " + num + "\\]\\]")));
+  Eigen::Matrix3d R;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) R(r, c) = std::stod(rm[1 + 3 * r + c].str());
+  const Eigen::Quaterniond got(tool->v[6], tool->v[3], tool->v[4], tool->v[5]);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(tool->v[k], std::stod(pm[1 + k].str()), 1e-9);
+  EXPECT_LT((got.toRotationMatrix() - R).cwiseAbs().maxCoeff(), 1e-9);
+
+  // The statecharts' transitions went out, and the latched state ends in the final state.
+  EXPECT_THAT(rec.transitions,
+              ::testing::Contains("itasc: root.running.reaching -> root.running.grasping"));
+  ASSERT_FALSE(rec.states.empty());
+  EXPECT_THAT(rec.states.back(), ::testing::HasSubstr("application: root.stopped"));
+}
+
+TEST_F(RosDrawerTest, AnEventFromAPlainPublisherReachesTheStatecharts) {
+  // A ROS node publishes e_emergency on /itasc/common_events_in while the arm reaches.
+  RobotDouble operator_node;
+  ASSERT_TRUE(operator_node.start({"--joints", "", "--event", "e_emergency", "--event-after", "2"},
+                                  master_.dir()));
+  start_sim_node();
+  const int status = run_itasc();
+  EXPECT_EQ(sim_.stop(2), 0);
+  const RobotRecord rec = operator_node.stop();
+  EXPECT_EQ(status, 3) << output_;
+  EXPECT_THAT(output_, ::testing::HasSubstr("application: root.running -> root.emergency"));
+  ASSERT_FALSE(rec.states.empty());
+  EXPECT_THAT(rec.states.back(), ::testing::HasSubstr("application: root.emergency"));
+  EXPECT_THAT(rec.transitions, ::testing::Contains("application: root.running -> root.emergency"));
+}
+
+}  // namespace
+}  // namespace itasc::drivers
+
+namespace itasc::drivers {
+namespace {
+
+TEST_F(RosDrawerTest, ARobotThatFallsSilentEndsTheRunNamingTheJoint) {
+  start_sim_node();
+  ChildProcess run;
+  ASSERT_TRUE(
+      run.start({itasc::testing::itasc_binary(), "run", app_.path("app.lua"), "--period", "0.01"},
+                master_.dir() + "/run.out"));
+  // The robot dies while the arm reaches; the run stops within timeout_periods (1 s here).
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  sim_.stop(9);
+  const int status = run.wait(30.0);
+  const std::string out = read_text(master_.dir() + "/run.out");
+  EXPECT_EQ(status, 3) << out;
+  EXPECT_THAT(out, ::testing::ContainsRegex("failed at t = [0-9.]+ s: driver failed: no joint "
+                                            "state for '[a-z_]+_joint' on /joint_states for "
+                                            "1\\.[0-9]+ s"));
+}
+
+}  // namespace
+}  // namespace itasc::drivers
