@@ -4,6 +4,5 @@
 #include "itasc/runtime/registry.hpp"
 
 namespace {
-const bool ros_driver_registered =
-    itasc::runtime::add_builtin_type(&itasc::drivers::ros_driver_type);
+const itasc::runtime::RegisterBuiltin ros_driver_registered(&itasc::drivers::ros_driver_type);
 }  // namespace

@@ -75,7 +75,7 @@ class RosDriver final : public runtime::Driver {
 
 // The properties of the registry's itasc::RosDriver entry (beside the common type, robot and
 // period), the factory that reads them, the checks `itasc check` makes against the scene, and
-// the registry entry itself (src/cli/ros_types.cpp adds it to the built-in registry).
+// the registry entry itself (src/cli/ros_types.cpp registers it with RegisterBuiltin).
 std::vector<runtime::PropertySpec> ros_driver_properties();
 RosDriverOptions ros_driver_options(const runtime::Config& config);
 void check_ros_driver(const runtime::Config& config, const runtime::DriverContext& context,
