@@ -7,6 +7,8 @@ PACKAGES=(
   libeigen3-dev liblua5.4-dev liburdfdom-dev libtinyxml2-dev
   liborocos-kdl-dev libkdl-parser-dev libtinyxml-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  # The libFuzzer targets (scripts/build.sh fuzz, scripts/fuzz.sh): clang and its runtime.
+  clang libclang-rt-14-dev
   graphviz
   libmujoco-dev
   # ROS 1 (itasc::RosDriver, `itasc sim-node`, tests/ros): roscpp and the messages it speaks,

@@ -41,7 +41,9 @@ std::optional<Output> generate(const model::Model& m, Target target, const Optio
     case Target::Dot:
       out = detail::generate_dot(m, *d, options, diags);
       break;
-    case Target::Cpp: out = detail::generate_cpp(m, *d, options, diags); break;
+    case Target::Cpp:
+      out = detail::generate_cpp(m, *d, options, diags);
+      break;
     case Target::Orocos:
       out = detail::generate_orocos(m, *d, options, diags);
       break;
