@@ -41,7 +41,7 @@ add_library(KDL::kdl_parser ALIAS itasc_kdl_parser)
 set(ITASC_SOURCE_DIR "${CMAKE_CURRENT_SOURCE_DIR}")
 
 # One library target per layer, in the order data flows; a layer's folder owns its CMakeLists.txt.
-set(ITASC_LAYERS core dsl meta model kinematics solver fsm runtime codegen)
+set(ITASC_LAYERS core dsl meta model kinematics solver fsm runtime codegen report)
 foreach(layer IN LISTS ITASC_LAYERS)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${layer}/CMakeLists.txt")
     add_subdirectory(src/${layer})
