@@ -9,22 +9,33 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   graphviz
   libmujoco-dev
+  nlohmann-json3-dev
+  chromium
 )
+# The report viewer is bundled with Node.js tools from npm; a machine that has Node.js from
+# elsewhere keeps it, a bare Debian 12 gets Debian's.
+command -v node >/dev/null && command -v npm >/dev/null || PACKAGES+=(nodejs npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -eq 0 ]; then
-  exit 0
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "itasc: installing Debian packages: ${missing[*]}"
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "itasc: need root or sudo to install ${missing[*]}" >&2; exit 1; }
+    SUDO="sudo"
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  $SUDO apt-get update -qq
+  $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-echo "itasc: installing Debian packages: ${missing[*]}"
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then
-  command -v sudo >/dev/null || { echo "itasc: need root or sudo to install ${missing[*]}" >&2; exit 1; }
-  SUDO="sudo"
+# The report viewer's npm packages, exactly as web/report/package-lock.json pins them (again
+# only when the lock file changed since the last install).
+web="$(dirname "$0")/../web/report"
+if [ ! -f "$web/node_modules/.package-lock.json" ] || [ "$web/package-lock.json" -nt "$web/node_modules/.package-lock.json" ]; then
+  echo "itasc: installing the report viewer's npm packages (web/report/package-lock.json)"
+  (cd "$web" && npm ci --no-audit --no-fund --loglevel=error)
 fi
-export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
