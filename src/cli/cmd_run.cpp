@@ -17,14 +17,16 @@
 #include "itasc/core/source.hpp"
 #include "itasc/load.hpp"
 #include "itasc/model/model.hpp"
+#include "itasc/report/report.hpp"
 #include "itasc/runtime/engine.hpp"
+#include "itasc/solver/solver.hpp"
 
 namespace itasc::cli {
 namespace {
 
 constexpr std::string_view kUsageText =
     "usage: itasc run <app.lua> [--duration S] [--period S] [--realtime] [--log FILE]\n"
-    "                 [--quiet]\n"
+    "                 [--report FILE.html] [--quiet]\n"
     "\n"
     "Verifies the model (and refuses to run it when there are errors, printing them), deploys\n"
     "every component from the registry, and executes it with the driver the model's Driver\n"
@@ -40,6 +42,8 @@ constexpr std::string_view kUsageText =
     "  --log FILE     write every cycle to FILE: .csv (a header row, then one row per cycle) or\n"
     "                 .jsonl (one JSON object per cycle): time, q, qdot, object joints, each\n"
     "                 task's outputs, desired values and errors, active states, events\n"
+    "  --report FILE  write the browser report of the run to FILE (.html): 3D replay, plots,\n"
+    "                 statecharts over time (see `itasc report`); with --log, of a .jsonl log\n"
     "  --quiet        print only the final summary line (and errors of statechart actions)\n"
     "\n"
     "exit status: 0 completed (or --duration elapsed without a failure), 1 model errors,\n"
@@ -129,7 +133,14 @@ class Logger {
       }
       line_ += "],\"events\":\"" + json_escape(evs) + "\",\"clamps\":";
       line_ += std::to_string(clamps);
-      line_ += "}\n";
+      // The solver's residual per priority level, for the report's plot.
+      line_ += ",\"solver\":{\"residual\":[";
+      const auto& levels = e.solver().report().levels;
+      for (std::size_t l = 0; l < levels.size(); ++l) {
+        if (l) line_ += ',';
+        num(levels[l].residual_norm);
+      }
+      line_ += "]}}\n";
     } else {
       num(e.time());
       list(e.q());
@@ -195,8 +206,45 @@ std::string fixed(double v, int digits) {
   return buf;
 }
 
+// What the log's header records of this run (the report's scene, limits and tasks).
+report::RunDescription describe_run(const model::Model& m, const runtime::Engine& e) {
+  report::RunDescription d;
+  d.name = m.application.name;
+  d.file = m.file;
+  d.period = e.period();
+  const runtime::DriverContext& ctx = e.driver_context();
+  d.joint_names.assign(e.joint_names().begin(), e.joint_names().end());
+  d.lower.assign(e.lower_limits().begin(), e.lower_limits().end());
+  d.upper.assign(e.upper_limits().begin(), e.upper_limits().end());
+  d.velocity.assign(d.joint_names.size(), 0.0);
+  for (const runtime::SceneEntity& s : ctx.entities) {
+    if (!s.robot) continue;
+    for (std::size_t j = 0; j < s.joints.size(); ++j) {
+      const std::size_t k = static_cast<std::size_t>(s.offset) + j;
+      if (k < d.velocity.size()) d.velocity[k] = s.joints[j].velocity_limit;
+    }
+  }
+  d.object_joint_names.assign(e.object_joint_names().begin(), e.object_joint_names().end());
+  d.scene = ctx.entities;
+  for (const model::Task& t : m.tasks) {
+    report::RunDescription::Task rt;
+    rt.name = t.name;
+    rt.feature = t.vkc.has_value();
+    const model::TaskSetting& ts = m.task_settings[t.setting];
+    rt.priority = ts.priority;
+    if (ts.o1 && ts.o2) {
+      rt.o1_entity = ts.o1->entity.name;
+      rt.o1_frame = ts.o1->frame;
+      rt.o2_entity = ts.o2->entity.name;
+      rt.o2_frame = ts.o2->frame;
+    }
+    d.tasks.push_back(rt);
+  }
+  return d;
+}
+
 int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
-  std::string file, log_file;
+  std::string file, log_file, report_file;
   double duration = 0.0, period = 0.0;
   bool realtime = false, quiet = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -229,6 +277,12 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
         err << "itasc run: --log " << log_file << ": the name must end in .csv or .jsonl\n";
         return kUsage;
       }
+    } else if (a == "--report") {
+      if (i + 1 >= args.size() || !args[i + 1].ends_with(".html")) {
+        err << "itasc run: --report takes a file name ending in .html\n" << kUsageText;
+        return kUsage;
+      }
+      report_file = args[++i];
     } else if (!a.empty() && a[0] == '-') {
       err << "itasc run: unknown option '" << a << "'\n" << kUsageText;
       return kUsage;
@@ -242,6 +296,19 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   if (file.empty()) {
     err << kUsageText;
     return kUsage;
+  }
+  // The report is made from a JSON-lines log: the one asked for, or one beside the report.
+  bool remove_log = false;
+  if (!report_file.empty()) {
+    if (log_file.ends_with(".csv")) {
+      err << "itasc run: --report is made from a .jsonl log; --log " << log_file
+          << " is CSV (give a .jsonl name, or no --log)\n";
+      return kUsage;
+    }
+    if (log_file.empty()) {
+      log_file = report_file + ".jsonl";
+      remove_log = true;
+    }
   }
   if (duration > kMaxDuration) {
     err << "itasc run: --duration " << duration << " is too long: at most " << kMaxDuration
@@ -308,6 +375,7 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       return kUsage;
     }
     logger = std::make_unique<Logger>(log, log_file.ends_with(".jsonl"), *engine);
+    if (log_file.ends_with(".jsonl")) log << report::log_header(describe_run(*m, *engine), diags) << '\n';
   }
 
   if (!quiet) {
@@ -396,31 +464,57 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
         << ")\n";
     return kRunFailed;
   }
+  // The last line, and the exit status.
+  std::string summary;
+  int rc = kRunFailed;
+  bool duration_elapsed = false;
   if (r.failed() && r.code != runtime::StatusCode::Emergency) {
-    out << "failed at t = " << fixed(engine->time(), 3) << " s: " << runtime::status_name(r.code)
-        << ": " << r.reason << " (" << timing << ")\n";
-    return kRunFailed;
+    summary = "failed at t = " + fixed(engine->time(), 3) + " s: " +
+              std::string(runtime::status_name(r.code)) + ": " + r.reason + " (" + timing + ")";
+  } else if (engine->completed()) {
+    summary = "completed: " + m->application.name + " reached its final state " +
+              std::string(engine->final_state()) + " at t = " + fixed(engine->time(), 3) + " s (" +
+              timing + ")";
+    rc = kOk;
+  } else if (engine->finished()) {
+    summary = "not completed: " + m->application.name + " ended in " +
+              std::string(engine->final_state()) + " at t = " + fixed(engine->time(), 3) + " s (" +
+              timing + ")";
+  } else if (duration > 0.0) {
+    summary = "stopped after --duration " + fixed(duration, 3) + " s; final state not reached" +
+              (engine->final_state().empty() ? std::string()
+                                             : " (in " + std::string(engine->final_state()) + ")") +
+              " (" + timing + ")";
+    rc = kOk;
+    duration_elapsed = true;
+  } else {
+    summary = "not completed: no final state within " + fixed(limit, 0) + " s (" + timing + ")";
   }
-  if (engine->completed()) {
-    out << "completed: " << m->application.name << " reached its final state "
-        << engine->final_state() << " at t = " << fixed(engine->time(), 3) << " s (" << timing
-        << ")\n";
-    return kOk;
+  out << summary << '\n';
+  if (logger && log_file.ends_with(".jsonl")) {
+    report::Outcome o;
+    o.completed = engine->completed();
+    o.duration_elapsed = duration_elapsed;
+    o.final_state = std::string(engine->final_state());
+    o.time = engine->time();
+    o.cycles = static_cast<std::size_t>(cycles);
+    o.summary = summary;
+    log << report::log_outcome(o) << '\n';
+    log.close();
+    if (!log) {
+      err << "itasc run: writing log file " << log_file << " failed: " << std::strerror(errno) << '\n';
+      return kRunFailed;
+    }
   }
-  if (engine->finished()) {
-    out << "not completed: " << m->application.name << " ended in " << engine->final_state()
-        << " at t = " << fixed(engine->time(), 3) << " s (" << timing << ")\n";
-    return kRunFailed;
+  if (!report_file.empty()) {
+    Diagnostics rd;
+    const bool written = report::write_report(log_file, report_file, {}, rd);
+    render_text(err, rd);
+    if (remove_log) std::remove(log_file.c_str());
+    if (!written) return kRunFailed;
+    if (!quiet) out << "report: " << report_file << '\n';
   }
-  if (duration > 0.0) {
-    out << "stopped after --duration " << fixed(duration, 3) << " s; final state not reached"
-        << (engine->final_state().empty() ? std::string()
-                                          : " (in " + std::string(engine->final_state()) + ")")
-        << " (" << timing << ")\n";
-    return kOk;
-  }
-  out << "not completed: no final state within " << fixed(limit, 0) << " s (" << timing << ")\n";
-  return kRunFailed;
+  return rc;
 }
 
 const CommandRegistrar reg{

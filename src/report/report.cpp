@@ -256,8 +256,9 @@ bool write_report(const std::string& log_path, const std::string& html_path,
     }
     if (in_bucket == 0) bucket_t.push_back(t);
     for (std::size_t j = 0; j < n; ++j) {
+      // Continuous joints (the header writes their infinite limits as +-1e300) have no band.
       const double range = upper[j] - lower[j];
-      q_rel[j].add(std::isfinite(range) && range > 0 ? (q[j] - lower[j]) / range
+      q_rel[j].add(std::isfinite(range) && range > 0 && range < 1e299 ? (q[j] - lower[j]) / range
                                                       : std::numeric_limits<double>::quiet_NaN());
       qdot_rel[j].add(vmax[j] > 0 ? qd[j] / vmax[j] : std::numeric_limits<double>::quiet_NaN());
     }
@@ -275,7 +276,17 @@ bool write_report(const std::string& log_path, const std::string& html_path,
     if (std::isfinite(c)) last_clamps = c;
     if (r.contains("solver")) {
       const std::vector<double> res = numbers(r["solver"], "residual");
-      if (levels.size() < res.size()) levels.resize(res.size());
+      if (levels.size() < res.size()) {
+        // A level seen for the first time: nothing in the buckets already closed.
+        const std::size_t closed = bucket_t.size() - 1;
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        for (std::size_t l = levels.size(); l < res.size(); ++l) {
+          Envelope e;
+          e.min.assign(closed, nan);
+          e.max.assign(closed, nan);
+          levels.push_back(std::move(e));
+        }
+      }
       for (std::size_t l = 0; l < res.size(); ++l) levels[l].add(res[l]);
     }
     // Events; a grasp is shown from e_grasped to e_released.
@@ -392,7 +403,7 @@ bool write_report(const std::string& log_path, const std::string& html_path,
   }
   series["clamps"] = clamps.to_json(false);
   series["solver"] = {{"levels", json::array()}};
-  for (const Envelope& e : levels) series["solver"]["levels"].push_back(e.to_json(false)["max"]);
+  for (const Envelope& e : levels) series["solver"]["levels"].push_back(e.to_json(false));
   data["series"] = series;
   data["replay"] = {{"t", replay_t}, {"q", replay_q}, {"object_q", replay_oq}, {"grasp", replay_grasp}};
 

@@ -9,5 +9,5 @@ if(NOT ITASC_SANITIZE)
   add_test(NAME Report.DrawerRunInHeadlessChromium
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:itasc>
                    ${ITASC_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/browser)
-  set_tests_properties(Report.DrawerRunInHeadlessChromium PROPERTIES TIMEOUT 300 LABELS browser)
+  set_tests_properties(Report.DrawerRunInHeadlessChromium PROPERTIES TIMEOUT 300 LABELS browser RUN_SERIAL TRUE)
 endif()

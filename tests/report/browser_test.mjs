@@ -45,7 +45,12 @@ try {
   const readyMs = Date.now() - t0;
   const ready = await page.evaluate(() => document.body.dataset.ready);
   check(ready === '1', `the page reports ready (got ${ready}: ${await page.evaluate(() => document.getElementById('report-error')?.textContent || '')})`);
-  if (maxReadyMs > 0) check(readyMs < maxReadyMs, `ready within ${maxReadyMs} ms (took ${readyMs} ms)`);
+  if (maxReadyMs > 0) {
+    // The page's own clock from navigation to ready (the browser's start-up is not the page's).
+    const pageMs = await page.evaluate(() => window.itascReport ? window.itascReport.readyMs : Infinity);
+    console.log('page timings (ms since navigation):', JSON.stringify(await page.evaluate(() => window.itascReport.timings)));
+    check(pageMs < maxReadyMs, `ready within ${maxReadyMs} ms of navigation (took ${Math.round(pageMs)} ms; ${readyMs} ms with the browser's own work)`);
+  }
   check(errors.length === 0, `no console errors (${errors.join(' | ')})`);
   check(requests.length === 0, `no network requests (${requests.join(' ')})`);
 

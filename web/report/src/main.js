@@ -177,7 +177,9 @@ function controls(data, onSeek) {
 
 function main() {
   const started = performance.now();
+  const marks = { start: started };
   const data = JSON.parse(document.getElementById('itasc-data').textContent);
+  marks.parsed = performance.now();
   const root = document.getElementById('app');
   root.append(header(data));
 
@@ -188,6 +190,7 @@ function main() {
   root.append(viewRow);
 
   const scene = buildScene(THREE, OrbitControls, URDFLoader, view, data);
+  marks.scene = performance.now();
   const timeline = buildTimeline(side, data);
   let plotList = [];
   const ctl = controls(data, t => seek(t));
@@ -195,6 +198,7 @@ function main() {
   const plotBox = el('div', { id: 'plots' });
   root.append(plotBox);
   plotList = plots(plotBox, data);
+  marks.plots = performance.now();
 
   const seriesT = data.series.t;
   function seek(t) {
@@ -222,6 +226,9 @@ function main() {
   };
   scene.render();
   window.itascReport.loadMs = performance.now() - started;
+  // Since the navigation began (the page's own clock): what a user waits for.
+  window.itascReport.readyMs = performance.now();
+  window.itascReport.timings = { ...marks, ready: window.itascReport.readyMs };
   document.body.dataset.ready = '1';
 }
 
