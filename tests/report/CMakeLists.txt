@@ -8,6 +8,6 @@ target_link_libraries(test_report PRIVATE nlohmann_json::nlohmann_json)
 if(NOT ITASC_SANITIZE)
   add_test(NAME Report.DrawerRunInHeadlessChromium
            COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report_test.sh $<TARGET_FILE:itasc>
-                   ${ITASC_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/browser)
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/browser)
   set_tests_properties(Report.DrawerRunInHeadlessChromium PROPERTIES TIMEOUT 300 LABELS browser RUN_SERIAL TRUE)
 endif()

@@ -244,7 +244,15 @@ TEST(ItascRun, DurationAndJsonLinesLog) {
   std::istringstream in(read_file(log).value_or(""));
   std::string line;
   int lines = 0;
+  // The header (what the run is: scene, limits, tasks) and the outcome frame the records.
+  ASSERT_TRUE(std::getline(in, line));
+  EXPECT_EQ(line.rfind("{\"itasc_log\":1,", 0), 0u) << line.substr(0, 80);
+  std::string last;
   while (std::getline(in, line)) {
+    if (line.rfind("{\"itasc_outcome\":1,", 0) == 0) {
+      last = line;
+      continue;
+    }
     ++lines;
     EXPECT_EQ(line.front(), '{');
     EXPECT_EQ(line.back(), '}');
@@ -255,6 +263,7 @@ TEST(ItascRun, DurationAndJsonLinesLog) {
     }
   }
   EXPECT_EQ(lines, 51);  // the state after start, then one line per cycle
+  EXPECT_NE(last.find("\"duration_elapsed\":true"), std::string::npos) << last;
 }
 
 TEST(ItascRun, UsageErrors) {
