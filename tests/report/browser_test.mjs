@@ -47,9 +47,12 @@ try {
   check(ready === '1', `the page reports ready (got ${ready}: ${await page.evaluate(() => document.getElementById('report-error')?.textContent || '')})`);
   if (maxReadyMs > 0) {
     // The page's own clock from navigation to ready (the browser's start-up is not the page's).
-    const pageMs = await page.evaluate(() => window.itascReport ? window.itascReport.readyMs : Infinity);
-    console.log('page timings (ms since navigation):', JSON.stringify(await page.evaluate(() => window.itascReport.timings)));
-    check(pageMs < maxReadyMs, `ready within ${maxReadyMs} ms of navigation (took ${Math.round(pageMs)} ms; ${readyMs} ms with the browser's own work)`);
+    // The page's own work once the document is there: reading the data, the scene, the plots,
+    // the first frame (the browser's start-up and HTML parsing are the machine's, not the page's).
+    const t = await page.evaluate(() => window.itascReport ? window.itascReport.timings : null);
+    console.log('page timings (ms since navigation):', JSON.stringify(t));
+    const work = t ? t.ready - t.start : Infinity;
+    check(work < maxReadyMs, `ready within ${maxReadyMs} ms (the page's work took ${Math.round(work)} ms; ${Math.round(t ? t.ready : NaN)} ms from navigation, ${readyMs} ms with the browser's start)`);
   }
   check(errors.length === 0, `no console errors (${errors.join(' | ')})`);
   check(requests.length === 0, `no network requests (${requests.join(' ')})`);
