@@ -105,6 +105,36 @@ Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   return T;
 }
 
+std::string_view urdfdom_type_name(int type) {
+  switch (type) {
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    default:
+      return "another type";
+  }
+}
+
+bool finite_values(const urdf::Joint& j) {
+  const urdf::Pose& p = j.parent_to_joint_origin_transform;
+  const double v[] = {p.position.x, p.position.y, p.position.z, p.rotation.x, p.rotation.y,
+                      p.rotation.z, p.rotation.w, j.axis.x,     j.axis.y,     j.axis.z};
+  for (double x : v) {
+    if (!std::isfinite(x)) return false;
+  }
+  if (j.limits) {
+    for (double x : {j.limits->lower, j.limits->upper, j.limits->velocity, j.limits->effort}) {
+      if (!std::isfinite(x)) return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 // Builds the Model's internal layout; a friend of Model.
@@ -265,7 +295,7 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
                     (text ? text : "") + "'",
                 axis->GetLineNum());
           ok = false;
-        } else if (v.norm() < 1e-12) {
+        } else if (v.stableNorm() < 1e-12) {  // stable: the norm of 1e155 0 0 overflows
           error(path + ".axis", "axis is zero: '" + std::string(text) + "'", axis->GetLineNum());
           ok = false;
         }
@@ -469,6 +499,24 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
     if (parent_joint[old] >= 0) {
       const XmlJoint& xj = joints[parent_joint[old]];
       const auto uj = urdf->getJoint(xj.name);
+      // tinyxml2 (our checks) and urdfdom's TinyXML (the values) must read the same document; a
+      // construct they read differently (a bare '&' in a name) would leave a null joint here.
+      const char* differs = nullptr;
+      if (!uj) {
+        differs = "urdfdom sees no joint of that name";
+      } else if (xj.type != urdfdom_type_name(uj->type)) {
+        differs = "urdfdom reads another joint type";
+      } else if (xj.type != "continuous" && xj.type != "fixed" && !uj->limits) {
+        differs = "urdfdom sees no <limit>";
+      } else if (!finite_values(*uj)) {
+        differs = "urdfdom reads a value that is not finite";
+      }
+      if (differs != nullptr) {
+        error(joint_path(xj.name),
+              "joint '" + xj.name + "' reads differently in urdfdom: " + differs, xj.line,
+              "write plain XML: names of letters, digits and '_', entities such as &amp; in full");
+        return finish();
+      }
       Joint j;
       j.name = xj.name;
       j.line = xj.line;
@@ -482,7 +530,8 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
         default: j.type = JointType::Fixed; break;
       }
       if (j.moves()) {
-        j.axis = Eigen::Vector3d(uj->axis.x, uj->axis.y, uj->axis.z).normalized();
+        // stableNormalized: normalized() squares first, and 1e155 0 0 became 0 0 0.
+        j.axis = Eigen::Vector3d(uj->axis.x, uj->axis.y, uj->axis.z).stableNormalized();
         j.velocity_limit = uj->limits ? uj->limits->velocity : kInf;
         if (j.type == JointType::Continuous) {
           j.lower = -kInf;
@@ -506,8 +555,6 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
   const int nq = m.nq();
   m.motions_.resize(static_cast<std::size_t>(nq));
   m.tails_.resize(m.links_.size());
-  m.support_begin_.assign(m.links_.size() + 1, 0);
-  std::vector<std::vector<int>> support(m.links_.size());
   m.tails_[0] = {Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), -1, true};
   for (std::size_t li = 1; li < m.links_.size(); ++li) {
     const Link& l = m.links_[li];
@@ -515,7 +562,6 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
     const Model::Tail& up = m.tails_[l.parent_link];
     const Eigen::Matrix3d R = up.R * j.origin.linear();
     const Eigen::Vector3d p = up.R * j.origin.translation() + up.p;
-    support[li] = support[l.parent_link];
     if (j.moves()) {
       Model::Motion& mo = m.motions_[j.q_index];
       mo.R = R;
@@ -533,17 +579,11 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
       if (a == Eigen::Vector3d::UnitZ()) mo.kind = Model::AxisKind::PosZ;
       if (a == -Eigen::Vector3d::UnitZ()) mo.kind = Model::AxisKind::NegZ;
       m.tails_[li] = {Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), j.q_index, true};
-      support[li].push_back(j.q_index);
     } else {
       m.tails_[li] = {R, p, up.motion,
                       R == Eigen::Matrix3d::Identity() && p == Eigen::Vector3d::Zero()};
     }
   }
-  for (std::size_t li = 0; li < m.links_.size(); ++li) {
-    m.support_begin_[li] = static_cast<int>(m.support_.size());
-    m.support_.insert(m.support_.end(), support[li].begin(), support[li].end());
-  }
-  m.support_begin_[m.links_.size()] = static_cast<int>(m.support_.size());
 
   m.lower_.resize(nq);
   m.upper_.resize(nq);

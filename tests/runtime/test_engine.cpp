@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "alloc_counter.hpp"
-#include "support.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/model/catalog.hpp"
 #include "itasc/model/model.hpp"
@@ -18,6 +17,7 @@
 #include "itasc/runtime/engine.hpp"
 #include "itasc/runtime/registry.hpp"
 #include "itasc/solver/solver.hpp"
+#include "support.hpp"
 
 namespace itasc::runtime {
 namespace {

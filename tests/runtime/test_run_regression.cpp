@@ -1,7 +1,8 @@
 // `itasc run` of the drawer reproduces the trajectory recorded before the engine became a library
 // (issue 11): the caller-owned loop, the driver interface and the split of the engine must not
 // change a single joint position beyond rounding. The reference (tests/runtime/data/
-// open_drawer_q.csv, recorded from examples/open_drawer, now examples/02_open_drawer) holds every 25th row of the log and the last one, printed with 17 digits.
+// open_drawer_q.csv, recorded from examples/open_drawer, now examples/02_open_drawer) holds every
+// 25th row of the log and the last one, printed with 17 digits.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
