@@ -8,8 +8,8 @@
 
 #include "fuzz_files.hpp"
 #include "itasc/core/diagnostic.hpp"
+#include "itasc/load.hpp"
 #include "itasc/model/model.hpp"
-#include "verify.hpp"  // src/cli: the passes of `itasc check`
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace itasc;
@@ -20,15 +20,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string p = fuzz::write_scratch(name, text);
     if (app.empty()) app = p;
   }
-  model::LoadOptions options;
+  CheckOptions options;  // every check `itasc check` makes (itasc::load)
   // A tenth of `itasc check`'s instruction budget keeps an endless loop at ~10 ms; the memory
   // limit stays the real one.
   options.dsl.limits.max_instructions = 1'000'000;
-  options.catalog = &cli::registry_catalog();
-  options.passes = cli::verification_passes();
-  options.passes.push_back(runtime::deployment_pass());
   Diagnostics diags;
-  (void)model::load_and_check(app, options, diags);
+  (void)load(app, options, diags);
   std::ostringstream sink;
   render_text(sink, diags);
   render_json(sink, diags);
