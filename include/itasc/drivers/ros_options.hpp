@@ -41,6 +41,10 @@ struct RosDriverOptions {
   bool tf_root_links = true;        // also world -> <root link> of every robot
   std::string events_in_topic = "/itasc/common_events_in";
   std::string events_out_topic = "/itasc/common_events_out";
+  // Each statechart transition as "chart: from -> to", and (latched) every chart's active state
+  // as "application: root.running; itasc: root.running.opening; ...".
+  std::string transitions_topic = "/itasc/transitions";
+  std::string state_topic = "/itasc/state";
   double grasp_distance = 0.005;  // m: e_grasp succeeds this close to the object frame
   // Where the application expects the robot to start (the simulation driver's property of the
   // same name, so one driver file serves both): open() fails when a joint is farther than
@@ -70,6 +74,9 @@ struct SimNodeOptions {
   // order (real robots publish arms, grippers and bases separately, in any order).
   int split = 1;
   unsigned shuffle_seed = 0;  // 0: URDF order
+  // Simulated time per wall-clock time: 2 publishes every period / 2 of wall time (stamps stay
+  // wall-clock). Tests run the drawer application twice as fast.
+  double speed = 1.0;
 };
 struct SimNodeReport {
   std::vector<double> q;            // final positions, SimNodeOptions::joints order
