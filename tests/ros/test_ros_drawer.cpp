@@ -16,7 +16,7 @@
 #include <thread>
 
 #include "itasc/core/diagnostic.hpp"
-#include "itasc/kinematics/catalog.hpp"
+#include "itasc/core/source.hpp"
 #include "itasc/kinematics/model.hpp"
 #include "robot_double_client.hpp"
 #include "ros_harness.hpp"
@@ -178,7 +178,7 @@ TEST_F(RosDrawerTest, OpensTheDrawerWithTheSameAcceptanceAsTheSimulation) {
   // What the robot did: every published position inside the URDF's limits, no command it had
   // to clamp, and where it ended is where the engine last measured it.
   Diagnostics d;
-  const auto pr2 = kinematics::load_urdf_file(*kinematics::resolve_urdf_argument("pr2"), d);
+  const auto pr2 = kinematics::load_urdf_file(data_dir() + "/robots/pr2.urdf", d);
   ASSERT_TRUE(pr2);
   const std::vector<std::string> names = pr2->q_names();
   Eigen::VectorXd q_last(pr2->nq());
