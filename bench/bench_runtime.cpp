@@ -8,8 +8,8 @@
 //   DrawerCycle/baseline  KDL ChainFkSolverPos_recursive + ChainJntToJacSolver for the robot,
 //                         KDL chains for the cupboard and both VKCs (ChainIkSolverPos_LMA from
 //                         the previous chi_f, ChainJntToJacSolver for J_f), dynamic Eigen
-//                         matrices, pseudo-inverses and the WDLS formulas of DESIGN.md
-//                         section 6 with KDL's svd_eigen_HH (as the original solver); the same
+//                         matrices, pseudo-inverses and the WDLS formulas of docs/design.md
+//                         (Solvers, WDLS) with KDL's svd_eigen_HH (as the original solver); the same
 //                         generator, controller and integration.
 // Each also reports the median and 99th percentile of single cycles and cycles per second.
 #include <benchmark/benchmark.h>
@@ -339,7 +339,7 @@ struct Baseline {
     std::vector<L> levels{{A1 * s.asDiagonal(), ydot1, Eigen::VectorXd::Ones(6)},
                           {A2 * s.asDiagonal(), y2, w2},
                           {A3 * s.asDiagonal(), y3, Eigen::VectorXd::Ones(n)}};
-    // WDLS (DESIGN.md section 6), dynamic: Wq = I in the scaled variables.
+    // WDLS (docs/design.md, Solvers), dynamic: Wq = I in the scaled variables.
     Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
     Eigen::MatrixXd P = Eigen::MatrixXd::Identity(n, n);
     const double d = 1.0 / 5.75;

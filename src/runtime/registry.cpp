@@ -155,6 +155,14 @@ std::vector<ComponentType (*)()>& registered() {
   return v;
 }
 
+// The built-in registry once builtin_registry() has made it, else nullptr. Another static
+// initialiser may ask for the registry (a command's usage text lists the shipped robots) before a
+// driver library's RegisterBuiltin has run; that registration must still join it.
+Registry*& built() {
+  static Registry* r = nullptr;
+  return r;
+}
+
 Registry make_builtin() {
   Registry r;
 
@@ -165,12 +173,12 @@ Registry make_builtin() {
                  "Willow Garage PR2: fixed base, torso lift, two 7-DOF arms, head pan/tilt",
                  entity_properties(true)},
                 "robots/pr2.urdf", {"itasc::pr2Robot", "pr2"}));
-  r.add(shipped({"itasc::youBot", K::Robot, "KUKA youBot: planar base (x, y, yaw) and the 5-DOF arm",
-                 entity_properties(true)},
+  r.add(shipped({"itasc::youBot", K::Robot,
+                 "KUKA youBot: planar base (x, y, yaw) and the 5-DOF arm", entity_properties(true)},
                 "robots/youbot.urdf", {"iTaSC::youBot", "youbot"}));
-  r.add(shipped({"itasc::panda", K::Robot, "Franka Emika Panda: 7-DOF arm and hand",
-                 entity_properties(true)},
-                "robots/panda.urdf", {"iTaSC::panda", "panda"}));
+  r.add(shipped(
+      {"itasc::panda", K::Robot, "Franka Emika Panda: 7-DOF arm and hand", entity_properties(true)},
+      "robots/panda.urdf", {"iTaSC::panda", "panda"}));
   r.add(shipped({"iTaSC::FixedObject", K::Object,
                  "an object without degrees of freedom at a fixed place, one frame: handle",
                  entity_properties(false)},
@@ -393,10 +401,14 @@ Registry make_builtin() {
 
 }  // namespace
 
-RegisterBuiltin::RegisterBuiltin(ComponentType (*make)()) { registered().push_back(make); }
+RegisterBuiltin::RegisterBuiltin(ComponentType (*make)()) {
+  registered().push_back(make);
+  if (built() != nullptr) built()->add(make());
+}
 
 const Registry& builtin_registry() {
-  static const Registry r = make_builtin();
+  static Registry r = make_builtin();
+  built() = &r;
   return r;
 }
 

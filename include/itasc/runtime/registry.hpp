@@ -112,7 +112,10 @@ const Registry& builtin_registry();
 // Types defined in libraries above the runtime (drivers such as itasc::MujocoDriver, which need
 // the engine's contract but which the runtime cannot depend on) join the built-in ones: such a
 // library holds one static RegisterBuiltin, which adds its type before main() runs, and is
-// linked whole (CMake: $<LINK_LIBRARY:WHOLE_ARCHIVE,lib>) into the programs that offer it.
+// linked whole (CMake: $<LINK_LIBRARY:WHOLE_ARCHIVE,lib>) into the programs that offer it. The
+// order of static initialisers does not matter: a registration after the first
+// builtin_registry() call joins the registry made then (pointers from an earlier find() stay
+// valid only until then, so register during static initialisation, not in main()).
 class RegisterBuiltin {
  public:
   explicit RegisterBuiltin(ComponentType (*make)());
