@@ -89,9 +89,14 @@ class Logger {
     line_.clear();
     const auto& events = e.events();
     std::string evs;
-    while (event_cursor < events.size()) {
+    // Events dropped from the bounded log before this row are counted, not lost silently.
+    if (event_cursor < events.dropped()) {
+      evs = "(" + std::to_string(events.dropped() - event_cursor) + " events dropped)";
+      event_cursor = events.dropped();
+    }
+    while (event_cursor < events.total()) {
       if (!evs.empty()) evs += ' ';
-      evs += events[event_cursor++].name;
+      evs += events.at_number(event_cursor++).name;
     }
     if (json_) {
       line_ += "{\"time\":";

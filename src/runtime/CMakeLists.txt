@@ -1,7 +1,10 @@
 add_library(itasc_runtime
+  chart_api.cpp
   components.cpp
+  deploy.cpp
   driver.cpp
   engine.cpp
+  inline_properties.cpp
   load.cpp
   properties.cpp
   registry.cpp)

@@ -44,6 +44,8 @@ struct DeployOptions {
   const Registry* registry = nullptr;  // nullptr: builtin_registry()
   double period = 0.0;                 // s; 0: the driver's `period` property, else 0.001
   bool load_statecharts = true;        // false: tasks run as deployed, nothing coordinates
+  std::size_t event_log_capacity = 4096;       // events kept by events() (older are dropped)
+  std::size_t transition_log_capacity = 1024;  // transitions kept by transitions()
   // The driver type make_driver() builds when the model has no Driver entity ("": none).
   std::string fallback_driver = "itasc::SimulationDriver";
 };
@@ -68,16 +70,47 @@ struct TaskView {
   double angle = 0.0;
 };
 
+// Log records view names the engine holds for its lifetime (nothing allocates when one is made).
 struct TransitionRecord {
   double time = 0.0;
-  std::string chart;  // "application", "itasc", or the task's name
-  std::string from;   // fully qualified active leaf before ("" when entering)
-  std::string to;     // after
+  std::string_view chart;  // "application", "itasc", or the task's name
+  std::string_view from;   // fully qualified active leaf before ("" when entering)
+  std::string_view to;     // after
 };
 
 struct EventRecord {
   double time = 0.0;
-  std::string name;
+  std::string_view name;
+};
+
+// A bounded log: the newest `capacity` records, oldest first, and how many were dropped to
+// make room. Records are numbered from 0 since deploy (total()), so a reader can follow it.
+template <class T>
+class RingLog {
+ public:
+  explicit RingLog(std::size_t capacity = 0) : items_(capacity) {}
+  void push(const T& v) noexcept {
+    if (items_.empty()) {
+      ++total_;
+      return;
+    }
+    items_[total_ % items_.size()] = v;
+    ++total_;
+  }
+  std::size_t capacity() const noexcept { return items_.size(); }
+  std::size_t size() const noexcept { return total_ < items_.size() ? total_ : items_.size(); }
+  bool empty() const noexcept { return size() == 0; }
+  std::size_t total() const noexcept { return total_; }  // pushed since deploy
+  std::size_t dropped() const noexcept { return total_ - size(); }
+  // The i-th record held, oldest first (i < size()).
+  const T& operator[](std::size_t i) const noexcept { return at_number(dropped() + i); }
+  const T& back() const noexcept { return at_number(total_ - 1); }
+  // Record number k (dropped() <= k < total()).
+  const T& at_number(std::size_t k) const noexcept { return items_[k % items_.size()]; }
+
+ private:
+  std::vector<T> items_;
+  std::size_t total_ = 0;
 };
 
 class Engine {
@@ -149,9 +182,9 @@ class Engine {
   // The deployed solver (its type() and the report() of the last cycle).
   const solver::Solver& solver() const noexcept;
 
-  // Statechart transitions and events since deploy (appended only when charts step).
-  const std::vector<TransitionRecord>& transitions() const noexcept;
-  const std::vector<EventRecord>& events() const noexcept;
+  // Statechart transitions and events since deploy, the newest DeployOptions::*_log_capacity.
+  const RingLog<TransitionRecord>& transitions() const noexcept;
+  const RingLog<EventRecord>& events() const noexcept;
   // Called for each transition as it happens (the CLI prints them live).
   void on_transition(std::function<void(const TransitionRecord&)> fn);
   // Problems found while running (failed statechart actions), oldest first.

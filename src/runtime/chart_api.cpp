@@ -1,0 +1,148 @@
+// The functions statecharts call (itasc.enable_task("pull"), itasc.set_goal("gen", 0.1, 0.2), ...):
+// one table of name, arguments and the engine call, registered by one loop; and the loading of
+// the model's charts (application, iTaSC, one per task).
+#include <array>
+
+#include "engine_impl.hpp"
+
+namespace itasc::runtime {
+
+namespace {
+
+using Impl = Engine::Impl;
+
+// What a function takes after its name argument (every function but itasc.time takes a name).
+enum class Takes : std::uint8_t {
+  Nothing,  // itasc.time()
+  Name,     // itasc.enable_task(task)
+  NameAndNumber,  // itasc.set_weight(task, weight)
+  NameAndNumbers,  // itasc.set_goal(generator, v1, v2, ...)
+};
+
+struct Arguments {
+  const std::string* name = nullptr;
+  std::span<const double> numbers;
+};
+
+struct ApiFunction {
+  const char* name;       // the Lua name
+  const char* signature;  // for the message when called wrongly
+  Takes takes;
+  fsm::HostReply (*call)(Impl& E, const Arguments& a);
+};
+
+fsm::HostReply reply(const Outcome& r) {
+  return r.ok() ? fsm::HostReply::ok() : fsm::HostReply::fail(r.message);
+}
+
+constexpr std::array kApi{
+    ApiFunction{"itasc.enable_task", "itasc.enable_task(task)", Takes::Name,
+                [](Impl& E, const Arguments& a) { return reply(E.set_enabled(*a.name, true)); }},
+    ApiFunction{"itasc.disable_task", "itasc.disable_task(task)", Takes::Name,
+                [](Impl& E, const Arguments& a) { return reply(E.set_enabled(*a.name, false)); }},
+    ApiFunction{"itasc.set_weight", "itasc.set_weight(task, weight)", Takes::NameAndNumber,
+                [](Impl& E, const Arguments& a) {
+                  return reply(E.set_weight(*a.name, a.numbers[0]));
+                }},
+    ApiFunction{"itasc.set_priority", "itasc.set_priority(task, priority)", Takes::NameAndNumber,
+                [](Impl& E, const Arguments& a) {
+                  const double p = a.numbers[0];
+                  if (!(p >= -2147483648.0 && p <= 2147483647.0) || p != std::floor(p)) {
+                    return fsm::HostReply::fail("itasc.set_priority: the priority must be an "
+                                                "integer (got " + std::to_string(p) + ")");
+                  }
+                  return reply(E.set_priority(*a.name, static_cast<int>(p)));
+                }},
+    ApiFunction{"itasc.start_generator", "itasc.start_generator(name)", Takes::Name,
+                [](Impl& E, const Arguments& a) { return reply(E.start_gen(*a.name)); }},
+    ApiFunction{"itasc.stop_generator", "itasc.stop_generator(name)", Takes::Name,
+                [](Impl& E, const Arguments& a) { return reply(E.stop_gen(*a.name)); }},
+    ApiFunction{"itasc.set_goal", "itasc.set_goal(name, v1, v2, ...)", Takes::NameAndNumbers,
+                [](Impl& E, const Arguments& a) { return reply(E.goal(*a.name, a.numbers)); }},
+    ApiFunction{"itasc.time", "itasc.time()", Takes::Nothing,
+                [](Impl& E, const Arguments&) { return fsm::HostReply::ok(E.time); }},
+    ApiFunction{"itasc.task_error", "itasc.task_error(task)", Takes::Name,
+                [](Impl& E, const Arguments& a) {
+                  const int ti = E.find_task(*a.name);
+                  if (ti < 0) {
+                    return fsm::HostReply::fail(E.unknown("task", *a.name, E.task_names()));
+                  }
+                  return fsm::HostReply::ok(E.tasks[ti].pos_err);
+                }},
+};
+
+// The arguments of `c` as `f` takes them, or the message saying how to call it.
+fsm::HostReply call(Impl& E, const ApiFunction& f, const fsm::HostCall& c) {
+  Arguments a;
+  if (f.takes != Takes::Nothing) {
+    a.name = c.args.empty() ? nullptr : std::get_if<std::string>(&c.args[0]);
+    if (!a.name) return fsm::HostReply::fail(std::string(f.signature) + ": a name expected first");
+  }
+  // Numbers after the name, gathered in the engine's scratch (reserved; grows only for goals
+  // longer than any task's outputs).
+  std::vector<double>& numbers = E.call_numbers;
+  numbers.clear();
+  for (std::size_t i = 1; i < c.args.size(); ++i) {
+    const double* v = std::get_if<double>(&c.args[i]);
+    if (!v) return fsm::HostReply::fail(std::string(f.signature) + ": argument " +
+                                        std::to_string(i + 1) + " must be a number");
+    numbers.push_back(*v);
+  }
+  if (f.takes == Takes::NameAndNumber && numbers.size() != 1) {
+    return fsm::HostReply::fail(std::string(f.signature) + ": expects a name and one number");
+  }
+  a.numbers = numbers;
+  return f.call(E, a);
+}
+
+}  // namespace
+
+void install_chart_api(Impl& E) {
+  E.host = std::make_unique<fsm::FsmHost>(E.model->base_dir);
+  Impl* ip = &E;
+  for (const ApiFunction& f : kApi) {
+    E.host->register_function(f.name, [ip, &f](const fsm::HostCall& c) { return call(*ip, f, c); });
+  }
+  E.bus.install(*E.host);
+  // itasc.raise also reaches the driver: wrap the bus's function.
+  E.host->register_function("itasc.raise", [ip](const fsm::HostCall& c) {
+    const std::string* ev = c.args.empty() ? nullptr : std::get_if<std::string>(&c.args[0]);
+    if (!ev) return fsm::HostReply::fail("itasc.raise(event [, target]): event name expected");
+    const std::string* target = c.args.size() > 1 ? std::get_if<std::string>(&c.args[1]) : nullptr;
+    if (ip->bus.raise(*ev, target ? *target : std::string_view("all"), c.chart) ==
+        fsm::RaiseStatus::UnknownTarget) {
+      std::string known;
+      for (const std::string& n : ip->bus.target_names()) known += (known.empty() ? "" : ", ") + n;
+      return fsm::HostReply::fail("itasc.raise: unknown target '" + *target + "' (known: " +
+                                  known + ")");
+    }
+    const int id = ip->intern(*ev);
+    ip->log_event(id);
+    ip->to_driver(id);  // its answers (e_grasped) are queued for after this step
+    return fsm::HostReply::ok();
+  });
+  const std::vector<std::string> names(E.event_names.begin(), E.event_names.end());
+  E.host->declare_events(names);
+}
+
+void load_charts(Impl& E, const model::Model& m, Diagnostics& diags) {
+  fsm::ChartLoadOptions lo;
+  lo.external_events.assign(E.event_names.begin(), E.event_names.end());
+  auto load = [&](const std::optional<model::FsmRef>& ref, fsm::ChartLevel level,
+                  std::string name) {
+    if (!ref) return;
+    std::unique_ptr<fsm::Chart> chart = E.host->load(ref->file, diags, lo);
+    if (!chart) return;
+    chart->add_observer(&E.observer);
+    E.bus.attach(*chart, level, name);
+    E.charts.push_back({std::move(name), std::move(chart), {}});
+  };
+  E.charts.reserve(2 + m.tasks.size());  // the transition log keeps views of the names
+  load(m.application.fsm, fsm::ChartLevel::Application, "application");
+  if (m.application.fsm && !E.charts.empty()) E.app_chart = 0;
+  load(m.itasc.fsm, fsm::ChartLevel::Itasc, "itasc");
+  for (const model::Task& t : m.tasks) load(t.fsm, fsm::ChartLevel::Task, t.name);
+  E.resolve_lifecycle();
+}
+
+}  // namespace itasc::runtime
