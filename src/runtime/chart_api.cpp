@@ -126,6 +126,29 @@ void install_chart_api(Impl& E) {
 }
 
 void load_charts(Impl& E, const model::Model& m, Diagnostics& diags) {
+  // Every event any chart names, the engine raises or the driver raises is known to every chart
+  // from the start: a chart meeting a name for the first time while running would intern it,
+  // which allocates. A first pass reads the names the charts use.
+  std::vector<const model::FsmRef*> refs;
+  if (m.application.fsm) refs.push_back(&*m.application.fsm);
+  if (m.itasc.fsm) refs.push_back(&*m.itasc.fsm);
+  for (const model::Task& t : m.tasks) {
+    if (t.fsm) refs.push_back(&*t.fsm);
+  }
+  {
+    fsm::ChartLoadOptions first;
+    first.external_events.assign(E.event_names.begin(), E.event_names.end());
+    Diagnostics ignored;  // the second pass reports
+    for (const model::FsmRef* ref : refs) {
+      std::unique_ptr<fsm::Chart> chart = E.host->load(ref->file, ignored, first);
+      if (!chart) continue;
+      for (const std::string& name : chart->model().events) {
+        if (name.find('@') == std::string::npos) (void)E.intern(name);  // not e_done@<state>
+      }
+    }
+    const std::vector<std::string> names(E.event_names.begin(), E.event_names.end());
+    E.host->declare_events(names);
+  }
   fsm::ChartLoadOptions lo;
   lo.external_events.assign(E.event_names.begin(), E.event_names.end());
   auto load = [&](const std::optional<model::FsmRef>& ref, fsm::ChartLevel level,

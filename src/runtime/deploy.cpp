@@ -57,7 +57,7 @@ std::string entity_path(const model::Model& m, model::EntityKind k, std::size_t 
 
 // Applies named joint positions; unknown names are diagnostics with a did-you-mean.
 void apply_positions(const kin::Model& km, const ConfigValue& v, Eigen::VectorXd& q,
-                     Diagnostics& diags, std::string_view what = "initial position") {
+                     Diagnostics& diags, bool within_limits = true) {
   const std::vector<std::string> names = km.q_names();
   for (std::size_t k = 0; k < v.texts.size(); ++k) {
     int idx = -1;
@@ -70,11 +70,11 @@ void apply_positions(const kin::Model& km, const ConfigValue& v, Eigen::VectorXd
       continue;
     }
     const double lo = km.lower_limits()[idx], hi = km.upper_limits()[idx];
-    if (what == "initial position" && (v.reals[k] < lo || v.reals[k] > hi)) {
+    if (within_limits && (v.reals[k] < lo || v.reals[k] > hi)) {
       diags.error(v.model_path,
-                  std::string(what) + " " + std::to_string(v.reals[k]) + " of joint '" + v.texts[k] +
-                      "' is outside its limits [" + std::to_string(lo) + ", " +
-                      std::to_string(hi) + "]",
+                  "initial position " + std::to_string(v.reals[k]) + " of joint '" + v.texts[k] +
+                      "' is outside its limits [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                      "]",
                   v.where);
       continue;
     }
@@ -238,7 +238,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
       }
       if (const ConfigValue* v = cfg.find("joint_weights")) {
         Eigen::VectorXd tmp = Eigen::Map<const Eigen::VectorXd>(jw.data(), e.model.nq());
-        apply_positions(e.model, *v, tmp, diags, "joint weight");
+        apply_positions(e.model, *v, tmp, diags, /*within_limits=*/false);
         std::copy(tmp.data(), tmp.data() + tmp.size(), jw.begin());
       }
       for (int i = 0; i < e.model.nq(); ++i) {
@@ -468,9 +468,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     }
     t.cc = t.cc_type->make_controller(cfg, ctx);
     t.sparse = t.cc->sparse_rows();
-    if (cfg.find("position_tolerance")) t.tol_pos = cfg.real("position_tolerance");
-    if (cfg.find("orientation_tolerance")) t.tol_rot = cfg.real("orientation_tolerance");
-    if (cfg.find("tolerance")) t.tol_joint = cfg.real("tolerance");
+    if (t.cc_type->tolerance) t.tolerance = t.cc_type->tolerance(cfg);
     t.y.assign(t.m, 0.0);
     t.y_d.assign(t.m, 0.0);
     t.ydot_ff.assign(t.m, 0.0);
@@ -544,6 +542,9 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
   for (Impl::Task& t : E.tasks) t.converged_event = E.intern("e_" + t.name + "_converged");
   for (Impl::Generator& g : E.generators) g.finished_event = E.intern("e_" + g.name + "_finished");
   E.pending.reserve(4 * (E.tasks.size() + E.generators.size()) + 64);
+  if (E.driver_type) {
+    for (const std::string& ev : E.driver_type->driver_events) (void)E.intern(ev);
+  }
   E.call_numbers.reserve(kin::kMaxVkcDof + E.joint_names.size() + 16);
 
   // Solver: one block per task in every level, active only in the task's current level, so
@@ -577,19 +578,21 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     E.joint_scale[i] = 1.0 / std::sqrt(joint_weight[i]);
   }
   E.solver = solver_type->make_solver(solver_cfg, *E.layout);
-  E.uses_bounds = solver_type->hard_joint_bounds;
+  E.uses_bounds = static_cast<bool>(solver_type->joint_bounds);
   E.limits.q_min = Eigen::Map<const Eigen::VectorXd>(E.lower.data(), E.n);
   E.limits.q_max = Eigen::Map<const Eigen::VectorXd>(E.upper.data(), E.n);
   E.limits.qdot_max = Eigen::Map<const Eigen::VectorXd>(E.vmax.data(), E.n);
-  E.limits.margin = solver_cfg.find("joint_limit_margin") ? solver_cfg.real("joint_limit_margin")
-                                                          : kJointLimitMargin;
-  E.limits.gain =
-      solver_cfg.find("joint_limit_gain") ? solver_cfg.real("joint_limit_gain") : kJointLimitGain;
+  if (E.uses_bounds) {
+    const JointBoundOptions b = solver_type->joint_bounds(solver_cfg);
+    E.limits.margin = b.margin;
+    E.limits.gain = b.gain;
+  }
   // Statecharts.
   if (options.load_statecharts) {
     install_chart_api(E);
     load_charts(E, m, diags);
   }
+  if (diags.count(Severity::Error) > errors_before) return nullptr;
   return std::unique_ptr<Engine>(new Engine(std::move(impl)));
 }
 

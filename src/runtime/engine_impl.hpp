@@ -78,7 +78,7 @@ struct Engine::Impl {
     MatF6 H;
     Eigen::MatrixXd A;  // m x n
     std::vector<int> blocks;  // per level
-    double tol_pos = 0.001, tol_rot = 0.01, tol_joint = 0.01;
+    ConvergenceTolerance tolerance;
     double pos_err = 0, rot_err = 0, dist = 0, angle = 0;
     bool converged = false;
     int converged_event = -1;
@@ -446,9 +446,9 @@ struct Engine::Impl {
     const Generator* g = t.generator >= 0 ? &generators[t.generator] : nullptr;
     bool now = t.enabled && t.weight > 0.0 && (g == nullptr || (g->started && g->g->finished()));
     if (t.feature) {
-      now = now && t.pos_err <= t.tol_pos && t.rot_err <= t.tol_rot;
+      now = now && t.pos_err <= t.tolerance.position && t.rot_err <= t.tolerance.orientation;
     } else {
-      now = now && t.pos_err <= t.tol_joint;
+      now = now && t.pos_err <= t.tolerance.joint;
     }
     if (now && !t.converged) queue(t.converged_event);
     t.converged = now;

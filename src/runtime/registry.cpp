@@ -173,6 +173,12 @@ Registry make_builtin() {
                     "(y = chi_f)",
                     pff_properties(false)};
     t.space = OutputSpace::Feature;
+    t.tolerance = [](const Config& c) {
+      ConvergenceTolerance tol;
+      tol.position = c.real("position_tolerance");
+      tol.orientation = c.real("orientation_tolerance");
+      return tol;
+    };
     t.make_controller = [](const Config& c, const DeployContext&) {
       return std::make_unique<ProportionalFeedForward>(copy(c.reals("Kp")), copy(c.reals("W")));
     };
@@ -183,6 +189,11 @@ Registry make_builtin() {
                     "PD control with feed-forward on the joints of one robot (y = q)",
                     pff_properties(true)};
     t.space = OutputSpace::Joint;
+    t.tolerance = [](const Config& c) {
+      ConvergenceTolerance tol;
+      tol.joint = c.real("tolerance");
+      return tol;
+    };
     t.make_controller = [](const Config& c, const DeployContext&) {
       return std::make_unique<ProportionalFeedForward>(copy(c.reals("Kp")), copy(c.reals("W")),
                                                        copy(c.reals("Kd")));
@@ -287,7 +298,9 @@ Registry make_builtin() {
       o.warm_start = c.boolean("warm_start");
       return std::unique_ptr<solver::Solver>(std::make_unique<solver::HqpSolver>(layout, o));
     };
-    t.hard_joint_bounds = true;
+    t.joint_bounds = [](const Config& c) {
+      return JointBoundOptions{c.real("joint_limit_margin"), c.real("joint_limit_gain")};
+    };
     r.add(std::move(t));
   }
 
@@ -358,6 +371,7 @@ Registry make_builtin() {
                                           "this (m)")})};
     t.make_driver = &SimulationDriver::make;
     t.check_driver = &SimulationDriver::check;
+    t.driver_events = {"e_grasp", "e_release", "e_grasped", "e_grasp_failed", "e_released"};
     r.add(std::move(t));
   }
   return r;

@@ -547,3 +547,54 @@ TEST(SolverConfig, JointLimitMarginReachesTheBounds) {
 
 }  // namespace
 }  // namespace itasc::runtime
+
+namespace itasc::runtime {
+namespace {
+
+// The whole drawer application, statecharts running and events flowing (reaching, the grasp,
+// pulling, the release, the lifecycle to its end): after start() no cycle allocates in the
+// engine. Cycles in which events reach the statecharts are counted apart: the statechart layer
+// (src/fsm) still allocates when a chart meets an event name for the first time and when an
+// action calls an itasc.* function (its argument vector); that is measured and printed here.
+TEST(DrawerWithStatecharts, NoCycleAllocatesFromStartToTheFinalState) {
+  Diagnostics d;
+  auto m = load(kExample, d);
+  ASSERT_TRUE(m) << itasc::testing::rendered(d);
+  auto e = Engine::deploy(*m, {}, d);
+  ASSERT_TRUE(e) << itasc::testing::rendered(d);
+  Loop loop(*e);
+  ASSERT_EQ(loop.start().code, StatusCode::Working);
+  Status r;
+  long long cycles = 0, quiet_cycles = 0, event_cycles = 0;
+  std::size_t quiet_allocations = 0, event_allocations = 0;
+  do {
+    const std::size_t events_before = e->events().total();
+    std::size_t n = 0;
+    {
+      itasc::testing::AllocationCounter counter;
+      r = loop.cycle();
+      n = counter.count();
+    }
+    ++cycles;
+    if (e->events().total() == events_before) {
+      ++quiet_cycles;
+      quiet_allocations += n;
+    } else {
+      ++event_cycles;
+      event_allocations += n;
+    }
+  } while (r.code == StatusCode::Working && cycles < 20000);
+  ASSERT_EQ(r.code, StatusCode::Finished) << r.reason;
+  EXPECT_EQ(cycles, 12186);
+  EXPECT_GT(e->events().total(), 5u);  // the grasp, its answer, convergences, the release, ...
+  EXPECT_GT(e->transitions().total(), 5u);
+  EXPECT_GT(quiet_cycles, 12000);
+  EXPECT_EQ(quiet_allocations, 0u) << "over " << quiet_cycles << " cycles without events";
+  std::printf(
+      "[ measured ] %lld cycles with events allocated %zu times (statechart layer); %lld "
+      "cycles without events allocated %zu times\n",
+      event_cycles, event_allocations, quiet_cycles, quiet_allocations);
+}
+
+}  // namespace
+}  // namespace itasc::runtime

@@ -101,6 +101,14 @@ class SimpleGenerator final : public SetpointGenerator {
 // ---------------------------------------------------------------------------------------------
 // Constraint controllers: desired output velocities from outputs, setpoints and feed-forward.
 
+// When a task has converged (e_<task>_converged): feature-space tasks by the distance and
+// rotation angle of o2 from its setpoint, joint-space tasks by the largest joint error.
+struct ConvergenceTolerance {
+  double position = 0.001;    // m
+  double orientation = 0.01;  // rad
+  double joint = 0.01;        // rad or m
+};
+
 struct CcInput {
   std::span<const double> y;        // current outputs (chi_f for a VKC task, q for joint tasks)
   std::span<const double> y_d;      // desired outputs (from the setpoint generator)

@@ -39,6 +39,12 @@ enum class OutputSpace : std::uint8_t {
   Joint,    // y = q of the TaskSetting's robot (C_q = I): no VKC, needs `robot`
 };
 
+// How the q̇ bounds follow from the joint position limits (solver::JointLimits).
+struct JointBoundOptions {
+  double margin = 0.01;  // keep this far inside the limits (rad or m)
+  double gain = 0.5;     // fraction of the distance to a limit a joint may cover per cycle
+};
+
 struct ComponentType {
   ComponentType() = default;
   ComponentType(std::string n, model::ComponentKind k, std::string d,
@@ -63,10 +69,15 @@ struct ComponentType {
   // Drivers: the checks of its properties against the scene (joint names, ...) that deploy()
   // makes, so that `itasc check` reports them without opening the driver. Optional.
   std::function<void(const Config&, const DriverContext&, Diagnostics&)> check_driver;
-  // Solvers: the solver takes the joint position and velocity limits as hard bounds each
-  // cycle (the engine fills Problem::qdot_min/qdot_max), configured by the properties
-  // `joint_limit_margin` and `joint_limit_gain` of its entry.
-  bool hard_joint_bounds = false;
+  // Drivers: the events it handles and raises (e_grasp, e_grasped, ...), known to every
+  // statechart from deploy on.
+  std::vector<std::string> driver_events;
+  // Constraint controllers: when the task counts as converged (e_<task>_converged), from its
+  // properties. Unset: the defaults of ConvergenceTolerance.
+  std::function<ConvergenceTolerance(const Config&)> tolerance;
+  // Solvers that take the joint position and velocity limits as hard bounds each cycle (the
+  // engine fills Problem::qdot_min/qdot_max): how, from the solver's properties. Unset: none.
+  std::function<JointBoundOptions(const Config&)> joint_bounds;
 };
 
 class Registry {
