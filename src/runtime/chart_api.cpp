@@ -2,8 +2,11 @@
 // one table of name, arguments and the engine call, registered by one loop; and the loading of
 // the model's charts (application, iTaSC, one per task).
 #include <array>
+#include <climits>
+#include <cmath>
 
 #include "engine_impl.hpp"
+#include "itasc/dsl/value.hpp"
 
 namespace itasc::runtime {
 
@@ -47,9 +50,12 @@ constexpr std::array kApi{
     ApiFunction{"itasc.set_priority", "itasc.set_priority(task, priority)", Takes::NameAndNumber,
                 [](Impl& E, const Arguments& a) {
                   const double p = a.numbers[0];
-                  if (!(p >= -2147483648.0 && p <= 2147483647.0) || p != std::floor(p)) {
-                    return fsm::HostReply::fail("itasc.set_priority: the priority must be an "
-                                                "integer (got " + std::to_string(p) + ")");
+                  // A priority that is no int (1e300, 2.5, nan) is no level: say so with the
+                  // number as written, never cast it (a cast would print 1e300 as -2147483648).
+                  if (!(p >= INT_MIN && p <= INT_MAX) || std::floor(p) != p) {
+                    return fsm::HostReply::fail("priority " + dsl::format_number(p, false) +
+                                                " is not a level of this model (levels: " +
+                                                E.level_list() + ")");
                   }
                   return reply(E.set_priority(*a.name, static_cast<int>(p)));
                 }},

@@ -40,10 +40,8 @@ Outcome Engine::Impl::set_priority(std::string_view task, int p) {
   if (ti < 0) return Outcome::failure(E.unknown("task", task, E.task_names()));
   const auto it = std::find(E.priorities.begin(), E.priorities.end(), p);
   if (it == E.priorities.end()) {
-    std::string levels;
-    for (int x : E.priorities) levels += (levels.empty() ? "" : ", ") + std::to_string(x);
     return Outcome::failure("priority " + std::to_string(p) +
-                            " is not a level of this model (levels: " + levels + ")");
+                            " is not a level of this model (levels: " + E.level_list() + ")");
   }
   Impl::Task& t = E.tasks[ti];
   E.activate(t, t.level, false);
@@ -251,6 +249,14 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
   }
   for (std::size_t i = 0; i < E.tasks.size(); ++i) E.monitor(static_cast<int>(i));
   E.time += E.period;
+  if (E.driver != nullptr) {
+    try {
+      E.driver->poll_events(E.sink);  // events from outside, e.g. the ROS driver's topic
+    } catch (...) {
+      return fail(StatusCode::DriverFailed,
+                  "the driver's events could not be queued (out of memory?)");
+    }
+  }
   if (!E.pending.empty()) {
     try {
       E.process_events();

@@ -110,6 +110,7 @@ struct Engine::Impl {
         s.last_leaf = n.fqn;
         impl->transitions.push(r);
         if (impl->on_transition) impl->on_transition(r);
+        if (impl->driver) impl->driver->on_transition(r.chart, r.from, r.to);
       }
     }
   };
@@ -180,6 +181,11 @@ struct Engine::Impl {
   Outcome set_enabled(std::string_view task, bool on);
   Outcome set_weight(std::string_view task, double w);
   Outcome set_priority(std::string_view task, int p);
+  std::string level_list() const {
+    std::string levels;
+    for (int x : priorities) levels += (levels.empty() ? "" : ", ") + std::to_string(x);
+    return levels;
+  }
   Outcome start_gen(std::string_view g);
   Outcome stop_gen(std::string_view g);
   Outcome goal(std::string_view g, std::span<const double> v);
