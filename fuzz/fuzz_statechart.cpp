@@ -25,7 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::unique_ptr<fsm::Chart> chart = host.load(path, diags);
     if (chart) {
       chart->run_limits().max_steps = 1000;
-      bus.attach(*chart, fsm::Level::Application, "application");
+      bus.attach(*chart, fsm::ChartLevel::Application, "application");
       const std::size_t events = chart->model().events.size();
       for (std::size_t round = 0; round < 8; ++round) {
         if (events > 0) chart->send_event(chart->model().events[round % events]);
