@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -225,6 +226,7 @@ VkcIkResult Vkc::inverse_closed(const Eigen::Isometry3d& T,
       }
     }
   };
+  double position_tolerance = 1e-9;
   if (closed_ == Closed::Cartesian) {
     const double head[3] = {p[axis_of(chain_[0])], p[axis_of(chain_[1])], p[axis_of(chain_[2])]};
     consider(head, R);
@@ -237,10 +239,20 @@ VkcIkResult Vkc::inverse_closed(const Eigen::Isometry3d& T,
     const double x = p[m];
     const double y = s * p[n];
     const double rho = std::hypot(x, y);
-    if (rho < 1e-12) {  // on the axis: the angle is free, keep the hint's
-      const double th = chi[1];
+    if (rho < kVkcAxisBlendRadius) {
+      // Near the axis the angle is ill-determined: the exact one swings by up to pi for a
+      // sub-micrometre motion. Within kVkcAxisHoldRadius keep the hint's angle; out to
+      // kVkcAxisBlendRadius move it smoothly from there to the exact angle of the nearest branch.
+      // The radius is the signed offset along the angle taken; the offset perpendicular to it
+      // (at most rho) is the residual, reported in position_error.
+      const double exact = std::remainder(std::atan2(y, x) - chi[1], kPi);  // nearest branch
+      const double u = std::clamp((rho - kVkcAxisHoldRadius) /
+                                      (kVkcAxisBlendRadius - kVkcAxisHoldRadius),
+                                  0.0, 1.0);
+      const double th = chi[1] + u * u * (3.0 - 2.0 * u) * exact;
       const double head[3] = {p[k], th, x * std::cos(th) + y * std::sin(th)};
       consider(head, rot(k, th).transpose() * R);
+      position_tolerance = std::max(position_tolerance, rho + 1e-9);
     } else {
       const double th = std::atan2(y, x);
       for (int branch = 0; branch < 2; ++branch) {
@@ -256,7 +268,7 @@ VkcIkResult Vkc::inverse_closed(const Eigen::Isometry3d& T,
   VkcIkResult r;
   r.position_error = (pc - p).norm();
   r.rotation_error = rotation_log(Rc.transpose() * R).norm();
-  if (r.position_error > 1e-9 || r.rotation_error > 1e-9) {
+  if (r.position_error > position_tolerance || r.rotation_error > 1e-9) {
     r.status = VkcStatus::NotConverged;
     return r;
   }

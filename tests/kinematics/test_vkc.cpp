@@ -220,6 +220,46 @@ TEST(Vkc, OnTheAxisTheAngleKeepsItsPreviousValue) {
   EXPECT_LT(pose_error(back, T), 1e-9);
 }
 
+// o2 passing the axis 1 um from it, along a straight line, 2 um per call: the exact angle turns
+// by pi within a few calls. Inside kVkcAxisHoldRadius the angle is held, the radius changes sign
+// through 0, and every coordinate changes by at most the motion's own size per call; out of the
+// blend radius the solution is exact again (the other branch: angle + pi, negative radius), and
+// on the way the residual stays below the distance from the axis.
+TEST(Vkc, PassingCloseToTheAxisKeepsTheAngleContinuous) {
+  const Vkc v = make(kCylindrical);
+  Eigen::VectorXd chi(6);
+  chi << 0.1, 0.3, 0.0, 0.2, -0.1, 0.4;
+  const double d = 1e-6, step = 2e-6;
+  const Eigen::Vector2d dir(std::cos(0.3), std::sin(0.3)), perp(-std::sin(0.3), std::cos(0.3));
+  const Eigen::Matrix3d R = (Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()) *
+                             Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  bool started = false;
+  double largest_step = 0.0;
+  for (int k = -150; k <= 150; ++k) {
+    const Eigen::Vector2d xy = -k * step * dir + d * perp;  // from +dir side to -dir side
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = R;
+    T.translation() << xy.x(), xy.y(), 0.1;
+    const Eigen::VectorXd prev = chi;
+    const VkcIkResult res = v.inverse(T, chi);
+    ASSERT_TRUE(res.ok()) << k << " " << res.position_error;
+    ASSERT_LE(res.position_error, xy.norm() + 1e-9) << k;
+    if (started) largest_step = std::max(largest_step, (chi - prev).cwiseAbs().maxCoeff());
+    started = true;
+    Eigen::Isometry3d back;
+    v.forward(chi, back);
+    EXPECT_NEAR((back.translation() - T.translation()).norm(), res.position_error, 1e-12);
+    if (xy.norm() >= kVkcAxisBlendRadius) {
+      EXPECT_LT(pose_error(back, T), 1e-9) << k;
+    }
+  }
+  EXPECT_LT(largest_step, 0.05);
+  // Ends on the far side, exact: the same angle (nearest branch) with a negative radius.
+  EXPECT_NEAR(chi[1], 0.3 + std::atan2(-d, 150 * step), 1e-9);
+  EXPECT_LT(chi[2], -2e-4);
+}
+
 TEST(Vkc, UnderActuatedChainReportsUnreachable) {
   const Vkc v = make({P::TransZ, P::RotZ, P::TransX, P::RotX, P::RotY});
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();

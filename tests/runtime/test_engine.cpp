@@ -585,7 +585,7 @@ TEST(DrawerWithStatecharts, NoCycleAllocatesFromStartToTheFinalState) {
     }
   } while (r.code == StatusCode::Working && cycles < 20000);
   ASSERT_EQ(r.code, StatusCode::Finished) << r.reason;
-  EXPECT_EQ(cycles, 12186);
+  EXPECT_EQ(cycles, 12184);
   EXPECT_GT(e->events().total(), 5u);  // the grasp, its answer, convergences, the release, ...
   EXPECT_GT(e->transitions().total(), 5u);
   EXPECT_GT(quiet_cycles, 12000);

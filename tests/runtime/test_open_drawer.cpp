@@ -315,7 +315,7 @@ TEST(ItascRun, DurationBeyondTheEndReportsWhenTheFinalStateWasReached) {
   std::string out;
   ASSERT_EQ(run_cli("examples/02_open_drawer/app.lua --quiet --duration 20", out), 0) << out;
   EXPECT_NE(out.find("completed: drawer_opening reached its final state root.stopped at t = "
-                     "12.186 s (12186 cycles"),
+                     "12.184 s (12184 cycles"),
             std::string::npos)
       << out;
 }

@@ -1,8 +1,9 @@
 // `itasc run` of the drawer reproduces the trajectory recorded before the engine became a library
 // (issue 11): the caller-owned loop, the driver interface and the split of the engine must not
 // change a single joint position beyond rounding. The reference (tests/runtime/data/
-// open_drawer_q.csv, recorded from examples/open_drawer, now examples/02_open_drawer) holds every
-// 25th row of the log and the last one, printed with 17 digits.
+// open_drawer_q.csv, recorded from examples/open_drawer, now examples/02_open_drawer; re-recorded
+// once, on purpose, when the cylindrical VKC began holding its angle near the axis, issue 21)
+// holds every 25th row of the log and the last one, printed with 17 digits.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -69,7 +70,7 @@ TEST(RunRegression, DrawerTrajectoryEqualsTheOneRecordedBeforeTheRefactor) {
   ASSERT_TRUE(WIFEXITED(status)) << output;
   ASSERT_EQ(WEXITSTATUS(status), 0) << output;
   EXPECT_NE(output.find("completed: drawer_opening reached its final state root.stopped at t = "
-                        "12.186 s (12186 cycles"),
+                        "12.184 s (12184 cycles"),
             std::string::npos)
       << output;
 
@@ -78,7 +79,7 @@ TEST(RunRegression, DrawerTrajectoryEqualsTheOneRecordedBeforeTheRefactor) {
   fs::remove(log);
   fs::remove(out);
   ASSERT_GT(ref.rows.size(), 400u);
-  ASSERT_EQ(got.rows.size(), 12187u);  // the state after start, then one row per cycle
+  ASSERT_EQ(got.rows.size(), 12185u);  // the state after start, then one row per cycle
   // The last reference row is the last row of the run.
   ASSERT_EQ(std::stoul(ref.rows.back()[0]), got.rows.size() - 1);
 

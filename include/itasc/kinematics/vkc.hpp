@@ -34,6 +34,14 @@ std::optional<Primitive> parse_primitive(std::string_view name);
 
 constexpr int kMaxVkcDof = 12;
 
+// The cylindrical chain's angle about its axis is ill-determined close to the axis (its exact
+// value swings by up to pi while o2 moves a fraction of a micrometre past it). Within
+// kVkcAxisHoldRadius of the axis inverse() keeps the previous angle; between it and
+// kVkcAxisBlendRadius it moves smoothly to the exact one. The price: a position residual, the
+// offset perpendicular to the angle kept, below the distance from the axis (position_error).
+inline constexpr double kVkcAxisHoldRadius = 5e-5;   // m
+inline constexpr double kVkcAxisBlendRadius = 1e-4;  // m
+
 enum class VkcStatus : std::uint8_t {
   Ok,
   WrongSize,     // chi or J does not have dof() entries / columns
@@ -76,7 +84,9 @@ class Vkc {
   // Inverse position kinematics: chi with T_o1_o2(chi) = T. On entry chi holds the previous
   // cycle's value (the hint); of the solutions, the one closest to it is returned, angles
   // unwrapped next to it, so that chi is continuous from one cycle to the next. At singular
-  // poses (e.g. o2 on the cylinder's axis) the undetermined coordinates keep the hint's value.
+  // poses the undetermined coordinates keep the hint's value: the Euler angles in gimbal lock,
+  // and the cylinder's angle within kVkcAxisHoldRadius of its axis (blended to the exact angle
+  // out to kVkcAxisBlendRadius; the perpendicular offset is then a residual, position_error).
   VkcIkResult inverse(const Eigen::Isometry3d& T_o1_o2, Eigen::Ref<Eigen::VectorXd> chi) const noexcept;
 
   // The damped Newton iteration from the hint, used for chains without a closed form (also

@@ -1,0 +1,213 @@
+// Motion a real robot accepts (issue 21), judged from the logs of `itasc run` as a user's own
+// tools would judge them: feature coordinates without jumps through the cylindrical VKC's
+// singularity, checked against the pose Orocos KDL computes from the logged joint positions.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <kdl/chainfksolverpos_recursive.hpp>
+#include <kdl/tree.hpp>
+#include <kdl_parser/kdl_parser.hpp>
+#include <map>
+#include <sstream>
+
+#include "itasc/core/source.hpp"
+#include "support.hpp"
+
+namespace itasc::runtime {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Log {
+  std::map<std::string, std::size_t> column;
+  std::vector<std::vector<double>> rows;  // numbers; text cells read as NaN
+  std::size_t col(const std::string& name) const {
+    const auto it = column.find(name);
+    if (it == column.end()) ADD_FAILURE() << "no column " << name;
+    return it == column.end() ? 0 : it->second;
+  }
+  double at(std::size_t row, const std::string& name) const { return rows[row][col(name)]; }
+};
+
+Log read_log(const std::string& path) {
+  Log log;
+  std::ifstream in(path);
+  std::string line, cell;
+  std::getline(in, line);
+  std::istringstream head(line);
+  for (std::size_t i = 0; std::getline(head, cell, ','); ++i) log.column[cell] = i;
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    std::istringstream cells(line);
+    while (std::getline(cells, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      row.push_back(end != cell.c_str() && *end == '\0' ? v : NAN);
+    }
+    row.resize(log.column.size(), NAN);
+    log.rows.push_back(std::move(row));
+  }
+  return log;
+}
+
+// `itasc run app --log`; the exit status, and the log read back.
+int run_logged(const std::string& app, const std::string& tag, Log& log, std::string& output) {
+  const fs::path dir = fs::temp_directory_path();
+  const std::string base = "itasc_" + std::to_string(getpid()) + "_" + tag;
+  const std::string csv = (dir / (base + ".csv")).string(), out = (dir / (base + ".out")).string();
+  const int status = std::system((itasc::testing::itasc_binary() + " run " + app +
+                                  " --quiet --log " + csv + " > " + out + " 2>&1")
+                                     .c_str());
+  output = read_file(out).value_or("");
+  log = read_log(csv);
+  fs::remove(csv);
+  fs::remove(out);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+Eigen::Isometry3d to_eigen(const KDL::Frame& f) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) T.linear()(r, c) = f.M(r, c);
+    T.translation()[r] = f.p[r];
+  }
+  return T;
+}
+
+// A URDF chain evaluated by KDL, its joints read from the log by name.
+struct KdlChain {
+  KDL::Chain chain;
+  std::vector<std::string> columns;
+  KdlChain(const std::string& urdf, const std::string& root, const std::string& tip,
+           const std::string& column_prefix) {
+    KDL::Tree tree;
+    EXPECT_TRUE(kdl_parser::treeFromFile(itasc::testing::source_path(urdf), tree));
+    EXPECT_TRUE(tree.getChain(root, tip, chain));
+    for (unsigned s = 0; s < chain.getNrOfSegments(); ++s) {
+      const KDL::Joint& j = chain.getSegment(s).getJoint();
+      if (j.getType() != KDL::Joint::None) columns.push_back(column_prefix + j.getName() + "]");
+    }
+  }
+  Eigen::Isometry3d pose(const Log& log, std::size_t row) const {
+    KDL::JntArray q(chain.getNrOfJoints());
+    for (std::size_t i = 0; i < columns.size(); ++i) q(i) = log.at(row, columns[i]);
+    KDL::Frame f;
+    KDL::ChainFkSolverPos_recursive(chain).JntToCart(q, f);
+    return to_eigen(f);
+  }
+};
+
+// The paper's chain TransZ RotZ TransX RotX RotY RotZ, written out here from its definition.
+Eigen::Isometry3d cylindrical(const double* y) {
+  using Eigen::AngleAxisd;
+  using Eigen::Vector3d;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translate(Vector3d(0, 0, y[0]));
+  T.rotate(AngleAxisd(y[1], Vector3d::UnitZ()));
+  T.translate(Vector3d(y[2], 0, 0));
+  T.rotate(AngleAxisd(y[3], Vector3d::UnitX()));
+  T.rotate(AngleAxisd(y[4], Vector3d::UnitY()));
+  T.rotate(AngleAxisd(y[5], Vector3d::UnitZ()));
+  return T;
+}
+
+struct Smoothness {
+  double max_dy = 0.0, max_accel = 0.0, closest_to_axis = INFINITY, worst_residual = 0.0,
+         worst_rotation = 0.0;
+  double t_max_accel = 0.0;
+  std::string joint_max_accel;
+};
+
+// From the log of the drawer: per cycle, the feature coordinates' step, the joints' |Δq̇|/dt,
+// and the logged y against the pose KDL gives for the logged q (o1 = the handle, o2 = the right
+// tool frame; the cupboard stands at (0.8, 0, 0), the PR2 at the origin, as itasc.lua places
+// them).
+Smoothness measure_drawer(const Log& log) {
+  const KdlChain tool("robots/pr2.urdf", "base_footprint", "r_gripper_tool_frame", "q[pr2.");
+  const KdlChain handle("robots/cupboard.urdf", "cupboard", "handle", "object[upper_drawer.");
+  Eigen::Isometry3d cupboard = Eigen::Isometry3d::Identity();
+  cupboard.translation() = Eigen::Vector3d(0.8, 0.0, 0.0);
+  std::vector<std::string> qdot;
+  for (const auto& [name, c] : log.column)
+    if (name.rfind("qdot[", 0) == 0) qdot.push_back(name);
+  Smoothness s;
+  for (std::size_t r = 0; r < log.rows.size(); ++r) {
+    double y[6];
+    for (int i = 0; i < 6; ++i)
+      y[i] = log.at(r, "pull_drawer_handle.y[" + std::to_string(i + 1) + "]");
+    const Eigen::Isometry3d T = (cupboard * handle.pose(log, r)).inverse() * tool.pose(log, r);
+    if (r > 0) {
+      const Eigen::Isometry3d& Tm = T;
+      const Eigen::Isometry3d F = cylindrical(y);
+      const double radius = std::hypot(Tm.translation().x(), Tm.translation().y());
+      s.closest_to_axis = std::min(s.closest_to_axis, radius);
+      // Within 0.1 mm of the axis the angle is held: the residual is below the distance from it.
+      s.worst_residual = std::max(
+          s.worst_residual, (F.translation() - Tm.translation()).norm() - std::min(radius, 1e-4));
+      s.worst_rotation = std::max(s.worst_rotation,
+                                  Eigen::AngleAxisd(F.linear().transpose() * Tm.linear()).angle());
+      for (int i = 0; i < 6; ++i) {
+        const double prev = log.at(r - 1, "pull_drawer_handle.y[" + std::to_string(i + 1) + "]");
+        s.max_dy = std::max(s.max_dy, std::abs(y[i] - prev));
+      }
+      const double dt = log.at(r, "time") - log.at(r - 1, "time");
+      for (const std::string& c : qdot) {
+        const double a = std::abs(log.at(r, c) - log.at(r - 1, c)) / dt;
+        if (a > s.max_accel) {
+          s.max_accel = a;
+          s.t_max_accel = log.at(r, "time");
+          s.joint_max_accel = c;
+        }
+      }
+    }
+  }
+  return s;
+}
+
+void check_smooth_through_the_axis(const std::string& app, const std::string& tag,
+                                   double closest_expected) {
+  Log log;
+  std::string out;
+  ASSERT_EQ(run_logged(app, tag, log, out), 0) << out;
+  ASSERT_GT(log.rows.size(), 5000u);
+  const Smoothness s = measure_drawer(log);
+  std::printf(
+      "[ measured ] %s: o2 at least %.3g m from the handle's axis; largest step of a feature "
+      "coordinate %.3g per cycle; largest |dqdot|/dt %.3g rad/s^2 (%s at t=%.3f s); y against "
+      "KDL: position %.3g m beyond the held-angle residual, rotation %.3g rad\n",
+      tag.c_str(), s.closest_to_axis, s.max_dy, s.max_accel, s.joint_max_accel.c_str(),
+      s.t_max_accel, s.worst_residual, s.worst_rotation);
+  // The run does pass the singularity (else this test proves nothing).
+  EXPECT_LT(s.closest_to_axis, closest_expected);
+  // The logged y is the relative pose KDL computes (up to the held angle's residual).
+  EXPECT_LT(s.worst_residual, 1e-9);
+  EXPECT_LT(s.worst_rotation, 1e-9);
+  // No jump: the largest per-cycle step of a feature coordinate is what the generator's speeds
+  // (0.5 rad/s, 0.1 m/s) give in a few cycles, not the 1.5 rad of a branch switch.
+  EXPECT_LT(s.max_dy, 0.005);
+  // And no jump of the joint velocities through it (178 rad/s^2 before; what is left comes from
+  // task switching and bounds, which the acceleration limits take).
+  EXPECT_LT(s.max_accel, 15.0) << s.joint_max_accel << " at t=" << s.t_max_accel;
+}
+
+TEST(SmoothMotion, WdlsDrawerHasNoJumpThroughTheCylindricalSingularity) {
+  check_smooth_through_the_axis(itasc::testing::source_path("examples/02_open_drawer/app.lua"),
+                                "smooth_wdls", 1e-5);
+}
+
+TEST(SmoothMotion, HqpDrawerHasNoJumpThroughTheCylindricalSingularity) {
+  itasc::testing::ModelCopy hqp(itasc::testing::source_path("examples/02_open_drawer"),
+                                "smooth_hqp");
+  ASSERT_EQ(hqp.replace("itasc.lua", "type=\"iTaSC::WDLSPriorVelSolver\"",
+                        "type=\"itasc::HQPVelSolver\""),
+            1);
+  check_smooth_through_the_axis(hqp.path("app.lua"), "smooth_hqp", 1e-5);
+}
+
+}  // namespace
+}  // namespace itasc::runtime
