@@ -108,8 +108,8 @@ int run_fsm(std::span<const std::string> args, std::ostream& out, std::ostream& 
       std::string line = std::string("    host  ") + name + "(";
       for (std::size_t i = 0; i < call.args.size(); ++i) {
         if (i > 0) line += ", ";
-        const HostValue& v = call.args[i];
-        if (auto* s = std::get_if<std::string>(&v)) line += "\"" + *s + "\"";
+        const HostArg& v = call.args[i];
+        if (auto* s = std::get_if<std::string_view>(&v)) line += "\"" + std::string(*s) + "\"";
         if (auto* d = std::get_if<double>(&v)) {
           std::ostringstream n;
           n << *d;
@@ -126,13 +126,14 @@ int run_fsm(std::span<const std::string> args, std::ostream& out, std::ostream& 
   }
   Chart* self = nullptr;
   host.register_function("itasc.raise", [&out, &self](const HostCall& call) {
-    if (call.args.empty() || !std::holds_alternative<std::string>(call.args[0])) {
+    if (call.args.empty() || !std::holds_alternative<std::string_view>(call.args[0])) {
       return HostReply::fail("expects an event name (a string) as its first argument");
     }
-    const std::string& e = std::get<std::string>(call.args[0]);
-    std::string target = call.args.size() > 1 && std::holds_alternative<std::string>(call.args[1])
-                             ? std::get<std::string>(call.args[1])
-                             : "";
+    const std::string e(std::get<std::string_view>(call.args[0]));
+    const std::string target =
+        call.args.size() > 1 && std::holds_alternative<std::string_view>(call.args[1])
+            ? std::string(std::get<std::string_view>(call.args[1]))
+            : "";
     if (target.empty() || target == "self") {
       if (self != nullptr) self->send_event(e);
     } else {

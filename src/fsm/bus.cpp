@@ -62,23 +62,23 @@ RaiseStatus EventBus::raise(std::string_view event, std::string_view target, con
 
 void EventBus::install(FsmHost& host) {
   host.register_function("itasc.raise", [this](const HostCall& call) {
-    if (call.args.empty() || !std::holds_alternative<std::string>(call.args[0])) {
+    if (call.args.empty() || !std::holds_alternative<std::string_view>(call.args[0])) {
       return HostReply::fail("expects an event name (a string) as its first argument");
     }
-    const std::string& event = std::get<std::string>(call.args[0]);
-    std::string target;
+    const std::string_view event = std::get<std::string_view>(call.args[0]);
+    std::string_view target;
     if (call.args.size() > 1) {
-      if (!std::holds_alternative<std::string>(call.args[1])) {
+      if (!std::holds_alternative<std::string_view>(call.args[1])) {
         return HostReply::fail("expects a target (a string: a level or a chart name) as its second "
                                "argument");
       }
-      target = std::get<std::string>(call.args[1]);
+      target = std::get<std::string_view>(call.args[1]);
     }
     if (raise(event, target, call.chart) == RaiseStatus::UnknownTarget) {
       std::string known;
       for (const std::string& n : target_names()) known += (known.empty() ? "" : ", ") + n;
-      return HostReply::fail("unknown target '" + target + "' for event '" + event +
-                             "' (known: " + known + ")");
+      return HostReply::fail("unknown target '" + std::string(target) + "' for event '" +
+                             std::string(event) + "' (known: " + known + ")");
     }
     return HostReply::ok();
   });

@@ -138,6 +138,16 @@ void Chart::send_event(std::string_view event) {
   raise(e);
 }
 
+void Chart::know_events(std::span<const std::string> events) {
+  for (const std::string& e : events) (void)model_.intern_event(e);
+  known_events_ = model_.events.size();
+  const std::size_t most =
+      known_events_ + static_cast<std::size_t>(std::max(0, run_limits_.max_unknown_events));
+  model_.events.reserve(most);
+  model_.event_index.reserve(most);
+  if (refs_) detail::cache_event_names(*this);
+}
+
 void Chart::send_event(EventId event) {
   if (event >= 0 && static_cast<std::size_t>(event) < model_.events.size()) raise(event);
 }

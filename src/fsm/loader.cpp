@@ -487,6 +487,7 @@ std::unique_ptr<Chart> FsmHost::load(const std::string& path, Diagnostics& diags
     return nullptr;
   }
   std::unique_ptr<Chart> chart = ChartAccess::make(*this, std::move(ld.model), std::move(ld.refs));
+  detail::cache_event_names(*chart);
   lua_getfield(L, LUA_REGISTRYINDEX, kCharts);
   lua_rawgeti(L, LUA_REGISTRYINDEX, ChartAccess::refs(*chart).root_table);
   lua_pushlightuserdata(L, chart.get());

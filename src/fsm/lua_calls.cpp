@@ -3,6 +3,8 @@
 // diagnostic, never a crash.
 #include <lua.hpp>
 
+#include <algorithm>
+
 #include "itasc/dsl/sandbox.hpp"
 #include "itasc/fsm/host.hpp"
 #include "lua_glue.hpp"
@@ -34,21 +36,69 @@ void push_ref(lua_State* L, int ref) {
 }
 
 // Stack: fn, args..., events* (light userdata), chart* (light userdata), number of args.
-// Builds the events table inside the protected call (it allocates), then calls fn.
+// Fills the events table inside the protected call (the chart's cached one: no allocation;
+// a fresh one when there is no cache), then calls fn.
 int call_with_events(lua_State* L) {
   const int nargs = static_cast<int>(lua_tointeger(L, -1));
-  const auto* chart = static_cast<const Chart*>(lua_touserdata(L, -2));
+  auto* chart = static_cast<Chart*>(lua_touserdata(L, -2));
   const auto* events = static_cast<const std::span<const EventId>*>(lua_touserdata(L, -3));
   lua_pop(L, 3);
-  lua_createtable(L, static_cast<int>(events->size()), 0);
-  int i = 1;
-  for (EventId e : *events) {
-    const std::string& name = chart->model().event_name(e);
-    lua_pushlstring(L, name.data(), name.size());
-    lua_rawseti(L, -2, i++);
+  Chart::LuaRefs& r = ChartAccess::refs(*chart);
+  if (r.events_arg == LUA_NOREF || r.event_strings == LUA_NOREF) {
+    lua_createtable(L, static_cast<int>(events->size()), 0);
+    int i = 1;
+    for (EventId e : *events) {
+      const std::string& name = chart->model().event_name(e);
+      lua_pushlstring(L, name.data(), name.size());
+      lua_rawseti(L, -2, i++);
+    }
+  } else {
+    lua_rawgeti(L, LUA_REGISTRYINDEX, r.events_arg);
+    const auto len = static_cast<int>(lua_rawlen(L, -1));  // an action may have added some
+    lua_rawgeti(L, LUA_REGISTRYINDEX, r.event_strings);
+    int i = 1;
+    for (EventId e : *events) {
+      if (lua_rawgeti(L, -1, e + 1) != LUA_TSTRING) {  // learnt after the cache was made
+        lua_pop(L, 1);
+        const std::string& name = chart->model().event_name(e);
+        lua_pushlstring(L, name.data(), name.size());
+        lua_pushvalue(L, -1);
+        lua_rawseti(L, -3, e + 1);
+      }
+      lua_rawseti(L, -3, i++);
+    }
+    lua_pop(L, 1);  // the names
+    for (int k = i; k <= std::max(len, r.events_arg_len); ++k) {
+      lua_pushnil(L);
+      lua_rawseti(L, -2, k);
+    }
+    r.events_arg_len = i - 1;
   }
   lua_call(L, nargs + 1, 1);
   return 1;
+}
+
+// Stack: chart* (light userdata). Makes the cache of cache_event_names.
+int make_event_cache(lua_State* L) {
+  auto* chart = static_cast<Chart*>(lua_touserdata(L, 1));
+  Chart::LuaRefs& r = ChartAccess::refs(*chart);
+  const std::vector<std::string>& names = chart->model().events;
+  if (r.events_arg == LUA_NOREF) {
+    lua_createtable(L, std::max(1, chart->run_limits().max_queued_events), 0);
+    r.events_arg = luaL_ref(L, LUA_REGISTRYINDEX);
+    r.events_arg_len = 0;
+  }
+  const int room =
+      static_cast<int>(names.size()) + std::max(0, chart->run_limits().max_unknown_events);
+  lua_createtable(L, room, 0);
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    lua_pushlstring(L, names[i].data(), names[i].size());
+    lua_rawseti(L, -2, static_cast<lua_Integer>(i) + 1);
+  }
+  const int old = r.event_strings;
+  r.event_strings = luaL_ref(L, LUA_REGISTRYINDEX);
+  if (old != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, old);
+  return 0;
 }
 
 struct ResumeCtx {
@@ -244,6 +294,15 @@ DooResult resume_doo(Chart& chart, NodeId s, Diagnostics& diags) {
   return ctx.result;
 }
 
+void cache_event_names(Chart& chart) {
+  Chart::LuaRefs& r = ChartAccess::refs(chart);
+  if (r.L == nullptr) return;
+  lua_State* L = r.L;
+  lua_pushcfunction(L, make_event_cache);
+  lua_pushlightuserdata(L, &chart);
+  if (lua_pcall(L, 1, 0, 0) != LUA_OK) lua_pop(L, 1);  // out of memory: calls build tables
+}
+
 void release_doo(Chart& chart, NodeId s) {
   Chart::LuaRefs& r = ChartAccess::refs(chart);
   int& ref = r.doo_thread[static_cast<std::size_t>(s)];
@@ -273,6 +332,10 @@ void release_refs(Chart::LuaRefs& r) {
       if (ref != LUA_NOREF) luaL_unref(r.L, LUA_REGISTRYINDEX, ref);
       ref = LUA_NOREF;
     }
+  }
+  for (int* ref : {&r.events_arg, &r.event_strings}) {
+    if (*ref != LUA_NOREF) luaL_unref(r.L, LUA_REGISTRYINDEX, *ref);
+    *ref = LUA_NOREF;
   }
   r.root_table = LUA_NOREF;  // it is node_table[0]
 }

@@ -29,6 +29,12 @@ struct Chart::LuaRefs {
   // Per node / transition: the index of the action in ChartModel::actions (its model path and
   // lines, for diagnostics), -1 when absent. Built at load, so that stepping formats no strings.
   std::vector<int> entry_action, exit_action, doo_action, guard_action, effect_action;
+  // The `events` argument of guards and effects, made once and refilled for every call, and the
+  // chart's event names as Lua strings by EventId + 1, so that a call allocates nothing. The
+  // table is the same on every call: a guard that keeps it sees the next call's events.
+  int events_arg = -2;
+  int event_strings = -2;
+  int events_arg_len = 0;
 };
 
 // Lets the loader build a Chart (whose constructor is private) and hand it its references.
@@ -71,6 +77,9 @@ CallResult call_guard(Chart& chart, TransitionId t, std::span<const EventId> eve
 // Resumes (creating on first use) the doo coroutine of leaf `s`.
 DooResult resume_doo(Chart& chart, NodeId s, Diagnostics& diags);
 void release_doo(Chart& chart, NodeId s);
+// (Re)makes the events argument and the Lua strings of the chart's event names (at load and
+// when the host adds known events); without them a call builds a fresh table.
+void cache_event_names(Chart& chart);
 void release_refs(Chart::LuaRefs& refs);
 // Unlinks the chart's root table from the chart (before it is destroyed).
 void forget_chart(Chart& chart);

@@ -161,30 +161,36 @@ int library(lua_State* L) {
 }
 
 // A C++ host function behind a Lua name. No C++ object with a destructor may be alive when it
-// raises, so the reply is turned into Lua values inside a scope first.
+// raises, so the reply is turned into Lua values inside a scope first. The arguments are views
+// of the Lua values on the stack (strings are not copied), gathered in an array on the C stack:
+// a call with up to kInlineHostArgs arguments allocates nothing.
 int host_trampoline(lua_State* L) {
   auto* fn = static_cast<HostFunction*>(lua_touserdata(L, lua_upvalueindex(1)));
   const char* name = lua_tostring(L, lua_upvalueindex(2));
   bool failed = false;
   {
-    std::vector<HostValue> args;
     const int n = lua_gettop(L);
+    HostArg inline_args[kInlineHostArgs];
+    std::vector<HostArg> more;  // only beyond kInlineHostArgs
+    if (n > kInlineHostArgs) more.resize(static_cast<std::size_t>(n));
+    HostArg* args = n > kInlineHostArgs ? more.data() : inline_args;
     std::string bad;
     for (int i = 1; i <= n && bad.empty(); ++i) {
+      HostArg& a = args[i - 1];
       switch (lua_type(L, i)) {
         case LUA_TNIL:
-          args.emplace_back(std::monostate{});
+          a = std::monostate{};
           break;
         case LUA_TBOOLEAN:
-          args.emplace_back(lua_toboolean(L, i) != 0);
+          a = lua_toboolean(L, i) != 0;
           break;
         case LUA_TNUMBER:
-          args.emplace_back(static_cast<double>(lua_tonumber(L, i)));
+          a = static_cast<double>(lua_tonumber(L, i));
           break;
         case LUA_TSTRING: {
           std::size_t len = 0;
           const char* s = lua_tolstring(L, i, &len);
-          args.emplace_back(std::string(s, len));
+          a = std::string_view(s, len);
           break;
         }
         default:
@@ -198,7 +204,8 @@ int host_trampoline(lua_State* L) {
     } else {
       FsmHost* h = host_of(L);
       try {
-        reply = (*fn)(HostCall{name, args, h != nullptr ? h->current_chart() : nullptr});
+        reply = (*fn)(HostCall{name, std::span<const HostArg>(args, static_cast<std::size_t>(n)),
+                               h != nullptr ? h->current_chart() : nullptr});
       } catch (const std::exception& e) {
         reply = HostReply::fail(e.what());
       }

@@ -23,7 +23,7 @@ enum class Takes : std::uint8_t {
 };
 
 struct Arguments {
-  const std::string* name = nullptr;
+  const std::string_view* name = nullptr;  // a view of the Lua string, for the call only
   std::span<const double> numbers;
 };
 
@@ -81,7 +81,7 @@ constexpr std::array kApi{
 fsm::HostReply call(Impl& E, const ApiFunction& f, const fsm::HostCall& c) {
   Arguments a;
   if (f.takes != Takes::Nothing) {
-    a.name = c.args.empty() ? nullptr : std::get_if<std::string>(&c.args[0]);
+    a.name = c.args.empty() ? nullptr : std::get_if<std::string_view>(&c.args[0]);
     if (!a.name) return fsm::HostReply::fail(std::string(f.signature) + ": a name expected first");
   }
   // Numbers after the name, gathered in the engine's scratch (reserved; grows only for goals
@@ -112,15 +112,17 @@ void install_chart_api(Impl& E) {
   E.bus.install(*E.host);
   // itasc.raise also reaches the driver: wrap the bus's function.
   E.host->register_function("itasc.raise", [ip](const fsm::HostCall& c) {
-    const std::string* ev = c.args.empty() ? nullptr : std::get_if<std::string>(&c.args[0]);
+    const std::string_view* ev =
+        c.args.empty() ? nullptr : std::get_if<std::string_view>(&c.args[0]);
     if (!ev) return fsm::HostReply::fail("itasc.raise(event [, target]): event name expected");
-    const std::string* target = c.args.size() > 1 ? std::get_if<std::string>(&c.args[1]) : nullptr;
+    const std::string_view* target =
+        c.args.size() > 1 ? std::get_if<std::string_view>(&c.args[1]) : nullptr;
     if (ip->bus.raise(*ev, target ? *target : std::string_view("all"), c.chart) ==
         fsm::RaiseStatus::UnknownTarget) {
       std::string known;
       for (const std::string& n : ip->bus.target_names()) known += (known.empty() ? "" : ", ") + n;
-      return fsm::HostReply::fail("itasc.raise: unknown target '" + *target + "' (known: " +
-                                  known + ")");
+      return fsm::HostReply::fail("itasc.raise: unknown target '" + std::string(*target) +
+                                  "' (known: " + known + ")");
     }
     const int id = ip->intern(*ev);
     ip->log_event(id);
@@ -151,6 +153,7 @@ void load_charts(Impl& E, const model::Model& m, Diagnostics& diags) {
       for (const std::string& name : chart->model().events) {
         if (name.find('@') == std::string::npos) (void)E.intern(name);  // not e_done@<state>
       }
+      for (const std::string& name : chart->model().raised_events) (void)E.intern(name);
     }
     const std::vector<std::string> names(E.event_names.begin(), E.event_names.end());
     E.host->declare_events(names);
@@ -162,6 +165,9 @@ void load_charts(Impl& E, const model::Model& m, Diagnostics& diags) {
     if (!ref) return;
     std::unique_ptr<fsm::Chart> chart = E.host->load(ref->file, diags, lo);
     if (!chart) return;
+    // Every event the engine may broadcast is known to the chart before it steps, so that
+    // delivering one allocates nothing (a chart learning a name while stepping would).
+    chart->know_events(lo.external_events);
     chart->add_observer(&E.observer);
     E.bus.attach(*chart, level, name);
     E.charts.push_back({std::move(name), std::move(chart), {}});

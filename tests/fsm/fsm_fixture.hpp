@@ -40,9 +40,9 @@ class FsmTest : public ::testing::Test {
     host_ = std::make_unique<FsmHost>(dir_, limits);
     host_->register_function("trace", [this](const HostCall& c) {
       std::string line;
-      for (const HostValue& v : c.args) {
+      for (const HostArg& v : c.args) {
         if (!line.empty()) line += ' ';
-        if (auto* s = std::get_if<std::string>(&v)) line += *s;
+        if (auto* s = std::get_if<std::string_view>(&v)) line += *s;
         if (auto* d = std::get_if<double>(&v)) line += std::to_string(static_cast<long>(*d));
         if (auto* b = std::get_if<bool>(&v)) line += *b ? "true" : "false";
       }

@@ -245,7 +245,7 @@ return lifecycle.itasc{
   bus.install(*host_);
   Strings enabled;
   host_->register_function("itasc.enable_task", [&](const HostCall& call) {
-    enabled.push_back(std::get<std::string>(call.args[0]));
+    enabled.emplace_back(std::get<std::string_view>(call.args[0]));
     return HostReply::ok();
   });
   Strings delivered;

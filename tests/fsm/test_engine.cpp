@@ -1,6 +1,9 @@
 // The step semantics (rFSM's), each as a small chart with its expected trace.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+
 #include "alloc_counter.hpp"
 #include "fsm_fixture.hpp"
 
@@ -339,11 +342,11 @@ return rfsm.state {
 TEST_F(FsmTest, HostFunctionsAndHooks) {
   std::vector<std::string> calls;
   host_->register_function("itasc.set_weight", [&](const HostCall& call) {
-    if (call.args.size() != 2 || !std::holds_alternative<std::string>(call.args[0]) ||
+    if (call.args.size() != 2 || !std::holds_alternative<std::string_view>(call.args[0]) ||
         !std::holds_alternative<double>(call.args[1])) {
       return HostReply::fail("expects (task, weight)");
     }
-    calls.push_back(std::get<std::string>(call.args[0]) + "=" +
+    calls.push_back(std::string(std::get<std::string_view>(call.args[0])) + "=" +
                     std::to_string(std::get<double>(call.args[1])));
     return HostReply::ok(true);
   });
@@ -435,6 +438,74 @@ TEST_F(FsmTest, IdleStepsAndLeafTransitionsWithoutActionsAllocateNothing) {
   }
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(c->active_leaf_fqn(), "root.a");
+}
+
+// What the engine's control loop relies on in a cycle with events: entry and exit actions calling
+// a host function with names longer than a string's inline buffer, a guard and an effect reading
+// the events table (one event name longer than Lua's short strings), and events the chart's file
+// does not name but the host made known (know_events). After one pass through the actions,
+// nothing allocates; the guard and the effect see exactly the events of their step.
+TEST_F(FsmTest, ActionsGuardsEffectsAndHostCallsWithKnownEventsAllocateNothing) {
+  std::array<double, 4> numbers{};  // the last numbers the host function was given
+  std::size_t calls = 0, long_names = 0;
+  host_->register_function("itasc.set_weight", [&](const HostCall& call) {
+    if (call.args.size() == 2) {
+      const auto* s = std::get_if<std::string_view>(&call.args[0]);
+      if (s != nullptr && s->size() > 20) ++long_names;
+      if (const auto* d = std::get_if<double>(&call.args[1])) numbers[calls % numbers.size()] = *d;
+    }
+    ++calls;
+    return HostReply::ok();
+  });
+  auto c = load("events.lua", R"(return rfsm.state {
+  a = rfsm.state{ entry = function() itasc.set_weight('a_task_whose_name_is_long', 1) end },
+  b = rfsm.state{ exit = function() itasc.set_weight('another_task_with_a_long_name', 2) end },
+  rfsm.transition{ src = 'initial', tgt = 'a' },
+  rfsm.transition{ src = 'a', tgt = 'b', events = {'e_go_with_a_name_longer_than_forty_characters'},
+                   guard = function(t, events) return #events == 1 end },
+  rfsm.transition{ src = 'b', tgt = 'a', events = {'e_back'},
+                   effect = function(fsm, t, kind, events)
+                     itasc.set_weight('the_effect_of_the_way_back', 10 * #events) end },
+}
+)",
+                {{"e_go_with_a_name_longer_than_forty_characters", "e_back"}});
+  ASSERT_NE(c, nullptr) << diag_lines();
+  const std::vector<std::string> broadcast{"e_sent_to_every_chart_by_the_host_bus", "e_short"};
+  c->know_events(broadcast);
+  c->run();  // enters a
+  std::array<int, 3> transitions{};
+  auto round = [&] {
+    c->send_event("e_sent_to_every_chart_by_the_host_bus");
+    c->send_event("e_short");
+    c->send_event("e_go_with_a_name_longer_than_forty_characters");
+    transitions[0] += c->run().transitions;  // three events: the guard wants one
+    c->send_event("e_go_with_a_name_longer_than_forty_characters");
+    transitions[1] += c->run().transitions;  // a -> b
+    c->send_event("e_back");
+    c->send_event("e_short");
+    transitions[2] += c->run().transitions;  // b -> a: exit, effect (two events), entry
+  };
+  // Once through the guard, the effect and both actions: Lua's call stack grows to their depth
+  // on the first call (once; it shrinks only in a garbage collection, which needs allocations).
+  // The host's names are not sent yet: without know_events the first round would intern them.
+  c->send_event("e_go_with_a_name_longer_than_forty_characters");
+  c->run();
+  c->send_event("e_back");
+  c->run();
+  ASSERT_EQ(c->active_leaf_fqn(), "root.a");
+  std::size_t allocations = 0;
+  {
+    itasc::testing::AllocationCounter counter;
+    for (int i = 0; i < 50; ++i) round();
+    allocations = counter.count();
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_EQ(transitions, (std::array<int, 3>{0, 50, 50}));
+  EXPECT_EQ(calls, 1u + 3u * 51u);  // entering a, then exit, effect and entry in each pass
+  EXPECT_EQ(long_names, calls);
+  EXPECT_NE(std::find(numbers.begin(), numbers.end(), 20.0), numbers.end());  // two events
+  EXPECT_EQ(c->active_leaf_fqn(), "root.a");
+  EXPECT_TRUE(c->take_diagnostics().empty());
 }
 
 TEST_F(FsmTest, StateReferencesLocalRelativeAndAbsolute) {

@@ -552,10 +552,10 @@ namespace itasc::runtime {
 namespace {
 
 // The whole drawer application, statecharts running and events flowing (reaching, the grasp,
-// pulling, the release, the lifecycle to its end): after start() no cycle allocates in the
-// engine. Cycles in which events reach the statecharts are counted apart: the statechart layer
-// (src/fsm) still allocates when a chart meets an event name for the first time and when an
-// action calls an itasc.* function (its argument vector); that is measured and printed here.
+// pulling, the release, the lifecycle to its end): after start() no cycle allocates, neither
+// the cycles without events nor those in which events reach the statecharts, their actions run
+// and call itasc.* functions (every event name is known to every chart from deploy on; a host
+// call copies no argument).
 TEST(DrawerWithStatecharts, NoCycleAllocatesFromStartToTheFinalState) {
   Diagnostics d;
   auto m = load(kExample, d);
@@ -589,11 +589,9 @@ TEST(DrawerWithStatecharts, NoCycleAllocatesFromStartToTheFinalState) {
   EXPECT_GT(e->events().total(), 5u);  // the grasp, its answer, convergences, the release, ...
   EXPECT_GT(e->transitions().total(), 5u);
   EXPECT_GT(quiet_cycles, 12000);
+  EXPECT_GE(event_cycles, 4);  // the grasp, the pull, the release, the stop
   EXPECT_EQ(quiet_allocations, 0u) << "over " << quiet_cycles << " cycles without events";
-  std::printf(
-      "[ measured ] %lld cycles with events allocated %zu times (statechart layer); %lld "
-      "cycles without events allocated %zu times\n",
-      event_cycles, event_allocations, quiet_cycles, quiet_allocations);
+  EXPECT_EQ(event_allocations, 0u) << "over " << event_cycles << " cycles with events";
 }
 
 }  // namespace

@@ -175,6 +175,11 @@ class Chart {
   void send_event(EventId event);
   void send_events(std::initializer_list<std::string_view> events);
   void send_events(std::span<const std::string> events);
+  // Makes `events` known to the chart as if its file named them. A host that sends the chart
+  // events its file does not name (a bus broadcasting every event to every level) calls this
+  // once before stepping: sending a known name allocates nothing, whereas learning one while
+  // stepping allocates (and counts against RunLimits::max_unknown_events).
+  void know_events(std::span<const std::string> events);
 
   // Up to n steps (rFSM's rfsm.step(fsm, n)): a step that consumes events without an enabled
   // transition is not counted. Returns Idle as soon as there is nothing to do.

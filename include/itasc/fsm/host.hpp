@@ -18,12 +18,17 @@
 
 namespace itasc::fsm {
 
-// A Lua value crossing into C++: nil, boolean, number or string.
+// A Lua value crossing into C++: nil, boolean, number or string (a host function's answer).
 using HostValue = std::variant<std::monostate, bool, double, std::string>;
+
+// An argument of a host function. A string views the Lua string on the caller's stack, valid for
+// the call only (copy it to keep it): a call copies nothing, so the statecharts' calls into the
+// engine allocate nothing in the control loop.
+using HostArg = std::variant<std::monostate, bool, double, std::string_view>;
 
 struct HostCall {
   std::string_view name;  // "itasc.enable_task"
-  std::span<const HostValue> args;
+  std::span<const HostArg> args;  // up to kInlineHostArgs without an allocation
   Chart* chart = nullptr;  // the chart whose action is calling (null while loading)
 };
 
@@ -37,6 +42,9 @@ struct HostReply {
 };
 
 using HostFunction = std::function<HostReply(const HostCall&)>;
+
+// A call with more arguments than this gathers them on the heap (set_goal with a long vector).
+inline constexpr int kInlineHostArgs = 32;
 
 struct ChartLoadOptions {
   // Events the host (or another level) sends into this chart: the "never raised" check counts
