@@ -57,3 +57,11 @@ foreach(list IN LISTS example_lists)
   get_filename_component(example "${folder}" NAME)
   itasc_consumer_test(Package.Example.${example} ${folder} cmake)
 endforeach()
+
+# The embedding example's joint trajectory equals the installed `itasc run`'s log to 1e-12.
+add_test(NAME Package.EmbedTrajectoryEqualsItascRun
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/embed_equals_run.sh ${consume} ${prefix}
+          ${prefix}/${CMAKE_INSTALL_BINDIR} ${PROJECT_SOURCE_DIR}/examples/04_embed
+          ${work}/EmbedTrajectory ${drawer})
+set_tests_properties(Package.EmbedTrajectoryEqualsItascRun PROPERTIES
+  FIXTURES_REQUIRED itasc_installed ENVIRONMENT "ITASC_DATA_DIR=${data}" TIMEOUT 300)
