@@ -9,6 +9,12 @@
   the bar (the axis of the paper's cylindrical task space TransZ RotZ TransX RotX RotY RotZ).
   For the PR2 (robots/pr2.urdf) at the origin, d = 0.8 puts the closed handle 0.76 m in front of
   the robot and the fully opened one 0.31 m in front: both inside the right arm's reach.
+  `rim`: the lip along the top edge of the drawer's front panel, 0.775 m high and protruding
+  0.02 m in front of the front face: an alternative grasp to the handle (the paper's section VI
+  variant "a rim that is easier to grip": change only the task's o1 to upper_drawer.rim). x into
+  the cupboard like the handle, z along the lip (the cupboard's -y), so the same cylindrical task
+  space applies with the lip as its axis; the gripper grasps it rolled a quarter turn, its
+  fingers closing on the lip from above and below.
 
   Physics (itasc::MujocoDriver; kinematics ignores it). No published figures exist for this
   cupboard; the values are assumed for a wooden kitchen drawer on runners: a 2 kg drawer box
@@ -26,6 +32,7 @@
     </inertial>
   </link>
   <link name="handle"/>
+  <link name="rim"/>
   <joint name="upper_drawer_joint" type="prismatic">
     <parent link="cupboard"/>
     <child link="upper_drawer"/>
@@ -38,5 +45,11 @@
     <parent link="upper_drawer"/>
     <child link="handle"/>
     <origin xyz="-0.04 0 0" rpy="0 0 0"/>
+  </joint>
+  <!-- The rim: the lip on the drawer front's top edge (see the comment at the top). -->
+  <joint name="rim_joint" type="fixed">
+    <parent link="upper_drawer"/>
+    <child link="rim"/>
+    <origin xyz="-0.02 0 0.025" rpy="1.5707963267948966 0 0"/>
   </joint>
 </robot>

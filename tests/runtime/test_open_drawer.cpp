@@ -191,6 +191,36 @@ TEST(OpenDrawer, HqpSolverDoesTheSameWithTheSolverTypeChanged) {
   check_drawer_run(hqp.path("app.lua"), "open_drawer_hqp", "right (HQP)");
 }
 
+// How many lines of `file` differ between the shipped example and a derived copy (the count the
+// README states beside the paper's claim); -1 when the number of lines differs.
+int changed_lines(const std::string& file, const itasc::testing::ModelCopy& copy) {
+  std::istringstream a(read_file("examples/02_open_drawer/" + file).value_or("")),
+      b(read_file(copy.path(file)).value_or(""));
+  std::string la, lb;
+  int changed = 0;
+  while (true) {
+    const bool ga = static_cast<bool>(std::getline(a, la)),
+               gb = static_cast<bool>(std::getline(b, lb));
+    if (ga != gb) return -1;
+    if (!ga) return changed;
+    if (la != lb) ++changed;
+  }
+}
+
+TEST(OpenDrawer, RimVariantGripsTheRimWithOneLineChanged) {
+  // Paper section VI, "the drawer has a rim that is easier to grip": the handle task's o1 becomes
+  // the cupboard's rim frame (robots/cupboard.urdf), nothing else. The grasp, the pull and the
+  // acceptance are the drawer example's; pull_drawer_handle keeps its name and now measures the
+  // gripper against the rim.
+  itasc::testing::ModelCopy rim("examples/02_open_drawer", "open_drawer_rim");
+  ASSERT_EQ(rim.replace("itasc.lua", "o1 = \"upper_drawer.handle\"", "o1 = \"upper_drawer.rim\""),
+            1);
+  const int changed = changed_lines("itasc.lua", rim);
+  EXPECT_EQ(changed, 1);
+  std::printf("[ measured ] rim variant: %d line changed (itasc.lua, o1)\n", changed);
+  check_drawer_run(rim.path("app.lua"), "open_drawer_rim", "right (rim)");
+}
+
 TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
   const char* bin = std::getenv("ITASC_BINARY");
   ASSERT_NE(bin, nullptr);
