@@ -140,7 +140,23 @@ class Logger {
         if (i) line_ += ',';
         line_ += '"' + json_escape(states[i]) + '"';
       }
-      line_ += "],\"events\":\"" + json_escape(evs) + "\",\"clamps\":";
+      line_ += ']';
+      // The transitions taken since the last record, with where each is written (the report
+      // shows it on hover).
+      const auto& trs = e.transitions();
+      if (transition_cursor_ < trs.dropped()) transition_cursor_ = trs.dropped();
+      if (transition_cursor_ < trs.total()) {
+        line_ += ",\"entered\":[";
+        for (bool first = true; transition_cursor_ < trs.total(); first = false) {
+          const runtime::TransitionRecord& tr = trs.at_number(transition_cursor_++);
+          if (!first) line_ += ',';
+          line_ += "{\"chart\":\"" + json_escape(tr.chart) + "\",\"from\":\"" +
+                   json_escape(tr.from) + "\",\"to\":\"" + json_escape(tr.to) +
+                   "\",\"where\":\"" + json_escape(tr.where) + "\"}";
+        }
+        line_ += ']';
+      }
+      line_ += ",\"events\":\"" + json_escape(evs) + "\",\"clamps\":";
       line_ += std::to_string(clamps);
       // The solver's residual per priority level, for the report's plot.
       line_ += ",\"solver\":{\"residual\":[";
@@ -208,6 +224,7 @@ class Logger {
   std::ostream& out_;
   bool json_;
   std::string line_;
+  std::size_t transition_cursor_ = 0;
 };
 
 std::string fixed(double v, int digits) {

@@ -69,8 +69,19 @@ struct ChartTrack {
   std::string state;  // active leaf, fully qualified
   double since = 0.0;
   std::string from;
+  std::string where;    // "file:line" of the transition that entered `state` (from the log)
+  std::string entered;  // the state the log's last `entered` record names, and its line:
+  std::string entered_where;
   json segments = json::array();
 };
+
+// The segment of `track`'s current state, from its start to `t1`.
+json segment(const ChartTrack& track, double t1) {
+  json s = {{"t0", shorten(track.since)}, {"t1", shorten(t1)}, {"state", track.state},
+            {"from", track.from}};
+  if (!track.where.empty()) s["where"] = track.where;
+  return s;
+}
 
 json parse_line(const std::string& line, const std::string& path, std::size_t lineno,
                 Diagnostics& diags) {
@@ -300,6 +311,15 @@ bool write_report(const std::string& log_path, const std::string& html_path,
         if (e == "e_released") grasp = nullptr;
       }
     }
+    // The transitions taken in this cycle (itasc run writes where each is written).
+    if (auto en = r.find("entered"); en != r.end() && en->is_array()) {
+      for (const json& x : *en) {
+        if (!x.is_object() || !x.contains("chart") || !x["chart"].is_string()) continue;
+        ChartTrack& track = charts[x["chart"].get<std::string>()];
+        track.entered = x.value("to", "");
+        track.entered_where = x.value("where", "");
+      }
+    }
     if (auto st = r.find("states"); st != r.end() && st->is_array()) {
       for (const json& s : *st) {
         if (!s.is_string()) continue;
@@ -307,19 +327,20 @@ bool write_report(const std::string& log_path, const std::string& html_path,
         const std::size_t colon = text.find(": ");
         if (colon == std::string::npos) continue;
         const std::string chart = text.substr(0, colon), state = text.substr(colon + 2);
-        auto [pos, fresh] = charts.try_emplace(chart);
-        ChartTrack& track = pos->second;
-        if (fresh) {
+        ChartTrack& track = charts[chart];
+        const std::string where = track.entered == state ? track.entered_where : "";
+        if (track.name.empty()) {
           track.name = chart;
           track.state = state;
           track.since = t;
+          track.where = where;
           chart_order.push_back(chart);
         } else if (track.state != state) {
-          track.segments.push_back({{"t0", shorten(track.since)}, {"t1", shorten(t)},
-                                    {"state", track.state}, {"from", track.from}});
+          track.segments.push_back(segment(track, t));
           track.from = track.state;
           track.state = state;
           track.since = t;
+          track.where = where;
         }
       }
     }
@@ -411,12 +432,11 @@ bool write_report(const std::string& log_path, const std::string& html_path,
   const json where = header.value("transitions", json::object());
   for (const std::string& name : chart_order) {
     ChartTrack& track = charts[name];
-    track.segments.push_back({{"t0", shorten(track.since)},
-                              {"t1", shorten(std::max(last_time, outcome_out.value("time", last_time)))},
-                              {"state", track.state}, {"from", track.from}});
+    track.segments.push_back(
+        segment(track, std::max(last_time, outcome_out.value("time", last_time))));
     for (json& s : track.segments) {
       const std::string key = name + ":" + s.value("from", "") + "->" + s.value("state", "");
-      if (where.contains(key)) s["where"] = where[key];
+      if (!s.contains("where") && where.contains(key)) s["where"] = where[key];
     }
     json c = {{"name", name}, {"segments", track.segments}, {"events", json::array()}};
     chart_list.push_back(c);

@@ -164,7 +164,12 @@ void load_charts(Impl& E, const model::Model& m, Diagnostics& diags) {
     if (!chart) return;
     chart->add_observer(&E.observer);
     E.bus.attach(*chart, level, name);
-    E.charts.push_back({std::move(name), std::move(chart), {}});
+    std::vector<std::string> where;
+    where.reserve(chart->model().transitions.size());
+    for (const fsm::Transition& t : chart->model().transitions) {
+      where.push_back(t.where.known() ? t.where.file + ":" + std::to_string(t.where.line) : "");
+    }
+    E.charts.push_back({std::move(name), std::move(chart), {}, std::move(where), -1});
   };
   E.charts.reserve(2 + m.tasks.size());  // the transition log keeps views of the names
   load(m.application.fsm, fsm::ChartLevel::Application, "application");

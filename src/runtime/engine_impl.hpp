@@ -98,16 +98,28 @@ struct Engine::Impl {
     std::string name;
     std::unique_ptr<fsm::Chart> chart;
     std::string_view last_leaf;  // a node's name in the chart's model
+    // "file:line" of each transition, made at deploy so that a log record can view it.
+    std::vector<std::string> transition_where;
+    fsm::TransitionId last_transition = -1;  // the one taken last (it entered the next leaf)
   };
   struct Observer final : fsm::ChartObserver {
     Impl* impl = nullptr;
+    void on_transition(const fsm::Chart& chart, fsm::TransitionId t) override {
+      for (ChartSlot& s : impl->charts) {
+        if (s.chart.get() == &chart) s.last_transition = t;
+      }
+    }
     void on_enter(const fsm::Chart& chart, fsm::NodeId state) override {
       const fsm::Node& n = chart.model().nodes[static_cast<std::size_t>(state)];
       if (!n.is_leaf()) return;
       for (ChartSlot& s : impl->charts) {
         if (s.chart.get() != &chart) continue;
-        const TransitionRecord r{impl->time, s.name, s.last_leaf, n.fqn};
+        const std::size_t t = static_cast<std::size_t>(s.last_transition);
+        std::string_view where;  // a view of the slot's string (a ?: would copy it)
+        if (s.last_transition >= 0 && t < s.transition_where.size()) where = s.transition_where[t];
+        const TransitionRecord r{impl->time, s.name, s.last_leaf, n.fqn, where};
         s.last_leaf = n.fqn;
+        s.last_transition = -1;
         impl->transitions.push(r);
         if (impl->on_transition) impl->on_transition(r);
         if (impl->driver) impl->driver->on_transition(r.chart, r.from, r.to);

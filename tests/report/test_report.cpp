@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "itasc/report/report.hpp"
+#include "support.hpp"
 
 namespace itasc::report {
 namespace {
@@ -136,6 +137,46 @@ TEST(Report, ALogThatIsNotAnItascLogIsSaidWhere) {
   EXPECT_EQ(d4.items()[0].message,
             "q and qdot of 2 joints expected (the header's), got 1 and 1");
   EXPECT_EQ(d4.items()[0].where.line, 2);
+}
+
+// The statechart timeline says where each transition is written: itasc run logs the transition
+// taken with its file:line, and that line of the chart's file is the transition.
+TEST(Report, EachStateOfTheDrawerRunNamesTheLineOfTheTransitionThatEnteredIt) {
+  const fs::path log = temp("drawer.jsonl"), html = temp("drawer.html");
+  const std::string cmd = itasc::testing::itasc_binary() + " run --quiet --log " + log.string() +
+                          " " + itasc::testing::source_path("examples/02_open_drawer/app.lua") +
+                          " > " + temp("drawer.out").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  Diagnostics diags;
+  ASSERT_TRUE(write_report(log.string(), html.string(), {}, diags)) << itasc::testing::rendered(diags);
+  const json data = data_of(html);
+  int named = 0;
+  for (const json& chart : data["charts"]) {
+    for (const json& seg : chart["segments"]) {
+      if (!seg.contains("where")) continue;
+      const std::string where = seg["where"];
+      const auto colon = where.rfind(':');
+      ASSERT_NE(colon, std::string::npos) << where;
+      std::ifstream in(where.substr(0, colon));
+      ASSERT_TRUE(in) << "the chart file of " << where;
+      const int line = std::stoi(where.substr(colon + 1));
+      std::string text;
+      for (int i = 0; i < line && std::getline(in, text); ++i) {
+      }
+      EXPECT_NE(text.find("rfsm.transition"), std::string::npos) << where << ": " << text;
+      // The example's own charts write one transition per line, naming the state it enters
+      // (the shipped lifecycle makes its transitions in a loop: the loop's line is named).
+      if (where.find("examples/02_open_drawer/") == std::string::npos) continue;
+      const std::string state = seg["state"];
+      const std::string leaf = state.substr(state.rfind('.') + 1);
+      EXPECT_NE(text.find("tgt = '" + leaf + "'"), std::string::npos)
+          << chart["name"] << " entered " << state << " by " << where << ": " << text;
+      ++named;
+    }
+  }
+  // The drawer's itasc chart: reaching (from initial) and opening (grasping is over within a
+  // cycle, so no record shows it).
+  EXPECT_GE(named, 2) << data["charts"].dump();
 }
 
 }  // namespace

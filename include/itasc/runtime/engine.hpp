@@ -76,6 +76,7 @@ struct TransitionRecord {
   std::string_view chart;  // "application", "itasc", or the task's name
   std::string_view from;   // fully qualified active leaf before ("" when entering)
   std::string_view to;     // after
+  std::string_view where;  // "file:line" of the transition that entered `to` ("" when unknown)
 };
 
 struct EventRecord {
