@@ -165,6 +165,13 @@ class Logger {
         if (l) line_ += ',';
         num(levels[l].residual_norm);
       }
+      line_ += "],\"status\":[";
+      for (std::size_t l = 0; l < levels.size(); ++l) {
+        if (l) line_ += ',';
+        line_ += '"';
+        line_ += solver::to_string(levels[l].code);
+        line_ += '"';
+      }
       line_ += "]}}\n";
     } else {
       num(e.time());

@@ -225,6 +225,12 @@ bool write_report(const std::string& log_path, const std::string& html_path,
 
   std::vector<double> bucket_t;
   std::vector<Envelope> q_rel(n), qdot_rel(n), task_err(nt), task_rot(nt), levels;
+  struct LevelStatus {
+    std::size_t cycles = 0;  // records in which the level's status was not "ok"
+    double first_time = 0.0;
+    std::string first;
+  };
+  std::vector<LevelStatus> level_status;
   Envelope clamps;
   std::vector<bool> enabled_at_end(nt, true);
   json replay_t = json::array(), replay_q = json::array(), replay_oq = json::array(),
@@ -299,6 +305,19 @@ bool write_report(const std::string& log_path, const std::string& html_path,
         }
       }
       for (std::size_t l = 0; l < res.size(); ++l) levels[l].add(res[l]);
+      // Each level's own outcome: the cycles it was not "ok", the first of them and why.
+      if (auto st = r["solver"].find("status"); st != r["solver"].end() && st->is_array()) {
+        if (level_status.size() < st->size()) level_status.resize(st->size());
+        for (std::size_t l = 0; l < st->size(); ++l) {
+          const json& v = (*st)[l];
+          if (!v.is_string() || v.get<std::string>() == "ok") continue;
+          LevelStatus& ls = level_status[l];
+          if (ls.cycles++ == 0) {
+            ls.first_time = t;
+            ls.first = v.get<std::string>();
+          }
+        }
+      }
     }
     // Events; a grasp is shown from e_grasped to e_released.
     if (auto ev = r.find("events"); ev != r.end() && ev->is_string() && !ev->get<std::string>().empty()) {
@@ -424,7 +443,15 @@ bool write_report(const std::string& log_path, const std::string& html_path,
   }
   series["clamps"] = clamps.to_json(false);
   series["solver"] = {{"levels", json::array()}};
-  for (const Envelope& e : levels) series["solver"]["levels"].push_back(e.to_json(false));
+  for (std::size_t l = 0; l < levels.size(); ++l) {
+    json lv = levels[l].to_json(false);
+    if (l < level_status.size() && level_status[l].cycles > 0) {
+      lv["not_ok"] = {{"cycles", level_status[l].cycles},
+                      {"first_time", shorten(level_status[l].first_time)},
+                      {"first", level_status[l].first}};
+    }
+    series["solver"]["levels"].push_back(std::move(lv));
+  }
   data["series"] = series;
   data["replay"] = {{"t", replay_t}, {"q", replay_q}, {"object_q", replay_oq}, {"grasp", replay_grasp}};
 

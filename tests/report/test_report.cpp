@@ -85,6 +85,31 @@ TEST(Report, DecimationKeepsAOneCycleSpikeAndTheLastSample) {
   EXPECT_TRUE(d["outcome"]["completed"].get<bool>());
 }
 
+// A level whose solve was not ok says so, with the first time and status, beside its residual.
+TEST(Report, ASolverLevelThatWasNotOkSaysWhenAndWhy) {
+  Diagnostics diags;
+  const fs::path log = temp("levels.jsonl"), html = temp("levels.html");
+  {
+    std::ofstream out(log);
+    out << log_header(two_joint_run(), diags) << '\n';
+    for (int k = 0; k < 1000; ++k) {
+      json r = json::parse(record(k * 0.001, 0.0, 1.0, 0.001, "root.a"));
+      const bool bad = k >= 300 && k < 310;  // ten cycles in which level 2 is infeasible
+      r["solver"] = {{"residual", {0.0, bad ? 0.4 : 0.0}},
+                     {"status", {"ok", bad ? "infeasible" : "ok"}}};
+      out << r.dump() << '\n';
+    }
+  }
+  ASSERT_TRUE(write_report(log.string(), html.string(), {}, diags));
+  const json levels = data_of(html)["series"]["solver"]["levels"];
+  ASSERT_EQ(levels.size(), 2u);
+  EXPECT_FALSE(levels[0].contains("not_ok"));
+  ASSERT_TRUE(levels[1].contains("not_ok")) << levels[1].dump();
+  EXPECT_EQ(levels[1]["not_ok"]["cycles"], 10);
+  EXPECT_EQ(levels[1]["not_ok"]["first"], "infeasible");
+  EXPECT_NEAR(levels[1]["not_ok"]["first_time"].get<double>(), 0.3, 1e-9);
+}
+
 TEST(Report, ANameCannotEndTheDataBlock) {
   Diagnostics diags;
   const fs::path log = temp("script.jsonl"), html = temp("script.html");

@@ -129,11 +129,19 @@ function plots(container, data) {
                          { bands: vbands, range: [-1.1, 1.1] }));
   if (s.solver && s.solver.levels.length > 0) {
     made.push(envelopePlot(container, 'Solver: residual norm per priority level', t,
-                           s.solver.levels.map((lv, i) => ({ label: `level ${i + 1}`, max: lv.max }))));
+                           s.solver.levels.map((lv, i) => ({ label: levelLabel(lv, i), max: lv.max }))));
   }
   made.push(envelopePlot(container, 'Clamps (joints the driver had to clamp, per cycle)', t,
                          [{ label: 'clamps', max: s.clamps.max }], { height: 120 }));
   return made;
+}
+
+// A level's legend says when its solve was not ok (infeasible, singular, ...): a residual alone
+// does not tell a sacrificed task from a failed solve.
+function levelLabel(lv, i) {
+  if (!lv.not_ok) return `level ${i + 1}`;
+  const n = lv.not_ok;
+  return `level ${i + 1} (${n.first} at ${n.first_time.toFixed(3)} s, not ok in ${n.cycles} cycles)`;
 }
 
 function controls(data, onSeek) {
