@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "itasc/report/report.hpp"
+#include "support.hpp"
 
 namespace itasc::report {
 namespace {
@@ -84,6 +85,31 @@ TEST(Report, DecimationKeepsAOneCycleSpikeAndTheLastSample) {
   EXPECT_TRUE(d["outcome"]["completed"].get<bool>());
 }
 
+// A level whose solve was not ok says so, with the first time and status, beside its residual.
+TEST(Report, ASolverLevelThatWasNotOkSaysWhenAndWhy) {
+  Diagnostics diags;
+  const fs::path log = temp("levels.jsonl"), html = temp("levels.html");
+  {
+    std::ofstream out(log);
+    out << log_header(two_joint_run(), diags) << '\n';
+    for (int k = 0; k < 1000; ++k) {
+      json r = json::parse(record(k * 0.001, 0.0, 1.0, 0.001, "root.a"));
+      const bool bad = k >= 300 && k < 310;  // ten cycles in which level 2 is infeasible
+      r["solver"] = {{"residual", {0.0, bad ? 0.4 : 0.0}},
+                     {"status", {"ok", bad ? "infeasible" : "ok"}}};
+      out << r.dump() << '\n';
+    }
+  }
+  ASSERT_TRUE(write_report(log.string(), html.string(), {}, diags));
+  const json levels = data_of(html)["series"]["solver"]["levels"];
+  ASSERT_EQ(levels.size(), 2u);
+  EXPECT_FALSE(levels[0].contains("not_ok"));
+  ASSERT_TRUE(levels[1].contains("not_ok")) << levels[1].dump();
+  EXPECT_EQ(levels[1]["not_ok"]["cycles"], 10);
+  EXPECT_EQ(levels[1]["not_ok"]["first"], "infeasible");
+  EXPECT_NEAR(levels[1]["not_ok"]["first_time"].get<double>(), 0.3, 1e-9);
+}
+
 TEST(Report, ANameCannotEndTheDataBlock) {
   Diagnostics diags;
   const fs::path log = temp("script.jsonl"), html = temp("script.html");
@@ -136,6 +162,46 @@ TEST(Report, ALogThatIsNotAnItascLogIsSaidWhere) {
   EXPECT_EQ(d4.items()[0].message,
             "q and qdot of 2 joints expected (the header's), got 1 and 1");
   EXPECT_EQ(d4.items()[0].where.line, 2);
+}
+
+// The statechart timeline says where each transition is written: itasc run logs the transition
+// taken with its file:line, and that line of the chart's file is the transition.
+TEST(Report, EachStateOfTheDrawerRunNamesTheLineOfTheTransitionThatEnteredIt) {
+  const fs::path log = temp("drawer.jsonl"), html = temp("drawer.html");
+  const std::string cmd = itasc::testing::itasc_binary() + " run --quiet --log " + log.string() +
+                          " " + itasc::testing::source_path("examples/02_open_drawer/app.lua") +
+                          " > " + temp("drawer.out").string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  Diagnostics diags;
+  ASSERT_TRUE(write_report(log.string(), html.string(), {}, diags)) << itasc::testing::rendered(diags);
+  const json data = data_of(html);
+  int named = 0;
+  for (const json& chart : data["charts"]) {
+    for (const json& seg : chart["segments"]) {
+      if (!seg.contains("where")) continue;
+      const std::string where = seg["where"];
+      const auto colon = where.rfind(':');
+      ASSERT_NE(colon, std::string::npos) << where;
+      std::ifstream in(where.substr(0, colon));
+      ASSERT_TRUE(in) << "the chart file of " << where;
+      const int line = std::stoi(where.substr(colon + 1));
+      std::string text;
+      for (int i = 0; i < line && std::getline(in, text); ++i) {
+      }
+      EXPECT_NE(text.find("rfsm.transition"), std::string::npos) << where << ": " << text;
+      // The example's own charts write one transition per line, naming the state it enters
+      // (the shipped lifecycle makes its transitions in a loop: the loop's line is named).
+      if (where.find("examples/02_open_drawer/") == std::string::npos) continue;
+      const std::string state = seg["state"];
+      const std::string leaf = state.substr(state.rfind('.') + 1);
+      EXPECT_NE(text.find("tgt = '" + leaf + "'"), std::string::npos)
+          << chart["name"] << " entered " << state << " by " << where << ": " << text;
+      ++named;
+    }
+  }
+  // The drawer's itasc chart: reaching (from initial) and opening (grasping is over within a
+  // cycle, so no record shows it).
+  EXPECT_GE(named, 2) << data["charts"].dump();
 }
 
 }  // namespace
