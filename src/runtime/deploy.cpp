@@ -249,12 +249,16 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
         apply_positions(e.model, *v, tmp, diags, /*within_limits=*/false);
         std::copy(tmp.data(), tmp.data() + tmp.size(), jw.begin());
       }
+      const std::span<const double> accel = cfg.reals("acceleration_limit");
       const std::vector<std::string> q_names = e.model.q_names();  // once: q_names() copies
       for (int i = 0; i < e.model.nq(); ++i) {
         E.joint_names.push_back(name + "." + q_names[i]);
         E.lower.push_back(e.model.lower_limits()[i]);
         E.upper.push_back(e.model.upper_limits()[i]);
         E.vmax.push_back(e.model.velocity_limits()[i] * (t ? scale : 1.0));
+        E.amax.push_back(accel.size() == static_cast<std::size_t>(e.model.nq())
+                             ? accel[static_cast<std::size_t>(i)]
+                             : kDefaultAccelerationPerVelocity * E.vmax.back());
         joint_weight.push_back(jw[i]);
         E.q.push_back(e.q[i]);
       }
@@ -626,6 +630,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
     }
   }
   E.joint_scale.resize(E.n);
+  E.qdot_prev = Eigen::VectorXd::Zero(E.n);
   for (int i = 0; i < E.n; ++i) {
     E.problem->joint_weight[i] = 1.0;
     E.joint_scale[i] = 1.0 / std::sqrt(joint_weight[i]);

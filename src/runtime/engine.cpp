@@ -169,6 +169,7 @@ Status Engine::start(const Measured& measured) {
   if (!r.ok()) return r;
   std::copy(measured.q.begin(), measured.q.end(), E.q.begin());
   std::copy(measured.qdot.begin(), measured.qdot.end(), E.qdot.begin());
+  for (int i = 0; i < E.n; ++i) E.qdot_prev[i] = measured.qdot[i];
   if (!E.sink) {
     Impl* ip = &E;
     E.sink = [ip](std::string_view ev) { ip->queue(ip->intern(ev), true); };
@@ -216,6 +217,22 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
   if (E.uses_bounds) {
     Eigen::Map<const Eigen::VectorXd> qv(E.q.data(), E.n);
     solver::set_joint_bounds(*E.problem, qv, E.limits, E.period);
+    // Acceleration limits as bounds around the last command. Where they and the position
+    // bounds leave nothing, the acceleration wins (the step after the solve enforces it anyway).
+    for (int i = 0; i < E.n; ++i) {
+      const double reach = E.amax[i] * E.period;
+      const double lo = E.qdot_prev[i] - reach, hi = E.qdot_prev[i] + reach;
+      double& bmin = E.problem->qdot_min[i];
+      double& bmax = E.problem->qdot_max[i];
+      if (hi < bmin) {
+        bmin = bmax = hi;
+      } else if (lo > bmax) {
+        bmin = bmax = lo;
+      } else {
+        bmin = std::max(bmin, lo);
+        bmax = std::min(bmax, hi);
+      }
+    }
     E.problem->qdot_min.array() /= E.joint_scale.array();
     E.problem->qdot_max.array() /= E.joint_scale.array();
   }
@@ -234,6 +251,22 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
   }
   scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
   if (scale < 1.0) E.qdot_cmd *= scale;
+  // Acceleration limits, for every solver: the change from the last command is shortened
+  // uniformly until every joint's change is within amax * period (the direction of the change
+  // is kept; a convex combination of two commands within the velocity limits stays within them).
+  double accel_scale = 1.0;
+  for (int i = 0; i < E.n; ++i) {
+    const double d = std::abs(E.qdot_cmd[i] - E.qdot_prev[i]);
+    const double reach = E.amax[i] * E.period;
+    if (d * accel_scale > reach) accel_scale = reach / d;
+  }
+  accel_scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
+  if (accel_scale < 1.0) {
+    for (int i = 0; i < E.n; ++i) {
+      E.qdot_cmd[i] = E.qdot_prev[i] + accel_scale * (E.qdot_cmd[i] - E.qdot_prev[i]);
+    }
+  }
+  E.qdot_prev = E.qdot_cmd;
   for (int i = 0; i < E.n; ++i) {
     E.qdot[i] = E.qdot_cmd[i];
     command.qdot[i] = E.qdot_cmd[i];
@@ -276,6 +309,7 @@ Status Engine::set_configuration(std::span<const double> q) {
     if (!std::isfinite(q[i])) return fail(StatusCode::NotFinite, "set_configuration: q not finite");
     E.q[i] = std::clamp(q[i], E.lower[i], E.upper[i]);
     E.qdot[i] = 0.0;
+    E.qdot_prev[static_cast<Eigen::Index>(i)] = 0.0;
   }
   Status r = E.kinematics(nullptr);
   if (!r.ok()) return r;

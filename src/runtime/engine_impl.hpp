@@ -34,6 +34,8 @@ namespace kin = itasc::kinematics;
 // lifecycle gives them.
 inline constexpr std::string_view kLifecycleStopped = "stopped";
 inline constexpr std::string_view kLifecycleEmergency = "emergency";
+// Default acceleration limit per unit velocity limit (1/s): full speed in 0.1 s.
+inline constexpr double kDefaultAccelerationPerVelocity = 10.0;
 using Mat6X = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Mat6F = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, kin::kMaxVkcDof>;
 using MatF6 = Eigen::Matrix<double, Eigen::Dynamic, 6, 0, kin::kMaxVkcDof, 6>;
@@ -122,6 +124,10 @@ struct Engine::Impl {
   int n = 0;  // robot joints, stacked
   std::vector<std::string> joint_names, object_joint_names;
   std::vector<double> q, qdot, lower, upper, vmax;  // vmax: scaled velocity limits
+  // Acceleration limits: the commanded qdot changes by at most amax * period per cycle, from
+  // qdot_prev (the last command; after start, the measured velocity).
+  std::vector<double> amax;
+  Eigen::VectorXd qdot_prev;
   Eigen::VectorXd qdot_cmd;
   // Joint weights as a change of variables z = Lq qdot, Lq = diag(sqrt(w)): the solver sees
   // A Lq^-1 with unit weights, so the hierarchy stays exact whatever the weights (the WDLS

@@ -59,6 +59,14 @@ std::vector<PropertySpec> entity_properties(bool robot) {
                     .at_least(1e-6)
                     .at_most(1.0)
                     .described("fraction of the URDF velocity limits the engine allows"));
+    p.push_back(PropertySpec("acceleration_limit", V::RealArray)
+                    .no_default()
+                    .at_least(1e-6)
+                    .sized(ArraySize::by("n_joints"))
+                    .broadcasts()
+                    .described("largest |change of the commanded qdot| per second (rad/s^2 or "
+                               "m/s^2), one value for all joints or one per joint (default: the "
+                               "allowed velocity limit reached in 0.1 s, 10/s x limit)"));
     p.push_back(PropertySpec("joint_weight", V::RealArray)
                     .default_to(1.0)
                     .at_least(1e-9)

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "itasc/core/source.hpp"
+#include "itasc/kinematics/model.hpp"
 #include "support.hpp"
 
 namespace itasc::runtime {
@@ -56,11 +57,12 @@ Log read_log(const std::string& path) {
 }
 
 // `itasc run app --log`; the exit status, and the log read back.
-int run_logged(const std::string& app, const std::string& tag, Log& log, std::string& output) {
+int run_logged(const std::string& app, const std::string& tag, Log& log, std::string& output,
+               const std::string& options = "") {
   const fs::path dir = fs::temp_directory_path();
   const std::string base = "itasc_" + std::to_string(getpid()) + "_" + tag;
   const std::string csv = (dir / (base + ".csv")).string(), out = (dir / (base + ".out")).string();
-  const int status = std::system((itasc::testing::itasc_binary() + " run " + app +
+  const int status = std::system((itasc::testing::itasc_binary() + " run " + app + " " + options +
                                   " --quiet --log " + csv + " > " + out + " 2>&1")
                                      .c_str());
   output = read_file(out).value_or("");
@@ -207,6 +209,140 @@ TEST(SmoothMotion, HqpDrawerHasNoJumpThroughTheCylindricalSingularity) {
                         "type=\"itasc::HQPVelSolver\""),
             1);
   check_smooth_through_the_axis(hqp.path("app.lua"), "smooth_hqp", 1e-5);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Acceleration limits: every shipped example that `itasc run` runs, and the variants the tests
+// derive from them, checked at every cycle of the log: |qdot[k] - qdot[k-1]| / dt <= the joint's
+// limit, the first row (the state after start) holding the measured velocity.
+
+// The documented default: the robot's allowed velocity limit reached in 0.1 s.
+std::vector<double> default_limits(const std::string& urdf, double velocity_scale) {
+  Diagnostics d;
+  const auto m = kinematics::load_urdf_file(itasc::testing::source_path(urdf), d);
+  EXPECT_TRUE(m) << itasc::testing::rendered(d);
+  std::vector<double> a;
+  if (m) {
+    for (int i = 0; i < m->nq(); ++i) a.push_back(10.0 * velocity_scale * m->velocity_limits()[i]);
+  }
+  return a;
+}
+
+struct Worst {
+  double ratio = 0.0;  // largest |dqdot|/dt over the joint's limit
+  double accel = 0.0;
+  std::string joint;
+  double time = 0.0;
+};
+
+Worst check_accelerations(const Log& log, const std::string& robot,
+                          const std::vector<std::string>& joints,
+                          const std::vector<double>& limit) {
+  Worst w;
+  EXPECT_EQ(joints.size(), limit.size());
+  for (std::size_t r = 1; r < log.rows.size(); ++r) {
+    const double dt = log.at(r, "time") - log.at(r - 1, "time");
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+      const std::string c = "qdot[" + robot + "." + joints[j] + "]";
+      const double a = std::abs(log.at(r, c) - log.at(r - 1, c)) / dt;
+      if (a / limit[j] > w.ratio) w = {a / limit[j], a, c, log.at(r, "time")};
+    }
+  }
+  return w;
+}
+
+std::vector<std::string> joint_names(const std::string& urdf) {
+  Diagnostics d;
+  const auto m = kinematics::load_urdf_file(itasc::testing::source_path(urdf), d);
+  return m ? m->q_names() : std::vector<std::string>{};
+}
+
+void expect_within_limits(const std::string& app, const std::string& tag, const std::string& robot,
+                          const std::string& urdf, const std::vector<double>& limit,
+                          const std::string& options, int expected_exit) {
+  Log log;
+  std::string out;
+  ASSERT_EQ(run_logged(app, tag, log, out, options), expected_exit) << out;
+  ASSERT_GT(log.rows.size(), 1000u) << out;
+  const Worst w = check_accelerations(log, robot, joint_names(urdf), limit);
+  std::printf("[ measured ] %s: largest |dqdot|/dt %.4g (%s at t=%.3f s), %.6f of its limit\n",
+              tag.c_str(), w.accel, w.joint.c_str(), w.time, w.ratio);
+  EXPECT_LE(w.ratio, 1.0 + 1e-9) << w.joint << " at t=" << w.time << ": " << w.accel;
+}
+
+struct Variant {
+  std::string tag, file, from, to;
+};
+
+// The drawer (WDLS), its left-arm and HQP variants (the ones tests/runtime/test_open_drawer.cpp
+// runs), each with the PR2's default limits and with 2 rad/s^2 (m/s^2) for every joint, where
+// the limits act at many cycles and the application still completes.
+TEST(AccelerationLimits, EveryDrawerVariantRespectsThemAtEveryCycle) {
+  const std::vector<Variant> variants = {
+      {"accel_wdls", "", "", ""},
+      {"accel_left", "itasc.lua", "\"pr2.r_gripper_tool_frame\"", "\"pr2.l_gripper_tool_frame\""},
+      {"accel_hqp", "itasc.lua", "type=\"iTaSC::WDLSPriorVelSolver\"",
+       "type=\"itasc::HQPVelSolver\""},
+  };
+  const std::vector<double> pr2 = default_limits("robots/pr2.urdf", 1.0);
+  for (const Variant& v : variants) {
+    for (const bool tight : {false, true}) {
+      SCOPED_TRACE(v.tag + (tight ? " tight" : ""));
+      itasc::testing::ModelCopy m(itasc::testing::source_path("examples/02_open_drawer"),
+                                  v.tag + (tight ? "_tight" : ""));
+      if (!v.file.empty()) {
+        ASSERT_EQ(m.replace(v.file, v.from, v.to), 1);
+      }
+      if (tight) {
+        ASSERT_EQ(m.replace("pr2robot.cpf", "</properties>",
+                            "  <simple name=\"acceleration_limit\" type=\"double\">"
+                            "<value>2.0</value></simple>\n</properties>"),
+                  1);
+      }
+      expect_within_limits(m.path("app.lua"), v.tag + (tight ? "_tight" : ""), "pr2",
+                           "robots/pr2.urdf", tight ? std::vector<double>(pr2.size(), 2.0) : pr2,
+                           "", 0);
+    }
+  }
+}
+
+// examples/05_custom_controller with its custom controller replaced by the built-in joint
+// controller (itasc run knows only built-in types): a step setpoint, 1.8 rad away, that asks
+// for 7 rad/s at the first cycle; the Panda's default limits (21.75 and 26.1 rad/s^2) and one
+// limit per joint given in the model both hold.
+TEST(AccelerationLimits, PandaStepSetpointRampsUpWithinTheLimits) {
+  for (const bool per_joint : {false, true}) {
+    itasc::testing::ModelCopy m(itasc::testing::source_path("examples/05_custom_controller"),
+                                per_joint ? "accel_panda_own" : "accel_panda");
+    std::string cfg = "{{Kp = 4.0}}";
+    ASSERT_EQ(m.replace("app.lua",
+                        "CC{type = \"my::CappedSpring\", config = {{Kp = 4.0, max_speed = 0.5}}}",
+                        "CC{type = \"iTaSC::CC_PDFJoints\", config = " + cfg + "}"),
+              1);
+    // A statechart that starts the generator and ends when the task has converged.
+    std::ofstream(m.path("start.lua"))
+        << "return rfsm.state{\n"
+           "  external_events = {'e_go_home_converged'},\n"
+           "  moving = rfsm.state{entry = function() itasc.start_generator('home') end},\n"
+           "  done = rfsm.state{},\n"
+           "  rfsm.transition{src = 'initial', tgt = 'moving'},\n"
+           "  rfsm.transition{src = 'moving', tgt = 'done', events = {'e_go_home_converged'}},\n"
+           "}\n";
+    ASSERT_EQ(m.replace("app.lua", "  name = 'panda_home',\n",
+                        "  name = 'panda_home',\n  fsm = FSM{fsm = \"file://start.lua\"},\n"),
+              1);
+    std::vector<double> limit = default_limits("robots/panda.urdf", 1.0);
+    if (per_joint) {
+      // Franka's published joint acceleration limits (rad/s^2).
+      limit = {15, 7.5, 10, 12.5, 15, 20, 20};
+      ASSERT_EQ(m.replace("app.lua", "Robot{name = \"panda\", type = \"itasc::panda\"}",
+                          "Robot{name = \"panda\", type = \"itasc::panda\", config = "
+                          "{{acceleration_limit = {15, 7.5, 10, 12.5, 15, 20, 20}}}}"),
+                1);
+    }
+    expect_within_limits(m.path("app.lua"), per_joint ? "accel_panda_own" : "accel_panda", "panda",
+                         "robots/panda.urdf", limit, "--duration 2", 0);
+  }
 }
 
 }  // namespace
