@@ -520,14 +520,27 @@ namespace {
 
 // joint_limit_margin from the HQP solver's config reaches the q̇ bounds: a joint 0.05 rad above
 // its lower limit is inside a 0.1 margin and is driven out at its velocity limit; with the
-// default 0.01 margin the tasks move it as they need.
+// default 0.01 margin the tasks move it as they need. The acceleration limits (which would
+// spread that over many cycles) are lifted: this is about the position bounds.
 TEST(SolverConfig, JointLimitMarginReachesTheBounds) {
   std::vector<double> qdot_of_joint;
   for (const char* config : {"", ", config = {{joint_limit_margin = 0.1}}"}) {
     Diagnostics d;
-    auto e = deploy_with_solver(std::string("margin") + (config[0] ? "_wide" : "_default"),
-                                std::string("type=\"itasc::HQPVelSolver\"") + config + "}", d);
-    ASSERT_TRUE(e);
+    const std::string app =
+        copy_example(std::string("margin") + (config[0] ? "_wide" : "_default"), "itasc.lua",
+                     kSolverLine, std::string("type=\"itasc::HQPVelSolver\"") + config + "}");
+    const fs::path cpf = fs::path(app).parent_path() / "pr2robot.cpf";
+    std::string text = read_file(cpf.string()).value();
+    text.replace(text.find("</properties>"), 13,
+                 "<simple name=\"acceleration_limit\" type=\"double\"><value>1e6</value>"
+                 "</simple></properties>");
+    std::ofstream(cpf) << text;
+    auto m = load(app, d);
+    ASSERT_TRUE(m) << itasc::testing::rendered(d);
+    DeployOptions o;
+    o.load_statecharts = false;
+    auto e = Engine::deploy(*m, o, d);
+    ASSERT_TRUE(e) << itasc::testing::rendered(d);
     const auto names = e->joint_names();
     const auto j = static_cast<std::size_t>(
         std::find(names.begin(), names.end(), "pr2.r_elbow_flex_joint") - names.begin());
