@@ -1,32 +1,34 @@
 #include "itasc/core/source.hpp"
 
 #include <cstdlib>
-#include <fstream>
-#include <sstream>
+#include <memory>
+
+#include "itasc/core/files.hpp"
 
 namespace itasc {
 
 std::optional<std::string> read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return std::nullopt;
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) return std::nullopt;
-  return ss.str();
+  FileText t = read_text_file(path);
+  if (!t.ok()) return std::nullopt;
+  return std::move(t.text);
 }
 
 std::optional<std::string> source_line(const std::string& path, int line) {
   if (line <= 0) return std::nullopt;
-  std::ifstream in(path);
-  if (!in) return std::nullopt;
-  std::string text;
-  for (int i = 1; std::getline(in, text); ++i) {
-    if (i == line) {
-      if (!text.empty() && text.back() == '\r') text.pop_back();
-      return text;
-    }
+  const std::shared_ptr<const std::string> text = remembered_text(path);
+  if (!text) return std::nullopt;
+  std::size_t begin = 0;
+  for (int i = 1; i < line; ++i) {
+    begin = text->find('\n', begin);
+    if (begin == std::string::npos) return std::nullopt;
+    ++begin;
   }
-  return std::nullopt;
+  if (begin >= text->size()) return std::nullopt;
+  std::size_t end = text->find('\n', begin);
+  if (end == std::string::npos) end = text->size();
+  std::string out = text->substr(begin, end - begin);
+  if (!out.empty() && out.back() == '\r') out.pop_back();
+  return out;
 }
 
 std::string parent_dir(std::string_view path) {

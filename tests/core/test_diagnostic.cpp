@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "itasc/core/diagnostic.hpp"
+#include "itasc/core/source.hpp"
 
 namespace itasc {
 namespace {
@@ -27,6 +28,7 @@ TEST(Diagnostic, WarningTag) {
 }
 
 TEST(Diagnostic, TextQuotesTheSourceLineAndTheHelp) {
+  ASSERT_TRUE(read_file("tests/core/data/three_lines.txt"));  // only files read are quoted
   Diagnostics ds;
   ds.error("app.a", "bad", {"tests/core/data/three_lines.txt", 2, 3}, "did you mean 'b'?");
   std::ostringstream out;

@@ -53,7 +53,12 @@ class Diagnostics {
   std::vector<Diagnostic> items_;
 };
 
-// The paper's one-line form with the location in front:
+// `s` safe for a terminal: control characters (C0, DEL, C1), bidirectional overrides and bytes
+// that are no UTF-8 become visible escapes ("\x1b", "\u{202e}"), so text from a model can
+// neither drive the terminal nor hide what it shows. Applied to every part of a diagnostic.
+std::string terminal_escape(std::string_view s);
+
+// The paper's one-line form with the location in front (each part terminal_escape'd):
 //   "examples/open_drawer/tasks.lua:4: err@ app.itasc.tasks[1].ame: illegal field ..."
 std::string format_line(const Diagnostic& d);
 
@@ -61,14 +66,16 @@ struct RenderOptions {
   bool show_source = true;  // quote the offending line under the message (rustc style)
 };
 
-// Text for a terminal: the one-line form, then the quoted source line, then "help: ...".
+// Text for a terminal: the one-line form, then the quoted source line (only of a file the tool
+// read, cut to 160 columns around the caret), then "help: ...".
 void render_text(std::ostream& out, const Diagnostics& ds, const RenderOptions& options = {});
 
 // A JSON document {"diagnostics":[{severity, path, message, file, line, column, help}], "errors":N,
 // "warnings":N}.
 void render_json(std::ostream& out, const Diagnostics& ds);
 
-// JSON string escaping, shared by every JSON writer of the project.
+// JSON string escaping, shared by every JSON writer of the project. The result is valid UTF-8
+// whatever the input: bytes that are no UTF-8 become U+FFFD.
 std::string json_escape(std::string_view s);
 
 }  // namespace itasc

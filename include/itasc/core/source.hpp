@@ -7,10 +7,13 @@
 
 namespace itasc {
 
-// The whole file, or nullopt when it cannot be read.
+// The whole file, or nullopt when it cannot be read: read_text_file (files.hpp) without the
+// reason, so a regular file within kMaxFileBytes only.
 std::optional<std::string> read_file(const std::string& path);
 
-// Line `line` (1-based) of `path`, without its newline; nullopt when absent.
+// Line `line` (1-based) of `path`, without its newline, as it was when the tool read it
+// (read_text_file); nullopt for a line or a file the tool did not read. Diagnostics quote only
+// through here, so a model cannot make the tool print a line of a file it merely named.
 std::optional<std::string> source_line(const std::string& path, int line);
 
 // Directory part of a path ("" for a bare file name).
