@@ -1,5 +1,6 @@
 add_library(itasc_dsl
   sandbox.cpp
+  sandbox_lib.cpp
   value.cpp
   source_map.cpp
   loader.cpp)

@@ -11,6 +11,7 @@
 
 #include <lua.hpp>
 
+#include "itasc/core/files.hpp"
 #include "itasc/core/source.hpp"
 #include "source_map.hpp"
 
@@ -194,7 +195,8 @@ class Converter {
     auto it = maps_.find(file);
     if (it == maps_.end()) {
       std::unique_ptr<detail::SourceMap> m;
-      if (auto text = read_file(file)) m = std::make_unique<detail::SourceMap>(*text);
+      // The text Lua ran, not what the file holds now.
+      if (auto text = remembered_text(file)) m = std::make_unique<detail::SourceMap>(*text);
       it = maps_.emplace(file, std::move(m)).first;
     }
     return it->second.get();
@@ -306,9 +308,15 @@ const std::vector<std::string>& constructor_names() {
 
 std::optional<LoadResult> load_model(const std::string& path, const LoadOptions& options,
                                      Diagnostics& diags) {
-  if (!read_file(path)) {
-    diags.error("", "cannot read model file " + path, {});
-    return std::nullopt;
+  {
+    const FileText file = read_text_file(path);
+    if (!file.ok()) {
+      diags.error("",
+                  file.status == FileStatus::NotFound ? "cannot read model file " + path
+                                                      : "cannot read model file: " + file.message,
+                  {});
+      return std::nullopt;
+    }
   }
   Sandbox sandbox(parent_dir(path), options.limits);
   for (const std::string& root : options.extra_roots) sandbox.add_root(root);

@@ -5,12 +5,18 @@
 #include <cctype>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <string>
+
+#include "itasc/core/files.hpp"
+#include "sandbox_impl.hpp"
 
 namespace itasc::dsl {
 
 namespace fs = std::filesystem;
+using detail::impl_of;
+using detail::kHookEvery;
 
 std::string_view run_status_name(RunStatus s) {
   switch (s) {
@@ -19,44 +25,22 @@ std::string_view run_status_name(RunStatus s) {
     case RunStatus::RuntimeError: return "runtime error";
     case RunStatus::InstructionLimit: return "instruction limit";
     case RunStatus::MemoryLimit: return "memory limit";
+    case RunStatus::TimeLimit:
+      return "CPU time limit";
     case RunStatus::FileNotFound: return "file not found";
     case RunStatus::IncludeOutsideRoot: return "include outside the model folder";
   }
   return "?";
 }
 
-struct Sandbox::Impl {
-  Sandbox* self = nullptr;
-  std::size_t memory_used = 0;
-  std::size_t memory_limit = 0;
-  bool memory_hit = false;
-  std::uint64_t instructions = 0;
-  std::uint64_t instruction_limit = 0;
-  bool instruction_hit = false;
-  int include_depth = 0;
-  // Where the script was at the last budget check: a memory error unwinds without a message
-  // handler, so this is the only place that knows where it happened.
-  char last_source[256] = {0};
-  int last_line = 0;
-  std::string current_file;  // the file run_file is running, for errors without a position
-  // Set by `include` before it raises, so the run knows the failure was not the script's.
-  RunStatus include_status = RunStatus::Ok;
-  // Files are loaded as chunks named "=@<n>" (chunks[n - 1] is the file): Lua cuts chunk names
-  // longer than LUA_IDSIZE in messages and tracebacks, a short alias never is, and is mapped
-  // back to the full path wherever Lua's positions become diagnostics.
-  std::vector<std::string> chunks;
-};
-
 namespace {
 
-constexpr int kHookEvery = 1000;  // instructions between budget checks
 const char* const kImplKey = "itasc.sandbox";
 
-Sandbox::Impl* impl_of(lua_State* L) {
-  lua_getfield(L, LUA_REGISTRYINDEX, kImplKey);
-  auto* impl = static_cast<Sandbox::Impl*>(lua_touserdata(L, -1));
-  lua_pop(L, 1);
-  return impl;
+double cpu_now() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 // The 1-based index of a chunk alias at `p` ("@<digits>"), with its length; 0 if none.
@@ -72,31 +56,49 @@ std::size_t alias_at(std::string_view text, std::size_t p, std::size_t* len) {
   return n;
 }
 
-// The file of a chunk from lua_Debug::source, or nullptr (no heap use: called from the hook).
-const std::string* file_of_source(const Sandbox::Impl* impl, const char* source) {
-  if (source == nullptr || impl == nullptr || source[0] != '=') return nullptr;
-  const std::string_view name(source + 1);
-  std::size_t len = 0;
-  const std::size_t n = alias_at(name, 0, &len);
-  if (n == 0 || len != name.size() || n > impl->chunks.size()) return nullptr;
-  return &impl->chunks[n - 1];
+// The position Lua writes in front of a message, "@<n>:<line>: ": its length (0 if none).
+std::size_t position_prefix(const char* msg, std::size_t len, int* chunk, int* line) {
+  const std::string_view text(msg, len);
+  std::size_t alen = 0;
+  const std::size_t n = alias_at(text, 0, &alen);
+  if (n == 0 || alen >= len || text[alen] != ':') return 0;
+  std::size_t i = alen + 1;
+  long l = 0;
+  while (i < len && std::isdigit(static_cast<unsigned char>(text[i])) && l < 100'000'000) {
+    l = 10 * l + (text[i] - '0');
+    ++i;
+  }
+  if (i == alen + 1 || i >= len || text[i] != ':') return 0;
+  ++i;
+  if (i < len && text[i] == ' ') ++i;
+  *chunk = static_cast<int>(n);
+  *line = static_cast<int>(l);
+  return i;
+}
+
+// Whether some frame of L's stack is at line `line` of chunk `chunk`: a position in a message is
+// trusted only then (the model can write any text, not move its own frames).
+bool frame_at(lua_State* L, const Sandbox::Impl* impl, int chunk, int line) {
+  lua_Debug ar;
+  for (int level = 0; lua_getstack(L, level, &ar) != 0; ++level) {
+    if (lua_getinfo(L, "Sl", &ar) != 0 && ar.currentline == line &&
+        detail::chunk_index(impl, ar.source) == chunk) {
+      return true;
+    }
+  }
+  return false;
 }
 
 // Loads a file as a text chunk under its alias, as luaL_loadfilex would (a UTF-8 BOM and a
-// first line starting with '#' are skipped, the line count kept). LUA_ERRFILE when unreadable:
-// then nothing is pushed.
+// first line starting with '#' are skipped, the line count kept). LUA_ERRFILE when unreadable
+// (impl->file_error says why): then nothing is pushed.
 int load_file_chunk(lua_State* L, Sandbox::Impl* impl, const std::string& path) {
-  std::string text;
-  {
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (f == nullptr) return LUA_ERRFILE;
-    char buf[4096];
-    std::size_t n = 0;
-    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) text.append(buf, n);
-    const bool failed = std::ferror(f) != 0;
-    std::fclose(f);
-    if (failed) return LUA_ERRFILE;
+  FileText file = read_text_file(path);
+  if (!file.ok()) {
+    std::snprintf(impl->file_error, sizeof impl->file_error, "%s", file.message.c_str());
+    return LUA_ERRFILE;
   }
+  const std::string& text = file.text;
   std::size_t start = 0;
   if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) start = 3;
   if (start < text.size() && text[start] == '#') {
@@ -124,8 +126,13 @@ void* limited_alloc(void* ud, void* ptr, std::size_t osize, std::size_t nsize) {
     return nullptr;
   }
   if (nsize > old && impl->memory_used - old + nsize > impl->memory_limit) {
+    // Lua raises "not enough memory" without calling a message handler: learn the position now,
+    // from the main thread (always alive; inside a coroutine its frame is the resume).
+    if (!impl->memory_hit && impl->err_chunk == 0 && impl->L != nullptr) {
+      detail::record_innermost(impl->L, impl);
+    }
     impl->memory_hit = true;
-    return nullptr;  // Lua raises "not enough memory"
+    return nullptr;
   }
   void* p = std::realloc(ptr, nsize);
   if (p == nullptr) {
@@ -136,140 +143,88 @@ void* limited_alloc(void* ud, void* ptr, std::size_t osize, std::size_t nsize) {
   return p;
 }
 
+// Raises the limit error when the instruction budget or the CPU time is spent; the position is
+// the innermost file frame, recorded before the error unwinds.
+void check_budget(lua_State* L, Sandbox::Impl* impl, bool read_clock) {
+  if (impl->instructions > impl->instruction_limit) {
+    impl->instruction_hit = true;
+  } else if (read_clock && cpu_now() > impl->cpu_deadline) {
+    impl->time_hit = true;
+  }
+  if (!impl->instruction_hit && !impl->time_hit) return;
+  if (impl->err_chunk == 0) detail::record_innermost(L, impl);
+  luaL_error(L, "%s limit exceeded", impl->time_hit ? "CPU time" : "instruction");
+}
+
 void count_hook(lua_State* L, lua_Debug* ar) {
   Sandbox::Impl* impl = impl_of(L);
   impl->instructions += kHookEvery;
   if (lua_getinfo(L, "Sl", ar) != 0) {
-    if (const std::string* file = file_of_source(impl, ar->source)) {
-      std::snprintf(impl->last_source, sizeof impl->last_source, "%s", file->c_str());
+    if (const int n = detail::chunk_index(impl, ar->source); n > 0) {
+      impl->last_chunk = n;
       impl->last_line = ar->currentline;
     }
   }
-  if (impl->instructions > impl->instruction_limit) {
-    impl->instruction_hit = true;
-    luaL_error(L, "instruction limit of %I exceeded", static_cast<lua_Integer>(impl->instruction_limit));
-  }
-}
-
-bool limit_hit(const Sandbox::Impl* impl) { return impl->instruction_hit || impl->memory_hit; }
-
-// pcall/xpcall that cannot swallow a limit: once the budget or the memory is exhausted the error
-// keeps propagating up to the host, so `while true do pcall(f) end` still ends.
-int finish_pcall(lua_State* L, int status, lua_KContext extra) {
-  if (status != LUA_OK && status != LUA_YIELD) {
-    if (limit_hit(impl_of(L))) return lua_error(L);
-    lua_pushboolean(L, 0);
-    lua_pushvalue(L, -2);
-    return 2;
-  }
-  return lua_gettop(L) - static_cast<int>(extra);
-}
-
-int safe_pcall(lua_State* L) {
-  luaL_checkany(L, 1);
-  lua_pushboolean(L, 1);
-  lua_insert(L, 1);
-  const int status = lua_pcallk(L, lua_gettop(L) - 2, LUA_MULTRET, 0, 0, finish_pcall);
-  return finish_pcall(L, status, 0);
-}
-
-int safe_xpcall(lua_State* L) {
-  const int n = lua_gettop(L);
-  luaL_checktype(L, 2, LUA_TFUNCTION);
-  lua_pushboolean(L, 1);
-  lua_pushvalue(L, 1);
-  lua_rotate(L, 3, 2);  // f, handler, true, f, args... -> handler at 2
-  const int status = lua_pcallk(L, n - 2, LUA_MULTRET, 2, 2, finish_pcall);
-  return finish_pcall(L, status, 2);
-}
-
-// load() for text chunks only, in the sandbox's globals.
-int safe_load(lua_State* L) {
-  std::size_t len = 0;
-  const char* chunk = luaL_checklstring(L, 1, &len);
-  const char* name = luaL_optstring(L, 2, "=(load)");
-  // A name of its own choosing may not pose as one of the model's files (or their aliases).
-  if (name[0] == '@' || (name[0] == '=' && name[1] == '@')) name = "=(load)";
-  const char* mode = luaL_optstring(L, 3, "t");
-  if (std::string_view(mode).find('b') != std::string_view::npos ||
-      (len > 0 && chunk[0] == LUA_SIGNATURE[0])) {
-    luaL_pushfail(L);
-    lua_pushstring(L, "binary chunks are not allowed in a model");
-    return 2;
-  }
-  if (luaL_loadbufferx(L, chunk, len, name, "t") != LUA_OK) {
-    luaL_pushfail(L);
-    lua_insert(L, -2);
-    return 2;
-  }
-  if (!lua_isnone(L, 4)) {
-    lua_pushvalue(L, 4);
-    if (lua_setupvalue(L, -2, 1) == nullptr) lua_pop(L, 1);
-  }
-  return 1;
-}
-
-int forbidden(lua_State* L) {
-  return luaL_error(L, "%s is not available in a model: models run in a sandbox (use include 'file.lua' "
-                       "to split a model over files)",
-                    lua_tostring(L, lua_upvalueindex(1)));
-}
-
-int forbidden_library(lua_State* L) {
-  const char* lib = lua_tostring(L, lua_upvalueindex(1));
-  if (lua_type(L, 2) == LUA_TSTRING) {
-    return luaL_error(L, "%s.%s is not available in a model: models run in a sandbox without os, io, "
-                         "debug and package", lib, lua_tostring(L, 2));
-  }
-  return luaL_error(L, "%s is not available in a model: models run in a sandbox without os, io, "
-                       "debug and package", lib);
-}
-
-int print_to_stderr(lua_State* L) {
-  const int n = lua_gettop(L);
-  luaL_Buffer b;
-  luaL_buffinit(L, &b);
-  for (int i = 1; i <= n; ++i) {
-    if (i > 1) luaL_addchar(&b, '\t');
-    luaL_tolstring(L, i, nullptr);
-    luaL_addvalue(&b);
-  }
-  luaL_pushresult(&b);
-  std::fprintf(stderr, "%s\n", lua_tostring(L, -1));
-  return 0;
+  check_budget(L, impl, true);
 }
 
 // The folder of the Lua function that called into C (for includes relative to the includer).
 std::string caller_dir(lua_State* L) {
   lua_Debug ar;
+  const Sandbox::Impl* impl = impl_of(L);
   for (int level = 1; lua_getstack(L, level, &ar) != 0; ++level) {
     lua_getinfo(L, "S", &ar);
-    if (const std::string* file = file_of_source(impl_of(L), ar.source)) {
-      return fs::path(*file).parent_path().string();
+    if (const int n = detail::chunk_index(impl, ar.source); n > 0) {
+      return fs::path(impl->chunks[static_cast<std::size_t>(n - 1)]).parent_path().string();
     }
   }
   return "";
 }
 
-bool below_root(const std::string& canonical, const std::vector<std::string>& roots) {
-  for (const std::string& r : roots) {
-    if (canonical == r) return true;
-    if (canonical.size() > r.size() && canonical.compare(0, r.size(), r) == 0 &&
-        (r.back() == '/' || canonical[r.size()] == '/')) {
-      return true;
+}  // namespace
+
+namespace detail {
+
+Sandbox::Impl* impl_of(lua_State* L) {
+  lua_getfield(L, LUA_REGISTRYINDEX, kImplKey);
+  auto* impl = static_cast<Sandbox::Impl*>(lua_touserdata(L, -1));
+  lua_pop(L, 1);
+  return impl;
+}
+
+bool limit_hit(const Sandbox::Impl* impl) {
+  return impl->instruction_hit || impl->memory_hit || impl->time_hit;
+}
+
+int chunk_index(const Sandbox::Impl* impl, const char* source) {
+  if (source == nullptr || impl == nullptr || source[0] != '=') return 0;
+  const std::string_view name(source + 1);
+  std::size_t len = 0;
+  const std::size_t n = alias_at(name, 0, &len);
+  if (n == 0 || len != name.size() || n > impl->chunks.size()) return 0;
+  return static_cast<int>(n);
+}
+
+void record_innermost(lua_State* L, Sandbox::Impl* impl) {
+  lua_Debug ar;
+  for (int level = 0; lua_getstack(L, level, &ar) != 0; ++level) {
+    if (lua_getinfo(L, "Sl", &ar) == 0 || ar.currentline <= 0) continue;
+    if (const int n = chunk_index(impl, ar.source); n > 0) {
+      impl->err_chunk = n;
+      impl->err_line = ar.currentline;
+      return;
     }
   }
-  return false;
 }
 
-std::string canonical_or_lexical(const std::string& p) {
-  std::error_code ec;
-  fs::path c = fs::weakly_canonical(fs::absolute(p, ec), ec);
-  if (ec) return fs::absolute(p).lexically_normal().string();
-  return c.string();
+void charge(lua_State* L, std::uint64_t instructions) {
+  Sandbox::Impl* impl = impl_of(L);
+  impl->instructions += instructions;
+  // Reading the CPU clock is a system call: only for big charges and every 64th small one.
+  check_budget(L, impl, instructions >= 4096 || (++impl->charges & 63u) == 0);
 }
 
-}  // namespace
+}  // namespace detail
 
 // include "file.lua": runs a file relative to the including file, below the roots, and returns
 // what the file returns.
@@ -279,37 +234,53 @@ struct SandboxAccess {
   static int include(lua_State* L) {
     Sandbox::Impl* impl = impl_of(L);
     Sandbox* sb = impl->self;
-    const char* rel = luaL_checkstring(L, 1);
+    std::size_t rel_len = 0;
+    const char* rel = luaL_checklstring(L, 1, &rel_len);
     char error[768] = {0};
     const int top = lua_gettop(L);
     int st = LUA_OK;
     {
-      std::string target = rel;
-      if (std::string_view(target).substr(0, 7) == "file://") target = target.substr(7);
-      fs::path p(target);
-      if (p.is_relative()) p = fs::path(caller_dir(L)) / p;
-      const std::string shown = p.lexically_normal().string();
-      if (!below_root(canonical_or_lexical(shown), sb->roots_)) {
-        impl->include_status = RunStatus::IncludeOutsideRoot;
-        std::snprintf(error, sizeof error,
-                      "include of '%s' outside the model's folder is not allowed", rel);
+      // The same confinement as every other file a model names (itasc/core/files.hpp).
+      const FileRef ref =
+          resolve_model_file(std::string_view(rel, rel_len), caller_dir(L), sb->scope_);
+      if (!ref.ok()) {
+        impl->include_status = ref.status == FileStatus::Outside ? RunStatus::IncludeOutsideRoot
+                                                                 : RunStatus::FileNotFound;
+        if (ref.status == FileStatus::Outside) {
+          std::snprintf(error, sizeof error,
+                        "include of '%s' outside the model's folder is not allowed", rel);
+        } else if (ref.status == FileStatus::NotFound) {
+          std::snprintf(error, sizeof error, "cannot include '%s': no such file", ref.path.c_str());
+        } else {
+          std::snprintf(error, sizeof error, "cannot include: %s", ref.message.c_str());
+        }
       } else if (impl->include_depth >= sb->limits_.max_include_depth) {
         std::snprintf(error, sizeof error, "includes nested deeper than %d (does '%s' include itself?)",
                       sb->limits_.max_include_depth, rel);
       } else {
-        st = load_file_chunk(L, impl, shown);
+        st = load_file_chunk(L, impl, ref.path);
         if (st == LUA_ERRFILE) {
           impl->include_status = RunStatus::FileNotFound;
-          std::snprintf(error, sizeof error, "cannot include '%s': no such file", shown.c_str());
+          std::snprintf(error, sizeof error, "cannot include: %s", impl->file_error);
         } else if (st == LUA_OK) {
-          sb->loaded_.push_back(shown);
+          sb->loaded_.push_back(ref.path);
         }
       }
     }
     if (error[0] != '\0') return luaL_error(L, "%s", error);
     if (st != LUA_OK) {
-      // A syntax error in the included file: its message has file:line already.
-      if (st == LUA_ERRSYNTAX) impl->include_status = RunStatus::SyntaxError;
+      // A syntax error in the included file: Lua's parser wrote its position (the chunk was
+      // never run, so no frame is there to check it against).
+      if (st == LUA_ERRSYNTAX) {
+        impl->include_status = RunStatus::SyntaxError;
+        std::size_t len = 0;
+        const char* msg = lua_tolstring(L, -1, &len);
+        int chunk = 0, line = 0;
+        if (msg != nullptr && position_prefix(msg, len, &chunk, &line) > 0) {
+          impl->err_chunk = chunk;
+          impl->err_line = line;
+        }
+      }
       return lua_error(L);
     }
     ++impl->include_depth;
@@ -324,6 +295,7 @@ Sandbox::Sandbox(std::string root_dir, SandboxLimits limits) : limits_(limits), 
   impl_->memory_limit = limits_.max_memory_bytes;
   impl_->instruction_limit = limits_.max_instructions;
   L_ = lua_newstate(limited_alloc, impl_);
+  impl_->L = L_;
   lua_pushlightuserdata(L_, impl_);
   lua_setfield(L_, LUA_REGISTRYINDEX, kImplKey);
 
@@ -335,36 +307,10 @@ Sandbox::Sandbox(std::string root_dir, SandboxLimits limits) : limits_(limits), 
     luaL_requiref(L_, lib.name, lib.func, 1);
     lua_pop(L_, 1);
   }
-  lua_getglobal(L_, LUA_STRLIBNAME);
-  lua_pushnil(L_);
-  lua_setfield(L_, -2, "dump");  // no way to make binary chunks
-  lua_pop(L_, 1);
-
-  for (const char* name : {"dofile", "loadfile", "require", "collectgarbage"}) {
-    lua_pushstring(L_, name);
-    lua_pushcclosure(L_, forbidden, 1);
-    lua_setglobal(L_, name);
-  }
-  // Stand-ins for the libraries a model may not use, so `os.execute(...)` says why instead of
-  // "attempt to index a nil value".
-  for (const char* lib : {"os", "io", "debug", "package"}) {
-    lua_newtable(L_);
-    lua_newtable(L_);
-    for (const char* event : {"__index", "__newindex", "__call"}) {
-      lua_pushstring(L_, lib);
-      lua_pushcclosure(L_, forbidden_library, 1);
-      lua_setfield(L_, -2, event);
-    }
-    lua_setmetatable(L_, -2);
-    lua_setglobal(L_, lib);
-  }
-  lua_register(L_, "pcall", safe_pcall);
-  lua_register(L_, "xpcall", safe_xpcall);
-  lua_register(L_, "load", safe_load);
-  lua_register(L_, "print", print_to_stderr);
+  detail::install_guarded_library(L_);
   lua_register(L_, "include", SandboxAccess::include);
-
   lua_sethook(L_, count_hook, LUA_MASKCOUNT, kHookEvery);
+  reset_budget();
   add_root(std::move(root_dir));
 }
 
@@ -373,94 +319,135 @@ Sandbox::~Sandbox() {
   delete impl_;
 }
 
-void Sandbox::add_root(std::string dir) {
-  if (dir.empty()) dir = ".";
-  roots_.push_back(canonical_or_lexical(dir));
-}
+void Sandbox::add_root(std::string dir) { scope_.add_root(dir); }
 
 void Sandbox::reset_budget() {
   impl_->instructions = 0;
   impl_->instruction_hit = false;
   impl_->memory_hit = false;
+  impl_->time_hit = false;
+  impl_->cpu_deadline = cpu_now() + limits_.max_cpu_seconds;
+  impl_->printed = 0;
   impl_->include_status = RunStatus::Ok;
   impl_->include_depth = 0;
-  impl_->last_source[0] = '\0';
+  impl_->last_chunk = 0;
   impl_->last_line = 0;
+  impl_->err_chunk = 0;
+  impl_->err_line = 0;
+  impl_->err_type = -1;
 }
 
 RunStatus Sandbox::limit_status() const {
   if (impl_->instruction_hit) return RunStatus::InstructionLimit;
+  if (impl_->time_hit) return RunStatus::TimeLimit;
   if (impl_->memory_hit) return RunStatus::MemoryLimit;
   if (impl_->include_status != RunStatus::Ok) return impl_->include_status;
   return RunStatus::Ok;
 }
 
-namespace {
-
-// Lua messages start with "file:line:" when Lua knows where; split that off.
-SourceRegion split_location(std::string& message) {
-  for (std::size_t colon = message.find(':'); colon != std::string::npos;
-       colon = message.find(':', colon + 1)) {
-    std::size_t i = colon + 1;
-    while (i < message.size() && std::isdigit(static_cast<unsigned char>(message[i]))) ++i;
-    if (i > colon + 1 && i < message.size() && message[i] == ':') {
-      SourceRegion where{message.substr(0, colon), std::stoi(message.substr(colon + 1, i - colon - 1)), 0};
-      std::size_t rest = i + 1;
-      while (rest < message.size() && message[rest] == ' ') ++rest;
-      message = message.substr(rest);
-      return where;
-    }
+void note_error_position(lua_State* co) {
+  Sandbox::Impl* impl = impl_of(co);
+  if (impl == nullptr || impl->err_chunk != 0) return;
+  std::size_t len = 0;
+  const char* msg = lua_type(co, -1) == LUA_TSTRING ? lua_tolstring(co, -1, &len) : nullptr;
+  int chunk = 0, line = 0;
+  if (msg != nullptr && position_prefix(msg, len, &chunk, &line) > 0 &&
+      frame_at(co, impl, chunk, line)) {
+    impl->err_chunk = chunk;
+    impl->err_line = line;
+    return;
   }
-  return {};
+  detail::record_innermost(co, impl);
 }
 
-// Adds the position of the innermost Lua frame to messages raised from C without one.
+namespace {
+
+// The message handler of every protected run: records where the error happened (from the
+// stack) and drops the position Lua wrote in front of the message, once checked against the
+// stack. Objects that are no message are kept out: their __tostring is the model's code.
 int message_handler(lua_State* L) {
+  Sandbox::Impl* impl = impl_of(L);
+  if (lua_type(L, 1) == LUA_TNUMBER) lua_tolstring(L, 1, nullptr);  // a number is a message
   if (lua_type(L, 1) != LUA_TSTRING) {
-    luaL_tolstring(L, 1, nullptr);
+    impl->err_type = lua_type(L, 1);
+    if (impl->err_chunk == 0) detail::record_innermost(L, impl);
+    lua_pushliteral(L, "");
     return 1;
   }
-  bool located = false;
-  {
-    std::string probe = lua_tostring(L, 1);
-    located = split_location(probe).known();
-  }
-  if (located) return 1;
-  lua_Debug ar;
-  for (int level = 1; lua_getstack(L, level, &ar) != 0; ++level) {
-    lua_getinfo(L, "Sl", &ar);
-    if (ar.currentline > 0 && file_of_source(impl_of(L), ar.source) != nullptr) {
-      lua_pushfstring(L, "%s:%d: %s", ar.source + 1, ar.currentline, lua_tostring(L, 1));
-      return 1;
+  std::size_t len = 0;
+  const char* msg = lua_tolstring(L, 1, &len);
+  int chunk = 0, line = 0;
+  const std::size_t prefix = position_prefix(msg, len, &chunk, &line);
+  if (impl->err_chunk == 0) {
+    if (prefix > 0 && frame_at(L, impl, chunk, line)) {
+      impl->err_chunk = chunk;
+      impl->err_line = line;
+    } else {
+      detail::record_innermost(L, impl);
     }
   }
+  if (prefix > 0 && impl->err_chunk == chunk && impl->err_line == line) {
+    lua_pushlstring(L, msg + prefix, len - prefix);
+  } else {
+    lua_pushvalue(L, 1);
+  }
   return 1;
+}
+
+std::string seconds_text(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g s", s);
+  return buf;
 }
 
 }  // namespace
 
 RunStatus Sandbox::report_error(int status, const std::string& what, Diagnostics& diags) {
-  std::string message = lua_type(L_, -1) == LUA_TSTRING ? lua_tostring(L_, -1) : "(error object is not a string)";
+  std::string message = lua_type(L_, -1) == LUA_TSTRING ? lua_tostring(L_, -1) : "";
   lua_pop(L_, 1);
+  SourceRegion where;
+  if (impl_->err_chunk > 0 && static_cast<std::size_t>(impl_->err_chunk) <= impl_->chunks.size()) {
+    where = {impl_->chunks[static_cast<std::size_t>(impl_->err_chunk - 1)], impl_->err_line, 0};
+  } else if (status == LUA_ERRSYNTAX) {
+    // Straight from the parser of a file the sandbox loaded: its position is Lua's own.
+    int chunk = 0, line = 0;
+    const std::size_t prefix = position_prefix(message.data(), message.size(), &chunk, &line);
+    if (prefix > 0 && static_cast<std::size_t>(chunk) <= impl_->chunks.size()) {
+      where = {impl_->chunks[static_cast<std::size_t>(chunk - 1)], line, 0};
+      message.erase(0, prefix);
+    }
+  }
   message = map_chunk_names(L_, message);
-  SourceRegion where = split_location(message);
   RunStatus rs = RunStatus::RuntimeError;
   std::string help;
+  const auto fallback_position = [&] {
+    if (where.known()) return;
+    if (impl_->last_chunk > 0) {
+      where = {impl_->chunks[static_cast<std::size_t>(impl_->last_chunk - 1)], impl_->last_line, 0};
+    } else if (!impl_->current_file.empty()) {
+      where = {impl_->current_file, 0, 0};
+    }
+  };
   if (impl_->instruction_hit) {
     rs = RunStatus::InstructionLimit;
     message = "instruction limit of " + std::to_string(limits_.max_instructions) +
               " exceeded (an endless loop?)";
     help = "a model needs far fewer instructions; if this one really needs more, raise the limit "
            "with --max-instructions";
+    fallback_position();
+  } else if (impl_->time_hit) {
+    rs = RunStatus::TimeLimit;
+    message = "CPU time limit of " + seconds_text(limits_.max_cpu_seconds) +
+              " exceeded (an endless loop?)";
+    help =
+        "a model evaluates in milliseconds: look for a loop without end, or string or table "
+        "work that grows on every turn";
+    fallback_position();
   } else if (impl_->memory_hit || status == LUA_ERRMEM) {
     rs = RunStatus::MemoryLimit;
     message = "memory limit of " + std::to_string(limits_.max_memory_bytes >> 20) +
               " MiB exceeded";
-    if (!where.known() && impl_->last_source[0] != '\0') {
-      where = {impl_->last_source, impl_->last_line, 0};
-    } else if (!where.known() && !impl_->current_file.empty()) {
-      where = {impl_->current_file, 0, 0};
-    }
+    fallback_position();
     help = "a recursion or a table that grows without end? If the model really needs more, "
            "raise the limit with --max-memory";
   } else if (status == LUA_ERRSYNTAX || impl_->include_status == RunStatus::SyntaxError) {
@@ -468,6 +455,12 @@ RunStatus Sandbox::report_error(int status, const std::string& what, Diagnostics
     message = "syntax error: " + message;
   } else if (impl_->include_status != RunStatus::Ok) {
     rs = impl_->include_status;
+  } else if (impl_->err_type >= 0) {
+    message = std::string("error raised with a ") + lua_typename(L_, impl_->err_type) +
+              " value instead of a message";
+    help = "raise errors with error(\"what went wrong\")";
+  } else if (status == LUA_ERRERR) {
+    message = "error in an error handler: " + message;
   } else if (message.find("stack overflow") != std::string::npos) {
     help = "a recursion without end?";
   }
@@ -478,13 +471,17 @@ RunStatus Sandbox::report_error(int status, const std::string& what, Diagnostics
 RunStatus Sandbox::run_file(const std::string& path, int nresults, Diagnostics& diags,
                             const std::string& what) {
   reset_budget();
-  if (!below_root(canonical_or_lexical(path), roots_)) {
+  const FileRef ref = resolve_model_file(path, "", scope_);
+  if (ref.status == FileStatus::Outside) {
     diags.error(what, "file '" + path + "' is outside the sandbox's folders", {path, 0, 0});
     return RunStatus::IncludeOutsideRoot;
   }
   const int st = load_file_chunk(L_, impl_, path);
   if (st == LUA_ERRFILE) {
-    diags.error(what, "cannot read file '" + path + "'", {path, 0, 0});
+    diags.error(what,
+                ref.status == FileStatus::NotFound ? "cannot read file '" + path + "'"
+                                                   : std::string(impl_->file_error),
+                {path, 0, 0});
     return RunStatus::FileNotFound;
   }
   if (st != LUA_OK) return report_error(st, what, diags);
@@ -508,7 +505,10 @@ RunStatus Sandbox::call_protected(int nargs, int nresults, const std::string& wh
 }
 
 std::string_view chunk_file(lua_State* L, const char* source) {
-  if (const std::string* file = file_of_source(impl_of(L), source)) return *file;
+  const Sandbox::Impl* impl = impl_of(L);
+  if (const int n = detail::chunk_index(impl, source); n > 0) {
+    return impl->chunks[static_cast<std::size_t>(n - 1)];
+  }
   return {};
 }
 

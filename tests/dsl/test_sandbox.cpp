@@ -86,9 +86,9 @@ TEST(Sandbox, MemoryLimitIsConfigurable) {
              "tests/dsl/sandbox/memory_bomb.lua:4: err@ app: memory limit of 8 MiB exceeded");
 }
 
-TEST(Sandbox, OneHugeAllocationNamesTheFile) {
+TEST(Sandbox, OneHugeAllocationNamesTheFileAndLine) {
   expect_one(run("memory_one_huge.lua"), RunStatus::MemoryLimit,
-             "tests/dsl/sandbox/memory_one_huge.lua: err@ app: memory limit of 64 MiB exceeded");
+             "tests/dsl/sandbox/memory_one_huge.lua:1: err@ app: memory limit of 64 MiB exceeded");
 }
 
 TEST(Sandbox, DeepRecursionIsAStackOverflow) {

@@ -1,6 +1,10 @@
 // The Lua sandbox that model files and FSM files run in. A model is code from someone else: no
-// os, io, debug, package, C modules or binary chunks; includes only below the allowed roots; an
-// instruction budget and a memory limit, each ending in one clear diagnostic.
+// os, io, debug, package, C modules, binary chunks or finalizers (__gc); includes only below the
+// allowed roots (itasc/core/files.hpp); per evaluation an instruction budget (work the string and
+// table libraries do in C counts too), a CPU-time deadline and a memory limit, each ending in one
+// clear diagnostic at the file and line where it struck. Positions in diagnostics come from the
+// sandbox's own records (chunks it loaded, frames on the stack), never from the text of a message,
+// which the model writes.
 #pragma once
 
 #include <cstddef>
@@ -10,6 +14,7 @@
 #include <vector>
 
 #include "itasc/core/diagnostic.hpp"
+#include "itasc/core/files.hpp"
 
 struct lua_State;
 
@@ -19,6 +24,9 @@ struct SandboxLimits {
   std::uint64_t max_instructions = 10'000'000;  // per run_file / call_protected / reset_budget
   std::size_t max_memory_bytes = 64u << 20;     // whole state
   int max_include_depth = 32;
+  // Per evaluation too, in CPU seconds of the calling thread: the backstop for work that
+  // instructions do not measure. A model evaluates in milliseconds.
+  double max_cpu_seconds = 2.0;
 };
 
 // Why a protected run ended.
@@ -28,6 +36,7 @@ enum class RunStatus : std::uint8_t {
   RuntimeError,
   InstructionLimit,
   MemoryLimit,
+  TimeLimit,
   FileNotFound,
   IncludeOutsideRoot,
 };
@@ -75,7 +84,7 @@ class Sandbox {
   lua_State* L_ = nullptr;
   SandboxLimits limits_;
   Impl* impl_ = nullptr;
-  std::vector<std::string> roots_;  // canonical
+  FileScope scope_;  // where run_file and include may read
   std::vector<std::string> loaded_;
 
   friend struct SandboxAccess;
@@ -90,5 +99,10 @@ class Sandbox {
 std::string_view chunk_file(lua_State* L, const char* source);
 // `text` (a Lua message, a traceback) with every alias position ("@1:12:") naming its file.
 std::string map_chunk_names(lua_State* L, std::string_view text);
+
+// For hosts that resume coroutines themselves: call on a coroutine whose resume failed (its error
+// object on top, its stack not yet unwound) before moving the error out, so the diagnostic names
+// the line in the coroutine where it happened.
+void note_error_position(lua_State* co);
 
 }  // namespace itasc::dsl
