@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <map>
 
+#include "itasc/core/files.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/core/suggest.hpp"
 #include "itasc/model/model.hpp"
@@ -257,11 +258,14 @@ class Checker {
   // Every file:// URI anywhere in the model names an existing file next to the model.
   void files(const Value& v, const std::string& path) {
     if (v.is_string() && v.string.rfind("file://", 0) == 0) {
-      const std::string resolved = *resolve_file_uri(v.string, base_dir_);
-      std::error_code ec;
-      if (!std::filesystem::is_regular_file(resolved, ec)) {
+      // Confined as include is (itasc/core/files.hpp): inside the model's folder, symlinks
+      // resolved, a regular file of bounded size.
+      const FileRef r = resolve_model_file(v.string, base_dir_, FileScope::for_model(base_dir_));
+      if (r.status == FileStatus::NotFound) {
         d_.error(path, "non-existing configuration file " + v.string.substr(7), v.where,
-                 "looked for " + resolved);
+                 "looked for " + r.path);
+      } else if (!r.ok()) {
+        d_.error(path, r.message, v.where, r.help);
       }
       return;
     }
@@ -471,7 +475,7 @@ class Compiler {
       dr.name = str(dv, "name");
       dr.type = str(dv, "type");
       dr.uri = str(dv, "file");
-      if (!dr.uri.empty()) dr.file = *resolve_file_uri(dr.uri, base_dir_);
+      if (!dr.uri.empty()) dr.file = confined(dr.uri);
       dr.robot = index_ref(*m.find_robot(str(dv, "robot")), dv, "robot", p);
       dr.origin = {dv.where, p};
       dr.type_origin = {where_of(dv, dr.uri.empty() ? "type" : "file"),
@@ -484,6 +488,12 @@ class Compiler {
   static constexpr std::size_t kUnset = static_cast<std::size_t>(-1);
 
  private:
+  // A file reference the checker accepted (so confined to the model's folder); "" otherwise.
+  std::string confined(const std::string& uri) const {
+    FileRef r = resolve_model_file(uri, base_dir_, FileScope::for_model(base_dir_));
+    return r.ok() ? std::move(r.path) : std::string();
+  }
+
   void level(const Value& v, const std::string& path, Level& l) {
     l.name = str(v, "name");
     l.uri = str(v, "uri");
@@ -492,7 +502,7 @@ class Compiler {
     if (const Value* f = v.get("fsm")) {
       FsmRef fr;
       fr.uri = f->get_string("fsm");
-      fr.file = *resolve_file_uri(fr.uri, base_dir_);
+      fr.file = confined(fr.uri);
       fr.origin = {where_of(*f, "fsm"), join(join(path, "fsm"), "fsm")};
       l.fsm = std::move(fr);
     }
@@ -514,7 +524,7 @@ class Compiler {
       if (config[i].is_string()) {
         src.kind = ConfigSource::Kind::File;
         src.uri = config[i].string;
-        src.file = *resolve_file_uri(src.uri, base_dir_);
+        src.file = confined(src.uri);
       } else {
         src.kind = ConfigSource::Kind::Inline;
         src.properties = config[i];
