@@ -4,6 +4,7 @@
 #include <memory>
 #include <mutex>
 
+#include "itasc/core/files.hpp"
 #include "itasc/core/source.hpp"
 
 namespace itasc::kinematics {
@@ -56,7 +57,13 @@ std::optional<std::string> shipped_urdf_for_type(std::string_view type) {
 std::optional<std::string> urdf_for_entity(std::string_view type,
                                            std::optional<std::string_view> urdf_uri,
                                            std::string_view model_dir) {
-  if (urdf_uri) return resolve_file_uri(*urdf_uri, model_dir);
+  if (urdf_uri) {
+    // A model's reference: confined to its folder as include is (itasc/core/files.hpp).
+    FileRef ref = resolve_model_file(*urdf_uri, model_dir, FileScope::for_model(model_dir));
+    // A missing file inside is the URDF loader's to report; anything else is no URDF at all.
+    if (!ref.ok() && ref.status != FileStatus::NotFound) return std::nullopt;
+    return std::move(ref.path);
+  }
   return shipped_urdf_for_type(type);
 }
 

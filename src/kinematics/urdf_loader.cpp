@@ -12,6 +12,7 @@
 #include <mutex>
 #include <set>
 
+#include "itasc/core/files.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/core/suggest.hpp"
 #include "itasc/kinematics/model.hpp"
@@ -607,12 +608,16 @@ std::optional<Model> load_urdf_string(std::string_view xml, Diagnostics& diags,
 
 std::optional<Model> load_urdf_file(const std::string& path, Diagnostics& diags,
                                     const LoadOptions& options) {
-  const auto text = read_file(path);
-  if (!text) {
-    diags.error("", "cannot read URDF file '" + path + "'", SourceRegion{path, 0, 0});
+  // A regular file of bounded size only: a FIFO or /dev/zero would block or never end.
+  const FileText file = read_text_file(path);
+  if (!file.ok()) {
+    diags.error("",
+                file.status == FileStatus::NotFound ? "cannot read URDF file '" + path + "'"
+                                                    : "cannot read URDF file: " + file.message,
+                SourceRegion{path, 0, 0});
     return std::nullopt;
   }
-  return ModelBuilder::build(*text, diags, options, path);
+  return ModelBuilder::build(file.text, diags, options, path);
 }
 
 }  // namespace itasc::kinematics

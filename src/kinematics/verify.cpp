@@ -2,6 +2,7 @@
 
 #include <tinyxml2.h>
 
+#include "itasc/core/files.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/core/suggest.hpp"
 #include "itasc/kinematics/catalog.hpp"
@@ -14,8 +15,10 @@ namespace {
 
 // The `urdf` property of a .cpf file (Orocos XML: <simple name="urdf"><value>...</value>).
 std::optional<std::string> cpf_property(const std::string& file, const char* name) {
+  const std::optional<std::string> text = read_file(file);  // a regular file, size capped
+  if (!text) return std::nullopt;
   tinyxml2::XMLDocument doc;
-  if (doc.LoadFile(file.c_str()) != tinyxml2::XML_SUCCESS) return std::nullopt;
+  if (doc.Parse(text->data(), text->size()) != tinyxml2::XML_SUCCESS) return std::nullopt;
   const auto* props = doc.RootElement();
   if (props == nullptr) return std::nullopt;
   for (auto* s = props->FirstChildElement("simple"); s; s = s->NextSiblingElement("simple")) {
@@ -55,14 +58,25 @@ std::optional<EntityUrdf> entity_urdf(const model::Model& m, model::EntityKind k
       uri = cpf_property(src.file, "urdf");
     }
     if (!uri) continue;
-    const auto path = resolve_file_uri(*uri, m.base_dir);
-    if (!path) {
+    if (uri->rfind("file://", 0) != 0) {
       diags.error(src.origin.path, "urdf of " + std::string(what) + " '" + name +
                                        "' is not a file:// URI: " + *uri,
                   src.origin.where, "write urdf = \"file://my_robot.urdf\", relative to the model file");
       return std::nullopt;
     }
-    return EntityUrdf{*path, robot};
+    // Confined as include is: inside the model's folder, symlinks resolved, a regular file.
+    FileRef ref = resolve_model_file(*uri, m.base_dir, FileScope::for_model(m.base_dir));
+    if (ref.status == FileStatus::NotFound) {
+      diags.error(c.origin.path, "non-existing URDF file " + ref.path, c.origin.where);
+      return std::nullopt;
+    }
+    if (!ref.ok()) {
+      diags.error(src.origin.path + ".urdf",
+                  "urdf of " + std::string(what) + " '" + name + "': " + ref.message,
+                  src.origin.where, ref.help);
+      return std::nullopt;
+    }
+    return EntityUrdf{std::move(ref.path), robot};
   }
   if (auto path = shipped_urdf_for_type(c.type)) return EntityUrdf{*path, robot};
   diags.error(c.origin.path,
