@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "itasc/core/files.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/core/suggest.hpp"
 
@@ -263,12 +264,17 @@ std::optional<PropertySource> parse_cpf(std::string_view text, const std::string
 
 std::optional<PropertySource> read_cpf(const std::string& path, const std::string& model_path,
                                        Diagnostics& diags) {
-  const std::optional<std::string> text = read_file(path);
-  if (!text) {
-    diags.error(model_path, "non-existing configuration file " + path, {path, 0, 0});
+  // A regular file of bounded size only: a FIFO or /dev/zero would block or never end.
+  const FileText file = read_text_file(path);
+  if (!file.ok()) {
+    diags.error(model_path,
+                file.status == FileStatus::NotFound
+                    ? "non-existing configuration file " + path
+                    : "cannot read configuration file: " + file.message,
+                {path, 0, 0});
     return std::nullopt;
   }
-  return parse_cpf(*text, path, model_path, diags);
+  return parse_cpf(file.text, path, model_path, diags);
 }
 
 // ---------------------------------------------------------------------------------------------
