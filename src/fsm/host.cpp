@@ -1038,6 +1038,7 @@ int resume_protected(lua_State* L) {
     return 0;
   }
   ctx->result = DooResult::Failed;
+  dsl::note_error_position(co);  // the line in the coroutine, while its stack is still there
   lua_xmove(co, L, 1);  // the error object
   return lua_error(L);
 }
