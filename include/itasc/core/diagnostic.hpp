@@ -59,7 +59,7 @@ class Diagnostics {
 std::string terminal_escape(std::string_view s);
 
 // The paper's one-line form with the location in front (each part terminal_escape'd):
-//   "examples/open_drawer/tasks.lua:4: err@ app.itasc.tasks[1].ame: illegal field ..."
+//   "examples/02_open_drawer/tasks.lua:4: err@ app.itasc.tasks[1].ame: illegal field ..."
 std::string format_line(const Diagnostic& d);
 
 struct RenderOptions {
