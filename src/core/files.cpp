@@ -189,10 +189,23 @@ bool FileScope::contains(std::string_view real) const {
   return false;
 }
 
+// A name as written, for messages: a NUL shown as \x00 (C strings would end there).
+static std::string shown_name(std::string_view name) {
+  std::string out;
+  for (const char c : name) {
+    if (c == '\0') {
+      out += "\\x00";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
 FileRef resolve_model_file(std::string_view ref, std::string_view base_dir,
                            const FileScope& scope) {
   FileRef out;
-  const std::string written(ref);
+  const std::string written = shown_name(ref);
   auto fail = [&](FileStatus st, std::string message, std::string help = {}) {
     out.status = st;
     out.message = std::move(message);
@@ -212,6 +225,7 @@ FileRef resolve_model_file(std::string_view ref, std::string_view base_dir,
   fs::path p{std::string(rest)};
   if (p.is_relative() && !base_dir.empty()) p = fs::path(std::string(base_dir)) / p;
   out.path = p.lexically_normal().string();
+  if (out.path.size() > 1 && out.path.back() == '/') out.path.pop_back();  // "dir/." is "dir/"
   const std::string outside_help =
       "a model reads files only inside its own folder (and the shipped robots/ and fsm/ "
       "folders); copy the file next to the model";
@@ -269,7 +283,8 @@ FileText read_text_file(const std::string& path, std::size_t max_bytes) {
   };
   if (path.empty()) return fail(FileStatus::Empty, "empty file name");
   if (path.find('\0') != std::string::npos) {
-    return fail(FileStatus::ContainsNul, "file name '" + path + "' contains a NUL byte");
+    return fail(FileStatus::ContainsNul,
+                "file name '" + shown_name(path) + "' contains a NUL byte");
   }
   // O_NONBLOCK: opening a FIFO must not wait for a writer (it is refused right after).
   const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);

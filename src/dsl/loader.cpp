@@ -89,6 +89,18 @@ class Converter {
 
   Value convert(int idx, int depth) { return convert(idx, depth, SourceRegion{}); }
 
+  // A file that returns a plain table (a driver file): its fields get the positions of the
+  // table written after the last `return`, as a constructor's do.
+  void locate_returned(Value& v, const std::string& file) {
+    detail::SourceMap* map = map_of(file);
+    if (map == nullptr || !v.is_table() || !v.cls.empty()) return;
+    int line = 0, col = 0;
+    const int g = map->find_return_table(&line, &col);
+    if (g < 0) return;
+    v.where = {file, line, col};
+    apply(*map, v, map->group(g), file);
+  }
+
   // `outer`: the nearest enclosing constructor call, for messages about plain tables.
   Value convert(int idx, int depth, const SourceRegion& outer) {
     idx = lua_absindex(L_, idx);
@@ -357,6 +369,7 @@ std::optional<LoadResult> load_model(const std::string& path, const LoadOptions&
   result.root = conv.convert(-1, 0);
   lua_settop(L, base);
   if (conv.failed()) return std::nullopt;
+  conv.locate_returned(result.root, path);
   inherit(result.root, SourceRegion{path, 0, 0});
   return result;
 }

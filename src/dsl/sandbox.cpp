@@ -219,7 +219,9 @@ void record_innermost(lua_State* L, Sandbox::Impl* impl) {
 
 void charge(lua_State* L, std::uint64_t instructions) {
   Sandbox::Impl* impl = impl_of(L);
-  impl->instructions += instructions;
+  impl->instructions = instructions > UINT64_MAX - impl->instructions
+                           ? UINT64_MAX
+                           : impl->instructions + instructions;
   // Reading the CPU clock is a system call: only for big charges and every 64th small one.
   check_budget(L, impl, instructions >= 4096 || (++impl->charges & 63u) == 0);
 }

@@ -14,9 +14,11 @@
 namespace itasc::dsl::detail {
 namespace {
 
-// What one instruction's worth of C work is: bytes of a string, or slots of a table.
-constexpr std::uint64_t kBytesPerInstruction = 16;
-constexpr std::uint64_t kSlotsPerInstruction = 4;
+// What one instruction's worth of C work is (a few nanoseconds): bytes of a string copied or
+// scanned, or slots of a table. A pattern looks at each byte of its subject at least once, at
+// the cost of an instruction or more.
+constexpr std::uint64_t kBytesPerInstruction = 8;
+constexpr std::uint64_t kSlotsPerInstruction = 1;
 // The worst case a pattern may have (steps of Lua's backtracking matcher).
 constexpr std::uint64_t kMaxPatternSteps = 100'000'000;
 // What print may write per evaluation (the model's output goes to stderr).
@@ -345,7 +347,10 @@ int guarded_pattern(lua_State* L) {
   const char* name = lua_tostring(L, lua_upvalueindex(2));
   const bool plain = std::strcmp(name, "find") == 0 && lua_toboolean(L, 4) != 0;
   const std::string_view pattern(p, plen);
-  std::uint64_t cost = 1 + n / kBytesPerInstruction;
+  // Only find of plain text takes Lua's fast path (a memory search); the rest run the matcher
+  // at every position.
+  const bool fast = std::strcmp(name, "find") == 0 && (plain || !has_specials(pattern));
+  std::uint64_t cost = 1 + (fast ? n / kBytesPerInstruction : n);
   if (!plain && has_specials(pattern)) {
     const std::uint64_t steps = pattern_steps(pattern, n);
     if (steps > kMaxPatternSteps) {
@@ -389,7 +394,8 @@ int guarded_range(lua_State* L) {
   const int first = lua_tointeger(L, lua_upvalueindex(2)) != 0 ? 3 : 2;
   const lua_Integer i = int_arg(L, first, 1);
   const lua_Integer j = int_arg(L, first + 1, static_cast<lua_Integer>(table_len(L, 1)));
-  return call_original(L, 1 + span(i, j) / kSlotsPerInstruction);
+  // concat turns numbers into text: a few instructions' worth per slot.
+  return call_original(L, 1 + 4 * span(i, j) / kSlotsPerInstruction);
 }
 
 int charged_by_table(lua_State* L) {

@@ -183,6 +183,19 @@ int SourceMap::find_call(const std::string& name, int line, int occurrence, int*
   return -1;
 }
 
+int SourceMap::find_return_table(int* line, int* col) {
+  for (std::size_t i = toks_.size(); i-- > 1;) {
+    if (!is_punct(toks_[i], "{")) continue;
+    const Token& r = toks_[i - 1];
+    if (r.kind != Token::Kind::Name || r.text != "return") continue;
+    *line = toks_[i].line;
+    *col = toks_[i].col;
+    std::size_t end = 0;
+    return parse_group(i, &end);
+  }
+  return -1;
+}
+
 std::size_t SourceMap::skip_expr(std::size_t i) const {
   int depth = 0;
   for (; i < toks_.size(); ++i) {

@@ -39,6 +39,9 @@ class SourceMap {
   // The group of the `occurrence`-th (0-based) call `name{` or `name({` written on `line`, and the
   // column of `name`; -1 when not found.
   int find_call(const std::string& name, int line, int occurrence, int* col);
+  // The group of the last `return {` of the text (a file that returns a plain table, as driver
+  // files do), with the position of its `{`; -1 when there is none.
+  int find_return_table(int* line, int* col);
   const Group& group(int id) const { return groups_[static_cast<std::size_t>(id)]; }
 
  private:

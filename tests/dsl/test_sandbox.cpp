@@ -91,6 +91,31 @@ TEST(Sandbox, OneHugeAllocationNamesTheFileAndLine) {
              "tests/dsl/sandbox/memory_one_huge.lua:1: err@ app: memory limit of 64 MiB exceeded");
 }
 
+TEST(Sandbox, CpuDeadlineStopsWorkTheInstructionsDoNotSee) {
+  // Each turn is a handful of instructions and a megabyte copied: the budget of instructions
+  // alone would take hours.
+  SandboxLimits l;
+  l.max_instructions = 1'000'000'000'000;
+  l.max_cpu_seconds = 0.2;
+  const Outcome o = run("cpu_burn.lua", l);
+  expect_one(o, RunStatus::TimeLimit,
+             "tests/dsl/sandbox/cpu_burn.lua:2: err@ app: CPU time limit of 0.2 s exceeded (an "
+             "endless loop?)");
+  EXPECT_GT(o.seconds, 0.2);
+}
+
+TEST(Sandbox, PositionsComeFromTheStackNotFromTheMessage) {
+  Sandbox sb(kDir);
+  Diagnostics diags;
+  lua_State* L = sb.state();
+  // A chunk that is no file of the sandbox, raising with a position of its own choosing.
+  ASSERT_EQ(luaL_loadstring(L, "error('/etc/passwd:1: x', 0)"), LUA_OK);
+  EXPECT_EQ(sb.call_protected(0, 0, "f", diags), RunStatus::RuntimeError);
+  ASSERT_EQ(diags.size(), 1u);
+  EXPECT_EQ(format_line(diags.items()[0]), "err@ f: /etc/passwd:1: x");
+  EXPECT_FALSE(diags.items()[0].where.known());
+}
+
 TEST(Sandbox, DeepRecursionIsAStackOverflow) {
   const Outcome o = run("deep_recursion.lua");
   EXPECT_EQ(o.status, RunStatus::RuntimeError);
