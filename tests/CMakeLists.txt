@@ -29,6 +29,8 @@ foreach(layer IN LISTS ITASC_LAYERS)
   endif()
   add_subdirectory(${layer})
 endforeach()
+# Hostile input against the whole tool (issue 20).
+add_subdirectory(security)
 # Drivers beside the built-in simulation.
 add_subdirectory(mujoco)
 # The package as a user gets it: examples, install, consumers.
