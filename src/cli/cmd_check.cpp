@@ -100,7 +100,7 @@ int run_check(std::span<const std::string> args, std::ostream& out, std::ostream
     render_json(out, diags);
   } else {
     render_text(out, diags);
-    out << file << ": " << plural(diags.count(Severity::Error), "error") << ", "
+    out << terminal_escape(file) << ": " << plural(diags.count(Severity::Error), "error") << ", "
         << plural(diags.count(Severity::Warning), "warning") << '\n';
   }
   return status;

@@ -253,7 +253,7 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   }
   if (!engine || diags.has_errors()) {
     render_text(err, diags);
-    err << file << ": " << diags.count(Severity::Error)
+    err << terminal_escape(file) << ": " << diags.count(Severity::Error)
         << (diags.count(Severity::Error) == 1 ? " error" : " errors") << "; not running it\n";
     return kModelErrors;
   }
@@ -271,12 +271,15 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   }
 
   if (!quiet) {
-    out << "itasc run: " << file << " (" << m->application.name << "), period "
+    out << "itasc run: " << terminal_escape(file) << " (" << terminal_escape(m->application.name)
+        << "), period "
         << fixed(engine->period() * 1e3, 3) << " ms, built-in simulation"
         << (realtime ? ", real time" : "") << '\n';
     engine->on_transition([&out](const runtime::TransitionRecord& r) {
-      out << "[" << fixed(r.time, 3) << " s] " << r.chart << ": "
-          << (r.from.empty() ? std::string("(start)") : r.from) << " -> " << r.to << '\n';
+      // State and chart names are the model's text: escaped for the terminal.
+      out << "[" << fixed(r.time, 3) << " s] " << terminal_escape(r.chart) << ": "
+          << (r.from.empty() ? std::string("(start)") : terminal_escape(r.from)) << " -> "
+          << terminal_escape(r.to) << '\n';
     });
   }
 
