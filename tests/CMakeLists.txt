@@ -33,5 +33,7 @@ endforeach()
 add_subdirectory(security)
 # Drivers beside the built-in simulation.
 add_subdirectory(mujoco)
+# The ROS driver (src/drivers/ros), against a real rosmaster.
+add_subdirectory(ros)
 # The package as a user gets it: examples, install, consumers.
 add_subdirectory(package)

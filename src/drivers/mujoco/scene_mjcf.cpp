@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "itasc/core/files.hpp"
 #include "itasc/core/source.hpp"
 
 namespace itasc::drivers::detail {
@@ -109,11 +110,19 @@ struct Writer {
     if (path.rfind("file://", 0) == 0) path = path.substr(7);
     std::filesystem::path p(path);
     if (p.is_relative()) p = std::filesystem::path(parent_dir(e.urdf)) / p;
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(p, ec)) {
+    // Confined as every file a model names (itasc/core/files.hpp): inside the URDF's folder,
+    // symlinks resolved, a regular file of bounded size.
+    const std::string dir = parent_dir(e.urdf);
+    const FileRef ref = resolve_model_file(p.string(), "", FileScope::for_model(dir));
+    if (ref.status == FileStatus::NotFound) {
       error(e, line,
             "MujocoDriver: entity '" + se.name + "', link '" + link + "': mesh file '" +
                 p.string() + "' not found");
+      return {};
+    }
+    if (!ref.ok()) {
+      error(e, line, "MujocoDriver: entity '" + se.name + "', link '" + link + "': mesh " + ref.message,
+            ref.help);
       return {};
     }
     std::string ext = p.extension().string();
