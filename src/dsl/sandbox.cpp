@@ -20,15 +20,22 @@ using detail::kHookEvery;
 
 std::string_view run_status_name(RunStatus s) {
   switch (s) {
-    case RunStatus::Ok: return "ok";
-    case RunStatus::SyntaxError: return "syntax error";
-    case RunStatus::RuntimeError: return "runtime error";
-    case RunStatus::InstructionLimit: return "instruction limit";
-    case RunStatus::MemoryLimit: return "memory limit";
+    case RunStatus::Ok:
+      return "ok";
+    case RunStatus::SyntaxError:
+      return "syntax error";
+    case RunStatus::RuntimeError:
+      return "runtime error";
+    case RunStatus::InstructionLimit:
+      return "instruction limit";
+    case RunStatus::MemoryLimit:
+      return "memory limit";
     case RunStatus::TimeLimit:
       return "CPU time limit";
-    case RunStatus::FileNotFound: return "file not found";
-    case RunStatus::IncludeOutsideRoot: return "include outside the model folder";
+    case RunStatus::FileNotFound:
+      return "file not found";
+    case RunStatus::IncludeOutsideRoot:
+      return "include outside the model folder";
   }
   return "?";
 }
@@ -132,6 +139,17 @@ void* limited_alloc(void* ud, void* ptr, std::size_t osize, std::size_t nsize) {
       detail::record_innermost(impl->L, impl);
     }
     impl->memory_hit = true;
+    return nullptr;
+  }
+  if (nsize > old && impl->evaluating > 0 &&
+      (impl->time_hit ||
+       (nsize - old >= detail::kClockedAllocation && cpu_now() > impl->cpu_deadline))) {
+    // Past the CPU deadline: the allocation fails (a growth may, in Lua), the error unwinds, and
+    // time_hit makes it the time limit's diagnostic; pcall cannot swallow it (limit_hit).
+    if (!impl->time_hit && impl->err_chunk == 0 && impl->L != nullptr) {
+      detail::record_innermost(impl->L, impl);
+    }
+    impl->time_hit = true;
     return nullptr;
   }
   void* p = std::realloc(ptr, nsize);
@@ -257,7 +275,8 @@ struct SandboxAccess {
           std::snprintf(error, sizeof error, "cannot include: %s", ref.message.c_str());
         }
       } else if (impl->include_depth >= sb->limits_.max_include_depth) {
-        std::snprintf(error, sizeof error, "includes nested deeper than %d (does '%s' include itself?)",
+        std::snprintf(error, sizeof error,
+                      "includes nested deeper than %d (does '%s' include itself?)",
                       sb->limits_.max_include_depth, rel);
       } else {
         st = load_file_chunk(L, impl, ref.path);
@@ -302,9 +321,10 @@ Sandbox::Sandbox(std::string root_dir, SandboxLimits limits) : limits_(limits), 
   lua_setfield(L_, LUA_REGISTRYINDEX, kImplKey);
 
   // Only the pure libraries; package, io, os and debug are never opened.
-  static const luaL_Reg libs[] = {{LUA_GNAME, luaopen_base},     {LUA_TABLIBNAME, luaopen_table},
-                                  {LUA_STRLIBNAME, luaopen_string}, {LUA_MATHLIBNAME, luaopen_math},
-                                  {LUA_UTF8LIBNAME, luaopen_utf8}, {LUA_COLIBNAME, luaopen_coroutine}};
+  static const luaL_Reg libs[] = {
+      {LUA_GNAME, luaopen_base},        {LUA_TABLIBNAME, luaopen_table},
+      {LUA_STRLIBNAME, luaopen_string}, {LUA_MATHLIBNAME, luaopen_math},
+      {LUA_UTF8LIBNAME, luaopen_utf8},  {LUA_COLIBNAME, luaopen_coroutine}};
   for (const luaL_Reg& lib : libs) {
     luaL_requiref(L_, lib.name, lib.func, 1);
     lua_pop(L_, 1);
@@ -434,8 +454,9 @@ RunStatus Sandbox::report_error(int status, const std::string& what, Diagnostics
     rs = RunStatus::InstructionLimit;
     message = "instruction limit of " + std::to_string(limits_.max_instructions) +
               " exceeded (an endless loop?)";
-    help = "a model needs far fewer instructions; if this one really needs more, raise the limit "
-           "with --max-instructions";
+    help =
+        "a model needs far fewer instructions; if this one really needs more, raise the limit "
+        "with --max-instructions";
     fallback_position();
   } else if (impl_->time_hit) {
     rs = RunStatus::TimeLimit;
@@ -447,11 +468,11 @@ RunStatus Sandbox::report_error(int status, const std::string& what, Diagnostics
     fallback_position();
   } else if (impl_->memory_hit || status == LUA_ERRMEM) {
     rs = RunStatus::MemoryLimit;
-    message = "memory limit of " + std::to_string(limits_.max_memory_bytes >> 20) +
-              " MiB exceeded";
+    message = "memory limit of " + std::to_string(limits_.max_memory_bytes >> 20) + " MiB exceeded";
     fallback_position();
-    help = "a recursion or a table that grows without end? If the model really needs more, "
-           "raise the limit with --max-memory";
+    help =
+        "a recursion or a table that grows without end? If the model really needs more, "
+        "raise the limit with --max-memory";
   } else if (status == LUA_ERRSYNTAX || impl_->include_status == RunStatus::SyntaxError) {
     rs = RunStatus::SyntaxError;
     message = "syntax error: " + message;
@@ -500,7 +521,9 @@ RunStatus Sandbox::call_protected(int nargs, int nresults, const std::string& wh
   const int base = lua_gettop(L_) - nargs;  // the function's slot
   lua_pushcfunction(L_, message_handler);
   lua_insert(L_, base);
+  ++impl_->evaluating;
   const int st = lua_pcall(L_, nargs, nresults, base);
+  --impl_->evaluating;
   lua_remove(L_, base);
   if (st == LUA_OK) return RunStatus::Ok;
   return report_error(st, what, diags);

@@ -24,6 +24,7 @@ struct Sandbox::Impl {
   bool instruction_hit = false;
   double cpu_deadline = 0;  // thread CPU seconds
   bool time_hit = false;
+  int evaluating = 0;       // call_protected frames running: the CPU deadline applies
   unsigned charges = 0;     // C-side charges since the clock was last read
   std::size_t printed = 0;  // bytes print() wrote in this evaluation
   int include_depth = 0;
@@ -49,6 +50,9 @@ struct Sandbox::Impl {
 namespace detail {
 
 constexpr int kHookEvery = 1000;  // instructions between budget checks
+// An allocation this large reads the CPU clock: a loop of few instructions that copies megabytes
+// per turn (`s .. 'y'`) would otherwise run far past the deadline between two hooks.
+constexpr std::size_t kClockedAllocation = std::size_t{64} << 10;
 
 Sandbox::Impl* impl_of(lua_State* L);
 bool limit_hit(const Sandbox::Impl* impl);

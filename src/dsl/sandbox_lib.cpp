@@ -391,11 +391,17 @@ int guarded_move(lua_State* L) {
 
 // table.concat and table.unpack over i..j; insert, remove and sort over the table.
 int guarded_range(lua_State* L) {
-  const int first = lua_tointeger(L, lua_upvalueindex(2)) != 0 ? 3 : 2;
+  const bool concat = lua_tointeger(L, lua_upvalueindex(2)) != 0;
+  const int first = concat ? 3 : 2;
   const lua_Integer i = int_arg(L, first, 1);
   const lua_Integer j = int_arg(L, first + 1, static_cast<lua_Integer>(table_len(L, 1)));
-  // concat turns numbers into text: a few instructions' worth per slot.
-  return call_original(L, 1 + 4 * span(i, j) / kSlotsPerInstruction);
+  // concat turns numbers into text and copies it: measured at about as much CPU per slot as 30
+  // instructions, so the instruction budget (not the later CPU deadline) ends a loop of them.
+  const std::uint64_t per_slot = concat ? 32 : 4;
+  const std::uint64_t n = span(i, j);
+  // Saturating: a range of 2^63 slots must cost everything, not wrap around to nothing.
+  return call_original(
+      L, n > (UINT64_MAX - 1) / per_slot ? UINT64_MAX : 1 + per_slot * n / kSlotsPerInstruction);
 }
 
 int charged_by_table(lua_State* L) {
