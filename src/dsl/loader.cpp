@@ -11,6 +11,7 @@
 
 #include <lua.hpp>
 
+#include "itasc/core/files.hpp"
 #include "itasc/core/source.hpp"
 #include "source_map.hpp"
 
@@ -87,6 +88,18 @@ class Converter {
   bool failed() const { return failed_; }
 
   Value convert(int idx, int depth) { return convert(idx, depth, SourceRegion{}); }
+
+  // A file that returns a plain table (a driver file): its fields get the positions of the
+  // table written after the last `return`, as a constructor's do.
+  void locate_returned(Value& v, const std::string& file) {
+    detail::SourceMap* map = map_of(file);
+    if (map == nullptr || !v.is_table() || !v.cls.empty()) return;
+    int line = 0, col = 0;
+    const int g = map->find_return_table(&line, &col);
+    if (g < 0) return;
+    v.where = {file, line, col};
+    apply(*map, v, map->group(g), file);
+  }
 
   // `outer`: the nearest enclosing constructor call, for messages about plain tables.
   Value convert(int idx, int depth, const SourceRegion& outer) {
@@ -194,7 +207,8 @@ class Converter {
     auto it = maps_.find(file);
     if (it == maps_.end()) {
       std::unique_ptr<detail::SourceMap> m;
-      if (auto text = read_file(file)) m = std::make_unique<detail::SourceMap>(*text);
+      // The text Lua ran, not what the file holds now.
+      if (auto text = remembered_text(file)) m = std::make_unique<detail::SourceMap>(*text);
       it = maps_.emplace(file, std::move(m)).first;
     }
     return it->second.get();
@@ -306,9 +320,15 @@ const std::vector<std::string>& constructor_names() {
 
 std::optional<LoadResult> load_model(const std::string& path, const LoadOptions& options,
                                      Diagnostics& diags) {
-  if (!read_file(path)) {
-    diags.error("", "cannot read model file " + path, {});
-    return std::nullopt;
+  {
+    const FileText file = read_text_file(path);
+    if (!file.ok()) {
+      diags.error("",
+                  file.status == FileStatus::NotFound ? "cannot read model file " + path
+                                                      : "cannot read model file: " + file.message,
+                  {});
+      return std::nullopt;
+    }
   }
   Sandbox sandbox(parent_dir(path), options.limits);
   for (const std::string& root : options.extra_roots) sandbox.add_root(root);
@@ -349,6 +369,7 @@ std::optional<LoadResult> load_model(const std::string& path, const LoadOptions&
   result.root = conv.convert(-1, 0);
   lua_settop(L, base);
   if (conv.failed()) return std::nullopt;
+  conv.locate_returned(result.root, path);
   inherit(result.root, SourceRegion{path, 0, 0});
   return result;
 }
