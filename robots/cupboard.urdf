@@ -15,12 +15,20 @@
   the cupboard like the handle, z along the lip (the cupboard's -y), so the same cylindrical task
   space applies with the lip as its axis; the gripper grasps it rolled a quarter turn, its
   fingers closing on the lip from above and below.
+  `door`: the hinged door of the lower compartment, 0.6 m wide and 0.55 m high (0.05..0.6 m),
+  hinged on the front's right edge (y = -0.3, seen from in front) about the vertical; it swings
+  out towards whoever stands in front by 0..1.75 rad (100 degrees). `door_handle`: a vertical bar
+  0.04 m in front of the door, 0.1 m from its free edge, 0.5 m high, axes as `handle`'s when the
+  door is closed: 0.50 m from the hinge, the radius of the paper's cylindrical coordinates about
+  the pivot (the "drawer that swivels open like a door" of its section VI).
 
   Physics (itasc::MujocoDriver; kinematics ignores it). No published figures exist for this
   cupboard; the values are assumed for a wooden kitchen drawer on runners: a 2 kg drawer box
   0.5 m deep, 0.55 m wide, 0.15 m high (centre of mass 0.25 m behind the front face, 0.05 m
   below the handle; inertia of a solid box of that size), 8 N of Coulomb friction along the
   slide and 10 N s/m of viscous damping: a gripper has to pull with more than 8 N to move it.
+  The door (assumed likewise): a 3 kg panel 0.02 m thick (solid-box inertia), 0.5 N m of
+  Coulomb friction and 0.5 N m s/rad of damping in its hinge.
 -->
 <robot name="cupboard">
   <link name="cupboard"/>
@@ -51,5 +59,27 @@
     <parent link="upper_drawer"/>
     <child link="rim"/>
     <origin xyz="-0.02 0 0.025" rpy="1.5707963267948966 0 0"/>
+  </joint>
+  <!-- The door and its handle (see the comment at the top). -->
+  <link name="door">
+    <inertial>
+      <origin xyz="0.01 0.3 0.275" rpy="0 0 0"/>
+      <mass value="3.0"/>
+      <inertia ixx="0.1656" ixy="0" ixz="0" iyy="0.0757" iyz="0" izz="0.0901"/>
+    </inertial>
+  </link>
+  <link name="door_handle"/>
+  <joint name="door_joint" type="revolute">
+    <parent link="cupboard"/>
+    <child link="door"/>
+    <origin xyz="0 -0.3 0.05" rpy="0 0 0"/>
+    <axis xyz="0 0 1"/>
+    <limit lower="0" upper="1.75" effort="50" velocity="1.0"/>
+    <dynamics damping="0.5" friction="0.5"/>
+  </joint>
+  <joint name="door_handle_joint" type="fixed">
+    <parent link="door"/>
+    <child link="door_handle"/>
+    <origin xyz="-0.04 0.5 0.45" rpy="0 0 0"/>
   </joint>
 </robot>

@@ -92,7 +92,7 @@ void apply_positions(const kin::Model& km, const ConfigValue& v, Eigen::VectorXd
 
 // The scene as a driver sees it: entities, joints, the frames of every task and entity root, and
 // the graspable pairs (a robot frame and an object frame of one task, the object frame moved by
-// a prismatic object joint).
+// an object joint: a drawer's prismatic one or a door's revolute one).
 void build_driver_context(Engine::Impl& E) {
   DriverContext& c = E.context;
   c.model = E.model;
@@ -145,13 +145,9 @@ void build_driver_context(Engine::Impl& E) {
       for (Engine::Impl::FrameAt o : {t.o1, t.o2}) {
         const Engine::Impl::Entity& e = E.entities[o.entity];
         if (e.robot) continue;
-        // The nearest prismatic joint that moves the object frame.
-        int joint = -1;
-        // Walking up from the frame: the first prismatic joint is the nearest, no allocation.
-        for (int qi = e.model.frame_motion(o.frame); qi >= 0 && joint < 0;
-             qi = e.model.motions()[static_cast<std::size_t>(qi)].parent) {
-          if (e.model.q_joint(qi).type == kin::JointType::Prismatic) joint = qi;
-        }
+        // The nearest joint that moves the object frame (prismatic: a drawer, the grasp pulls
+        // it along its axis; revolute or continuous: a door, the grasp turns it about its axis).
+        const int joint = e.model.frame_motion(o.frame);
         if (joint < 0) continue;
         const GraspPair p{frame(r), frame(o), e.offset + joint};
         bool known = false;

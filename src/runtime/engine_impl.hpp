@@ -144,11 +144,14 @@ struct Engine::Impl {
   std::vector<Eigen::Isometry3d> frame_poses;  // their world poses at the last evaluation
   std::vector<double> object_q, object_lower, object_upper;
   // The engine's estimate of an object joint the driver does not measure while a grasp pair
-  // holds it: it follows the tool frame along the joint's axis (context.grasp_pairs order).
+  // holds it: it follows the tool frame along the joint's axis, or about it for a revolute
+  // joint (a door), with the axis and pivot as they were at the grasp (context.grasp_pairs order).
   struct Hold {
     int entity = -1, qi = -1;  // the object entity and its joint
     bool active = false;
+    bool revolute = false;
     Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+    Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
     Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
     double q0 = 0.0;
   };
@@ -298,6 +301,8 @@ struct Engine::Impl {
           return fail(StatusCode::NotFinite, "grasp axis or point not valid", static_cast<int>(k));
         }
         h.axis = axis / norm;
+        h.revolute = e.model.q_joint(h.qi).type != kin::JointType::Prismatic;
+        h.pivot = e.data->joint_p[h.qi];
         h.p0 = p0;
         h.q0 = object_q[pair.object_joint];
       }
@@ -306,7 +311,10 @@ struct Engine::Impl {
       const Eigen::Vector3d p = pose(frame_refs[pair.tool_frame]).translation();
       if (!p.allFinite()) return fail(StatusCode::NotFinite, "grasp point not finite");
       const int j = pair.object_joint;
-      object_q[j] = follow_grasp(h.q0, h.axis, h.p0, p, object_lower[j], object_upper[j]);
+      object_q[j] = h.revolute ? follow_grasp_revolute(h.q0, h.axis, h.pivot, h.p0, p,
+                                                       object_lower[j], object_upper[j])
+                               : follow_grasp(h.q0, h.axis, h.p0, p, object_lower[j],
+                                              object_upper[j]);
     }
     if (m != nullptr) {
       for (std::size_t j = 0; j < object_q.size(); ++j) {

@@ -89,12 +89,12 @@ TEST(RobotCommand, ShowsJointsFramesPoseAndJacobian) {
 }
 
 TEST(RobotCommand, PoseAtAGivenConfigurationAsJson) {
-  const CmdRun r = run("robot robots/cupboard.urdf --q 0.25 --frame handle --format json");
+  const CmdRun r = run("robot robots/cupboard.urdf --q 0.25,0 --frame handle --format json");
   EXPECT_EQ(r.status, 0) << r.out;
   // handle = drawer origin (0, 0, 0.75) pulled 0.25 along -x, 0.04 in front of the drawer
   EXPECT_NE(r.out.find("\"position\": [-0.28999999999999998, 0, 0.75]"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("\"controlled\": true"), std::string::npos);  // given as a file: a Robot by default
-  EXPECT_NE(r.out.find("[-1]"), std::string::npos);  // d(handle x)/dq
+  EXPECT_NE(r.out.find("[-1, 0]"), std::string::npos);  // d(handle x)/dq (the door: 0)
   const CmdRun obj = run("robot itasc::Cupboard --format json");
   EXPECT_NE(obj.out.find("\"controlled\": false"), std::string::npos) << obj.out;
 }

@@ -65,9 +65,10 @@ TEST(ShippedRobots, LoadWithTheirJointCounts) {
   EXPECT_EQ(load_shipped("itasc::youBot").nq(), 8);     // x, y, yaw + 5 arm joints
   EXPECT_EQ(load_shipped("itasc::panda").nq(), 7);
   const Model cupboard = load_shipped("itasc::Cupboard");
-  ASSERT_EQ(cupboard.nq(), 1);
+  ASSERT_EQ(cupboard.nq(), 2);  // the drawer's slide, the door's hinge
   EXPECT_FALSE(cupboard.q_joint(0).controlled);
   EXPECT_EQ(cupboard.q_joint(0).type, JointType::Prismatic);
+  EXPECT_EQ(cupboard.q_joint(1).type, JointType::Revolute);
   EXPECT_EQ(cupboard.lower_limits()[0], 0.0);
   EXPECT_EQ(cupboard.upper_limits()[0], 0.45);
   EXPECT_TRUE(cupboard.frame_index("handle").has_value());
@@ -423,8 +424,8 @@ TEST(ShippedRobots, DrawerExampleIsReachable) {
   const Eigen::Vector3d shoulder = frame_pose(d, *pr2.frame_index("r_shoulder_lift_link")).translation();
   dc.world_T_root.translation() = Eigen::Vector3d(0.8, 0, 0);
   for (double open : {0.0, 0.45}) {
-    Eigen::VectorXd qc(1);
-    qc << open;
+    Eigen::VectorXd qc = Eigen::VectorXd::Zero(cupboard.nq());  // the door shut
+    qc[0] = open;
     forward_kinematics(cupboard, dc, qc);
     const Eigen::Vector3d handle = frame_pose(dc, *cupboard.frame_index("handle")).translation();
     EXPECT_LT((handle - shoulder).norm(), 0.4 + 0.321 + 0.18 - 0.05) << "opening " << open;

@@ -190,9 +190,9 @@ Eigen::Isometry3d mj_pose(const Rig& rig, const std::string& body) {
 TEST(MujocoDriver, CompilesTheDrawerSceneWithThePublishedMasses) {
   Rig rig(example_options(), drawer_context());
   ASSERT_TRUE(rig.opened) << render(rig.diags);
-  // 17 PR2 joints and the drawer's slide; every one a MuJoCo joint with one dof.
-  EXPECT_EQ(rig.m()->njnt, 18);
-  EXPECT_EQ(rig.m()->nv, 18);
+  // 17 PR2 joints, the drawer's slide and the door's hinge; every one a MuJoCo joint with one dof.
+  EXPECT_EQ(rig.m()->njnt, 19);
+  EXPECT_EQ(rig.m()->nv, 19);
   EXPECT_EQ(rig.m()->nu, 17);
   // pr2_description's moving masses (torso, two arms with lumped fingers, head) and the drawer.
   double pr2 = 0.0;

@@ -266,5 +266,39 @@ TEST(FollowGrasp, AHeldDrawerFollowsAlongItsAxisOnlyWithinItsLimits) {
               1e-15);
 }
 
+TEST(FollowGrasp, AHeldDoorTurnsAboutItsHingeOnlyWithinItsLimits) {
+  // A door hinged on a vertical axis (the cupboard's door, robots/cupboard.urdf: the handle
+  // 0.5 m from the hinge), its handle moved by Eigen's rotation about the hinge: the joint turns
+  // by that angle, whatever the gripper also does along the axis or towards it.
+  const Eigen::Vector3d axis(0, 0, 1), pivot(0.8, -0.3, 0.05);
+  const Eigen::Vector3d grip = pivot + Eigen::Vector3d(-0.04, 0.5, 0.45);
+  const auto turned = [&](double angle,
+                          const Eigen::Vector3d& along_and_radial) -> Eigen::Vector3d {
+    return pivot + Eigen::AngleAxisd(angle, axis) * (grip - pivot) + along_and_radial;
+  };
+  for (const double angle : {0.3, 1.0, 1.5}) {
+    EXPECT_NEAR(follow_grasp_revolute(0.0, axis, pivot, grip, turned(angle, {0, 0, 0}), 0.0, 1.75),
+                angle, 1e-12);
+  }
+  // Lifted 5 cm and pulled 2 cm away from the hinge: the same angle.
+  const Eigen::Vector3d radial = 0.02 * (turned(1.0, {0, 0, 0}) - pivot).normalized();
+  EXPECT_NEAR(
+      follow_grasp_revolute(0.0, axis, pivot, grip,
+                            turned(1.0, Eigen::Vector3d(radial.x(), radial.y(), 0.05)), 0.0, 1.75),
+      1.0, 1e-12);
+  // Pushed shut: stops at its limit; swung past its stop: at the stop.
+  EXPECT_EQ(follow_grasp_revolute(0.0, axis, pivot, grip, turned(-0.2, {0, 0, 0}), 0.0, 1.75), 0.0);
+  EXPECT_EQ(follow_grasp_revolute(0.0, axis, pivot, grip, turned(2.0, {0, 0, 0}), 0.0, 1.75), 1.75);
+  // From where it was when grasped; the opposite axis turns the other way.
+  EXPECT_NEAR(follow_grasp_revolute(0.5, axis, pivot, grip, turned(0.25, {0, 0, 0}), 0.0, 1.75),
+              0.75, 1e-12);
+  EXPECT_NEAR(follow_grasp_revolute(1.0, -axis, pivot, grip, turned(0.25, {0, 0, 0}), 0.0, 1.75),
+              0.75, 1e-12);
+  // A grasp point on the hinge axis turns nothing (and is no NaN).
+  EXPECT_EQ(
+      follow_grasp_revolute(0.4, axis, pivot, pivot, pivot + Eigen::Vector3d(0, 0, 0.1), 0.0, 1.75),
+      0.4);
+}
+
 }  // namespace
 }  // namespace itasc::runtime

@@ -115,7 +115,7 @@ TEST_F(Drawer, DeploysEveryEntity) {
   ASSERT_TRUE(e);
   EXPECT_EQ(e->joint_names().size(), 17u);  // torso, two 7-DOF arms, head
   EXPECT_EQ(e->joint_names()[0], "pr2.torso_lift_joint");
-  ASSERT_EQ(e->object_joint_names().size(), 1u);
+  ASSERT_EQ(e->object_joint_names().size(), 2u);  // the drawer and the door
   EXPECT_EQ(e->object_joint_names()[0], "upper_drawer.upper_drawer_joint");
   ASSERT_EQ(e->task_count(), 4u);
   EXPECT_TRUE(e->task(0).feature_space);

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -219,6 +221,66 @@ TEST(OpenDrawer, RimVariantGripsTheRimWithOneLineChanged) {
   EXPECT_EQ(changed, 1);
   std::printf("[ measured ] rim variant: %d line changed (itasc.lua, o1)\n", changed);
   check_drawer_run(rim.path("app.lua"), "open_drawer_rim", "right (rim)");
+}
+
+TEST(OpenDrawer, SimulatedDoorTurnsAboutItsHingeWithTheGrippingHand) {
+  // The built-in simulation with a revolute object joint: the drawer example with o1 on the
+  // cupboard's door handle (robots/cupboard.urdf), so that the grasp holds the door and the pull
+  // (0.35 m straight back) swings it. Not yet the paper's door application (that changes the
+  // VKC to constrain the angle about the pivot): this checks only what the simulation does.
+  itasc::testing::ModelCopy door("examples/02_open_drawer", "open_drawer_door");
+  ASSERT_EQ(door.replace("itasc.lua", "o1 = \"upper_drawer.handle\"",
+                         "o1 = \"upper_drawer.door_handle\""),
+            1);
+  const Outcome o = run(door.path("app.lua"), "open_drawer_door");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const Log& log = o.log;
+  std::size_t grasp = 0;
+  for (std::size_t i = 0; i < log.rows.size() && grasp == 0; ++i) {
+    if (log.text(i, "events").find("e_grasp") != std::string::npos) grasp = i;
+  }
+  ASSERT_GT(grasp, 0u) << o.output;
+  EXPECT_LT(log.num(grasp, "pull_drawer_handle.distance"), 0.002);
+
+  // Where the tool frame is, from the logged joints: the PR2 stands at the origin, the cupboard
+  // at (0.8, 0, 0), so the hinge is the vertical through (0.8, -0.3).
+  Diagnostics d;
+  const auto pr2 = kinematics::load_urdf_file("robots/pr2.urdf", d);
+  ASSERT_TRUE(pr2);
+  kinematics::Data data(*pr2);
+  const int tool = *pr2->frame_index("r_gripper_tool_frame");
+  const std::vector<std::string> names = pr2->q_names();
+  const auto tool_at = [&](std::size_t row) -> Eigen::Vector2d {
+    Eigen::VectorXd q(pr2->nq());
+    for (int j = 0; j < pr2->nq(); ++j) {
+      q[j] = log.num(row, "q[pr2." + names[static_cast<std::size_t>(j)] + "]");
+    }
+    EXPECT_TRUE(kinematics::forward_kinematics(*pr2, data, q).ok());
+    const Eigen::Vector3d p = data.frame_pose[static_cast<std::size_t>(tool)].translation();
+    return Eigen::Vector2d(p.x() - 0.8, p.y() + 0.3);
+  };
+  // Before the grasp the door stays shut; from the grasp on its angle is the angle the tool
+  // frame turned about the hinge since the grasp, the drawer untouched.
+  const std::string angle = "object[upper_drawer.door_joint]";
+  for (std::size_t i = 0; i <= grasp; i += 100) EXPECT_EQ(log.num(i, angle), 0.0) << i;
+  const Eigen::Vector2d at_grasp = tool_at(grasp);
+  double worst = 0.0, opened = 0.0;
+  for (std::size_t i = grasp + 1; i < log.rows.size(); i += 50) {
+    const Eigen::Vector2d now = tool_at(i);
+    const double turned =
+        std::atan2(at_grasp.x() * now.y() - at_grasp.y() * now.x(), at_grasp.dot(now));
+    worst = std::max(worst, std::abs(log.num(i, angle) - std::clamp(turned, 0.0, 1.75)));
+    opened = std::max(opened, log.num(i, angle));
+    EXPECT_EQ(log.num(i, "object[upper_drawer.upper_drawer_joint]"), 0.0);
+  }
+  EXPECT_LT(worst, 1e-3);
+  // Pulled 0.35 m straight back from 0.5 m off the hinge: about atan(0.35 / 0.5), 35 degrees.
+  EXPECT_GT(opened, 0.5);
+  EXPECT_LE(opened, 1.75);
+  std::printf(
+      "[ measured ] door in the simulation: opened %.4f rad, at most %.2e rad from the angle "
+      "the gripper turned about the hinge\n",
+      opened, worst);
 }
 
 TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
