@@ -17,7 +17,7 @@ constexpr ShippedModel kShipped[] = {
      "KUKA youBot: planar base (x, y, yaw) and the 5-DOF arm"},
     {"itasc::panda", "panda", "robots/panda.urdf", false, "Franka Emika Panda: 7-DOF arm and hand"},
     {"itasc::Cupboard", "cupboard", "robots/cupboard.urdf", true,
-     "cupboard: upper drawer (prismatic, 0..0.45 m) with handle and rim, door (revolute, 0..1.75 rad) with handle"},
+     "cupboard: drawer (prismatic, 0..0.45 m; handle, rim), door (revolute, 0..1.75 rad; handle)"},
     {"iTaSC::FixedObject", "fixed_object", "robots/fixed_object.urdf", true,
      "a fixed object with one frame, handle"},
 };
