@@ -154,6 +154,7 @@ int resume_protected(lua_State* L) {
     ctx->stuck = SourceRegion{std::string(f), ar.currentline, 0};
     break;
   }
+  dsl::note_error_position(co);  // the sandbox takes no position from message text
   lua_xmove(co, L, 1);  // the error object
   return lua_error(L);
 }
