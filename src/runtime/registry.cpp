@@ -193,7 +193,8 @@ Registry make_builtin() {
                 "robots/fixed_object.urdf", {"itasc::FixedObject", "fixed_object"}));
   r.add(
       shipped({"itasc::Cupboard", K::Object,
-               "a cupboard: its upper drawer slides (0..0.45 m; handle, rim), its door swings (0..1.75 rad; door_handle)",
+               "a cupboard: its upper drawer slides (0..0.45 m; handle, rim), its door swings "
+               "(0..1.75 rad; door_handle)",
                entity_properties(false)},
               "robots/cupboard.urdf", {"iTaSC::Cupboard", "cupboard"}));
 
