@@ -191,12 +191,11 @@ Registry make_builtin() {
                  "an object without degrees of freedom at a fixed place, one frame: handle",
                  entity_properties(false)},
                 "robots/fixed_object.urdf", {"itasc::FixedObject", "fixed_object"}));
-  r.add(
-      shipped({"itasc::Cupboard", K::Object,
-               "a cupboard: its upper drawer slides (0..0.45 m; handle, rim), its door swings "
-               "(0..1.75 rad; door_handle)",
-               entity_properties(false)},
-              "robots/cupboard.urdf", {"iTaSC::Cupboard", "cupboard"}));
+  r.add(shipped({"itasc::Cupboard", K::Object,
+                 "a cupboard: its upper drawer slides (0..0.45 m; handle, rim), its door swings "
+                 "(0..1.75 rad; door_handle)",
+                 entity_properties(false)},
+                "robots/cupboard.urdf", {"iTaSC::Cupboard", "cupboard"}));
 
   // Virtual kinematic chains.
   r.add({"iTaSC::VKC_sixDof",
