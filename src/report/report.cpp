@@ -70,8 +70,9 @@ struct ChartTrack {
   double since = 0.0;
   std::string from;
   std::string where;    // "file:line" of the transition that entered `state` (from the log)
+  std::string via;      // the state that transition left (a state over within a cycle shows)
   std::string entered;  // the state the log's last `entered` record names, and its line:
-  std::string entered_where;
+  std::string entered_where, entered_from;
   json segments = json::array();
 };
 
@@ -80,6 +81,7 @@ json segment(const ChartTrack& track, double t1) {
   json s = {{"t0", shorten(track.since)}, {"t1", shorten(t1)}, {"state", track.state},
             {"from", track.from}};
   if (!track.where.empty()) s["where"] = track.where;
+  if (!track.via.empty() && track.via != track.from) s["via"] = track.via;
   return s;
 }
 
@@ -337,6 +339,7 @@ bool write_report(const std::string& log_path, const std::string& html_path,
         ChartTrack& track = charts[x["chart"].get<std::string>()];
         track.entered = x.value("to", "");
         track.entered_where = x.value("where", "");
+        track.entered_from = x.value("from", "");
       }
     }
     if (auto st = r.find("states"); st != r.end() && st->is_array()) {
@@ -347,12 +350,15 @@ bool write_report(const std::string& log_path, const std::string& html_path,
         if (colon == std::string::npos) continue;
         const std::string chart = text.substr(0, colon), state = text.substr(colon + 2);
         ChartTrack& track = charts[chart];
-        const std::string where = track.entered == state ? track.entered_where : "";
+        const bool logged = track.entered == state;
+        const std::string where = logged ? track.entered_where : "";
+        const std::string via = logged ? track.entered_from : "";
         if (track.name.empty()) {
           track.name = chart;
           track.state = state;
           track.since = t;
           track.where = where;
+          track.via = via;
           chart_order.push_back(chart);
         } else if (track.state != state) {
           track.segments.push_back(segment(track, t));
@@ -360,6 +366,7 @@ bool write_report(const std::string& log_path, const std::string& html_path,
           track.state = state;
           track.since = t;
           track.where = where;
+          track.via = via;
         }
       }
     }

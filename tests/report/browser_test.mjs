@@ -81,6 +81,18 @@ try {
     check(states.application && lastApp && lastApp.endsWith(states.application),
           `the application chart's timeline ends in the log's last state (${states.application})`);
 
+    // Hovering a state names the transition that entered it and the line it is written at: in
+    // the drawer run, the itasc chart enters `opening` by its supervisor's grasping -> opening.
+    if (shot) {
+      const title = await page.evaluate(() => {
+        const seg = document.querySelector('.chart-row[data-chart="itasc"] .segment[data-state$=".opening"]');
+        return seg ? seg.title : null;
+      });
+      check(title && /entered from \S+\.grasping \(after \S+\.reaching\)/.test(title) &&
+            /itasc_supervisor\.lua:\d+\)/.test(title),
+            `hovering the itasc chart's opening state names its transition and line (${title})`);
+    }
+
     // A fixed time, then the 3D view must show something other than its background.
     await page.evaluate(() => window.itascReport.seek(5.0));
     const painted = await page.evaluate(() => {

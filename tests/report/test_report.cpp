@@ -196,6 +196,10 @@ TEST(Report, EachStateOfTheDrawerRunNamesTheLineOfTheTransitionThatEnteredIt) {
       const std::string leaf = state.substr(state.rfind('.') + 1);
       EXPECT_NE(text.find("tgt = '" + leaf + "'"), std::string::npos)
           << chart["name"] << " entered " << state << " by " << where << ": " << text;
+      // A state over within a cycle (grasping) is named as the one the transition left.
+      if (leaf == "opening") {
+        EXPECT_EQ(seg.value("via", ""), "root.running.grasping") << seg.dump();
+      }
       ++named;
     }
   }

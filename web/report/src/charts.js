@@ -42,7 +42,9 @@ export function buildTimeline(container, data) {
       seg.style.width = `${Math.max(0.2, (100 * (s.t1 - s.t0)) / span)}%`;
       seg.style.background = colorOf(leafName(s.state));
       seg.textContent = leafName(s.state);
-      const via = s.from ? `entered from ${s.from}` : 'initial state';
+      // `via`: the state the entering transition left, when it lasted less than a cycle.
+      const via = s.via ? `entered from ${s.via} (after ${s.from})`
+                        : s.from ? `entered from ${s.from}` : 'initial state';
       const where = s.where ? ` (${s.where})` : '';
       seg.title = `${s.state}\n${s.t0.toFixed(3)} s – ${s.t1.toFixed(3)} s\n${via}${where}`;
       lane.append(seg);
