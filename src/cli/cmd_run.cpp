@@ -1,5 +1,6 @@
 // `itasc run app.lua`: verify, deploy, and drive the engine with the Driver the model names
 // (one caller of the engine's library API: it owns the loop read -> update -> write), report.
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -48,7 +49,9 @@ constexpr std::string_view kUsageText =
     "\n"
     "exit status: 0 completed (or --duration elapsed without a failure), 1 model errors,\n"
     "             2 usage or unreadable file, 3 the run failed or did not complete, or the\n"
-    "             log could not be written\n";
+    "             log could not be written. A fault (NaN or inf measured or computed, a\n"
+    "             solver or statechart action failing) stops the robot: the zero command\n"
+    "             is sent and logged, e_emergency raised, the fault printed (status 3)\n";
 
 constexpr int kRunFailed = 3;
 constexpr double kDefaultLimit = 600.0;
@@ -440,7 +443,23 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
     logger->write(*engine, measured.qdot, driver->limit_clamps(), event_cursor);
     if (!log) log_error = std::strerror(errno);
   };
-  log_row();
+  // The safe stop: the zero command update() left (or make_command()'s) goes to the robot, so
+  // that it does not keep moving with the last one; the row is logged.
+  const std::string driver_source = "driver '" + engine->driver_context().name + "'";
+  auto stop_robot = [&] {
+    std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+    const runtime::Status w = driver->write(command, engine->driver_view());
+    if (!w.ok()) {
+      err << "itasc run: the zero command could not be sent to " << driver_source << ": "
+          << w.reason << '\n';
+    }
+    log_row();
+  };
+  if (r.failed()) {
+    stop_robot();
+  } else {
+    log_row();
+  }
   auto next = std::chrono::steady_clock::now();
   const auto dt = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(engine->period()));
@@ -452,15 +471,23 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       tracking[i].sumsq += e * e;
       tracking[i].max = std::max(tracking[i].max, e);
     }
-    if (!r.ok()) break;
+    if (!r.ok()) {
+      r = engine->halt(driver_source + " could not read the robot", r);
+      stop_robot();
+      break;
+    }
     r = engine->update(measured, command);
     ++cycles;
-    if (r.failed()) {
-      log_row();
+    if (r.failed()) {  // a fault (latched: the command is zero) or the emergency state
+      stop_robot();
       break;
     }
     const runtime::Status w = driver->write(command, engine->driver_view());
-    if (!w.ok()) r = w;
+    if (!w.ok()) {
+      r = engine->halt(driver_source + " could not send the command", w);
+      stop_robot();
+      break;
+    }
     log_row();
     if (realtime) {
       next += dt;
@@ -527,7 +554,16 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   std::string summary;
   int rc = kRunFailed;
   bool duration_elapsed = false;
-  if (r.failed() && r.code != runtime::StatusCode::Emergency) {
+  const runtime::Fault& fault = engine->fault();
+  if (fault.active()) {
+    // One line naming the source, the time and the safe state the run ended in.
+    summary = "fault at t = " + fixed(fault.time, 3) + " s: " + std::string(fault.message) +
+              "; zero joint velocities sent, e_emergency raised" +
+              (engine->final_state().empty()
+                   ? std::string()
+                   : " (application in " + std::string(engine->final_state()) + ")") +
+              " (" + timing + ")";
+  } else if (r.failed() && r.code != runtime::StatusCode::Emergency) {
     summary = "failed at t = " + fixed(engine->time(), 3) + " s: " +
               std::string(runtime::status_name(r.code)) + ": " + r.reason + " (" + timing + ")";
   } else if (engine->completed()) {

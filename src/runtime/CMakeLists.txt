@@ -4,6 +4,7 @@ add_library(itasc_runtime
   deploy.cpp
   driver.cpp
   engine.cpp
+  fault.cpp
   inline_properties.cpp
   load.cpp
   properties.cpp

@@ -597,6 +597,7 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
   // Events.
   for (Impl::Task& t : E.tasks) t.converged_event = E.intern("e_" + t.name + "_converged");
   for (Impl::Generator& g : E.generators) g.finished_event = E.intern("e_" + g.name + "_finished");
+  E.emergency_event = E.intern("e_emergency");  // raised when a fault latches
   E.pending.reserve(4 * (E.tasks.size() + E.generators.size()) + 64);
   if (E.driver_type) {
     for (const std::string& ev : E.driver_type->driver_events) (void)E.intern(ev);

@@ -166,7 +166,7 @@ Status check_measured(const Engine::Impl& E, const Measured& m) noexcept {
 Status Engine::start(const Measured& measured) {
   Impl& E = *impl_;
   Status r = check_measured(E, measured);
-  if (!r.ok()) return r;
+  if (!r.ok()) return E.measured_fault(measured, r);
   std::copy(measured.q.begin(), measured.q.end(), E.q.begin());
   std::copy(measured.qdot.begin(), measured.qdot.end(), E.qdot.begin());
   for (int i = 0; i < E.n; ++i) E.qdot_prev[i] = measured.qdot[i];
@@ -177,42 +177,38 @@ Status Engine::start(const Measured& measured) {
   // Outputs at the initial configuration, so that generators started while entering start
   // from where the tasks are.
   r = E.kinematics(&measured);
-  if (!r.ok()) return r;
+  if (!r.ok()) return E.engine_fault(r);
   for (Impl::Task& t : E.tasks) {
     r = E.measure(t);
     if (r.ok()) r = E.task_rows(t);
-    if (!r.ok()) return r;
+    if (!r.ok()) return E.fault.active() ? E.fault.status() : E.engine_fault(r, t.name);
   }
   E.started = true;
   E.in_step = true;
   if (!E.charts.empty()) {
     E.bus.run_all();
-    for (Impl::ChartSlot& s : E.charts) E.runtime_diags.append(s.chart->take_diagnostics());
+    E.collect_chart_diagnostics();
   }
   E.in_step = false;
   if (!E.pending.empty()) E.process_events();
+  if (E.fault.active()) return E.fault.status();
   return E.outcome();
 }
 
-Status Engine::update(const Measured& measured, Command& command) noexcept {
-  Impl& E = *impl_;
-  if (!E.started) return fail(StatusCode::NotConfigured, "Engine::update before Engine::start");
-  if (command.qdot.size() != E.q.size()) {
-    return fail(StatusCode::WrongSize,
-                "Command: qdot must have Engine::joint_names().size() entries (use "
-                "Engine::make_command())");
-  }
-  std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+namespace {
+
+// One control period (Engine::update without the fault latch around it).
+Status run_cycle(Engine::Impl& E, const Measured& measured, Command& command) noexcept {
   Status r = check_measured(E, measured);
-  if (!r.ok()) return r;
+  if (!r.ok()) return E.measured_fault(measured, r);
   std::copy(measured.q.begin(), measured.q.end(), E.q.begin());
   std::copy(measured.qdot.begin(), measured.qdot.end(), E.qdot.begin());
   r = E.kinematics(&measured);
   if (!r.ok()) return r;
-  for (Impl::Task& t : E.tasks) {
+  for (Engine::Impl::Task& t : E.tasks) {
     r = E.measure(t);
     if (r.ok() && t.enabled) r = E.task_rows(t);
-    if (!r.ok()) return {r.code, r.reason, static_cast<int>(&t - E.tasks.data())};
+    if (!r.ok()) return E.fault.active() ? E.fault.status() : E.engine_fault(r, t.name);
   }
   if (E.uses_bounds) {
     Eigen::Map<const Eigen::VectorXd> qv(E.q.data(), E.n);
@@ -240,7 +236,7 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
   E.qdot_cmd.array() *= E.joint_scale.array();
   if (s.code == solver::StatusCode::InvalidInput || s.code == solver::StatusCode::NotSupported ||
       !E.qdot_cmd.allFinite()) {
-    return fail(StatusCode::SolverFailed, s.reason.data(), s.level);
+    return E.solver_fault(s);
   }
   // Keep every joint within its (scaled) velocity limit by slowing the whole motion down
   // uniformly: the direction the tasks asked for is kept.
@@ -273,15 +269,16 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
   }
 
   for (std::size_t gi = 0; gi < E.generators.size(); ++gi) {
-    Impl::Generator& g = E.generators[gi];
+    Engine::Impl::Generator& g = E.generators[gi];
     if (!g.started) continue;
     r = g.g->step(E.period);
-    if (!r.ok()) return {r.code, r.reason, static_cast<int>(gi)};
+    if (!r.ok()) return E.generator_fault(static_cast<int>(gi), r);
+    r = E.check_generator(static_cast<int>(gi));
+    if (!r.ok()) return r;
     if (g.g->finished() && !g.was_finished) E.queue(g.finished_event);
     g.was_finished = g.g->finished();
   }
   for (std::size_t i = 0; i < E.tasks.size(); ++i) E.monitor(static_cast<int>(i));
-  E.time += E.period;
   if (E.driver != nullptr) {
     try {
       E.driver->poll_events(E.sink);  // events from outside, e.g. the ROS driver's topic
@@ -298,6 +295,64 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
     }
   }
   return E.outcome();
+}
+
+}  // namespace
+
+Status Engine::update(const Measured& measured, Command& command) noexcept {
+  Impl& E = *impl_;
+  if (!E.started) return fail(StatusCode::NotConfigured, "Engine::update before Engine::start");
+  if (command.qdot.size() != E.q.size()) {
+    return fail(StatusCode::WrongSize,
+                "Command: qdot must have Engine::joint_names().size() entries (use "
+                "Engine::make_command())");
+  }
+  std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+  // Latched: zero velocity, the fault, every cycle from the one it happened in.
+  if (E.fault.active()) return E.fault.status();
+  // The time of the cycle: faults, events and transitions of this period carry it.
+  E.time += E.period;
+  Status r = run_cycle(E, measured, command);
+  if (r.failed() && r.code != StatusCode::Emergency && !E.fault.active()) r = E.engine_fault(r);
+  if (E.fault.active()) {
+    // The safe state, from this cycle on: zero velocity (also what the cycle computed before it
+    // failed), e_emergency to the statecharts.
+    std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+    if (!E.pending.empty() && !E.in_step) {
+      try {
+        E.process_events();
+      } catch (...) {
+        // The emergency could not reach the statecharts; the zero command and the fault stand.
+      }
+    }
+    return E.fault.status();
+  }
+  if (r.code == StatusCode::Emergency) {
+    // In the emergency state the robot stands still, whatever the tasks ask.
+    std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+    std::fill(E.qdot.begin(), E.qdot.end(), 0.0);
+    E.qdot_prev.setZero();
+  }
+  return r;
+}
+
+const Fault& Engine::fault() const noexcept { return impl_->fault.fault; }
+
+Status Engine::halt(std::string_view source, const Status& cause) noexcept {
+  Impl& E = *impl_;
+  if (E.fault.active()) return E.fault.status();
+  E.time += E.period;  // the period whose command is the zero command
+  if (E.fault.set(FaultSource::Driver, cause.code, source, cause.index, E.time, "%.*s: %s",
+                  static_cast<int>(source.size()), source.data(), cause.reason)) {
+    E.on_fault();
+    if (!E.in_step) {
+      try {
+        E.process_events();
+      } catch (...) {
+      }
+    }
+  }
+  return E.fault.status();
 }
 
 Status Engine::set_configuration(std::span<const double> q) {

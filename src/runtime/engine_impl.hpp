@@ -22,6 +22,7 @@
 #include "itasc/kinematics/model.hpp"
 #include "itasc/kinematics/vkc.hpp"
 #include "itasc/runtime/driver.hpp"
+#include "fault.hpp"
 #include "itasc/runtime/task_math.hpp"
 #include "itasc/solver/problem.hpp"
 #include "itasc/solver/solver.hpp"
@@ -198,6 +199,23 @@ struct Engine::Impl {
   std::function<void(const TransitionRecord&)> on_transition;
   Diagnostics runtime_diags;
   bool in_step = false;
+  // The first fault of the run (fault.cpp): from its cycle on the command is zero.
+  FaultLatch fault;
+  int emergency_event = -1;  // e_emergency, raised when a fault latches
+
+  // fault.cpp: each latches the fault it describes (the first only) and returns its status.
+  Status measured_fault(const Measured& m, const Status& cause) noexcept;
+  Status controller_fault(const Task& t, const Status& cause) noexcept;
+  Status check_controller(const Task& t) noexcept;  // NaN or inf in what its CC computed
+  Status check_generator(int gi) noexcept;          // NaN or inf in a generator's setpoint
+  Status generator_fault(int gi, const Status& cause) noexcept;
+  Status solver_fault(const solver::Status& s) noexcept;
+  // Any other failure of the cycle (of task `task` when one is named).
+  Status engine_fault(const Status& cause, std::string_view task = {}) noexcept;
+  // A chart's diagnostics of its last steps into runtime_diags; its first error latches.
+  void collect_chart_diagnostics() noexcept;
+  // The safe state: zero velocity from now on, e_emergency queued for the statecharts.
+  void on_fault() noexcept;
 
   Outcome set_enabled(std::string_view task, bool on);
   Outcome set_weight(std::string_view task, double w);
@@ -287,7 +305,8 @@ struct Engine::Impl {
     Generator& g = generators[gi];
     Task& t = tasks[g.task];
     const Status s = g.g->start(t.y);
-    if (!s.ok()) return s;
+    if (!s.ok()) return generator_fault(gi, s);
+    if (const Status c = check_generator(gi); !c.ok()) return c;
     g.started = true;
     g.was_finished = false;
     t.converged = false;
@@ -408,7 +427,8 @@ struct Engine::Impl {
                      t.feature ? std::span<const double>() : std::span<const double>(t.ydot)};
     const CcOutput out{t.ydot_d, t.error, t.w};
     const Status r = t.cc->compute(in, out);
-    if (!r.ok()) return r;
+    if (!r.ok()) return controller_fault(t, r);
+    if (const Status c = check_controller(t); !c.ok()) return c;
 
     if (t.feature) {
       Eigen::Isometry3d Td;
@@ -541,7 +561,7 @@ struct Engine::Impl {
     pending.clear();
     if (!charts.empty()) {
       bus.run_all();
-      for (ChartSlot& s : charts) runtime_diags.append(s.chart->take_diagnostics());
+      collect_chart_diagnostics();
     }
     in_step = false;
     if (!pending.empty()) process_events();  // raised by actions through the engine

@@ -8,3 +8,14 @@ itasc_add_test(test_runtime
 itasc_add_test(test_motion
   SOURCES test_motion.cpp
   LIBS itasc_runtime PkgConfig::KDL KDL::kdl_parser)
+
+# Faults at run time (issue 21): `itasc run` of models whose driver, generator, controller,
+# solver or statechart goes wrong, judged from the log, the output and the exit status.
+# itasc_faulty is the command line with fault-injecting component types built in (test only).
+add_executable(itasc_faulty fault_cli_types.cpp fault_types.cpp)
+target_link_libraries(itasc_faulty PRIVATE itasc_cli_objects)
+itasc_add_test(test_faults
+  SOURCES test_faults.cpp fault_types.cpp
+  LIBS itasc_runtime)
+add_dependencies(test_faults itasc_faulty)
+target_compile_definitions(test_faults PRIVATE ITASC_FAULTY="$<TARGET_FILE:itasc_faulty>")

@@ -114,6 +114,33 @@ class RingLog {
   std::size_t total_ = 0;
 };
 
+// Where a fault of the control cycle came from (Engine::fault()).
+enum class FaultSource : std::uint8_t {
+  None,        // no fault
+  Driver,      // the measurement (NaN/inf in q or qdot), or the caller's driver (Engine::halt)
+  Generator,   // a setpoint generator's position or velocity
+  Controller,  // a constraint controller's desired velocity, error or weights
+  Solver,      // the solver failed at a level, or returned a non-finite command
+  Statechart,  // an action raised an error or hit the sandbox's limits (a loop)
+  Engine,      // kinematics, a Jacobian, or an invariant of the engine
+};
+std::string_view fault_source_name(FaultSource s) noexcept;  // "driver", "setpoint generator", ...
+
+// The first fault of a run, latched: from the cycle it happened in on, every update() returns it
+// and a zero command, and e_emergency has been raised to every statechart (the application's
+// lifecycle enters its emergency state). Views into the engine (valid for its lifetime).
+struct Fault {
+  FaultSource source = FaultSource::None;
+  StatusCode code = StatusCode::Ok;
+  std::string_view name;  // the generator, task, joint or chart ("" when none applies)
+  int index = -1;         // the output, joint or (solvers) level concerned, else -1
+  double time = 0.0;      // s, the engine time of the cycle it happened in
+  // "<source> '<name>': <what>", e.g. "setpoint generator 'approach' of task 'reach':
+  // position[3] is NaN" (no time: see `time`).
+  std::string_view message;
+  bool active() const noexcept { return source != FaultSource::None; }
+};
+
 class Engine {
  public:
   static std::unique_ptr<Engine> deploy(const model::Model& model, const DeployOptions& options,
@@ -139,8 +166,19 @@ class Engine {
   Status start(const Measured& measured);
   // One control period: the measurement in, the command out. Working while the application
   // goes on, Finished when its application-level statechart reached its final state, Emergency
-  // in its emergency state, else the error (the command is then zero).
+  // in its emergency state, else the fault. Every failure (NaN or inf measured, from a
+  // generator, a controller or the solver; a solver failing at a level; a statechart action
+  // failing) latches a fault (see fault()): the command is zero from that cycle on, and so is
+  // it once the application is in its emergency state.
   Status update(const Measured& measured, Command& command) noexcept;
+
+  // The latched fault (Fault::active() false while there is none).
+  const Fault& fault() const noexcept;
+  // The caller's own I/O failed (a driver that could not read or write): in place of this
+  // period's update(), latch it as a fault of `source` (e.g. "driver 'pr2_driver' could not
+  // read the robot"), raise e_emergency and return the fault's status. The period counts (time()
+  // advances); its command is zero: the caller sends a zero command.
+  Status halt(std::string_view source, const Status& cause) noexcept;
 
   double time() const noexcept;
   double period() const noexcept;
