@@ -27,7 +27,7 @@ namespace {
 
 constexpr std::string_view kUsageText =
     "usage: itasc run <app.lua> [--duration S] [--period S] [--realtime] [--log FILE]\n"
-    "                 [--report FILE.html] [--quiet]\n"
+    "                 [--report FILE.html] [--stall-time S] [--quiet]\n"
     "\n"
     "Verifies the model (and refuses to run it when there are errors, printing them), deploys\n"
     "every component from the registry, and executes it with the driver the model's Driver\n"
@@ -45,7 +45,12 @@ constexpr std::string_view kUsageText =
     "                 task's outputs, desired values and errors, active states, events\n"
     "  --report FILE  write the browser report of the run to FILE (.html): 3D replay, plots,\n"
     "                 statecharts over time (see `itasc report`); with --log, of a .jsonl log\n"
-    "  --quiet        print only the final summary line (and errors of statechart actions)\n"
+    "  --stall-time S a task whose error has not decreased for S seconds while the command was\n"
+    "                 limited (a joint at a position, velocity or acceleration limit) is stalled:\n"
+    "                 e_stalled and e_<task>_stalled are raised, the summary names the task and\n"
+    "                 the joint (default 2; 0: off)\n"
+    "  --quiet        print only the final summary (stalls, errors of statechart actions, the\n"
+    "                 last line)\n"
     "\n"
     "exit status: 0 completed (or --duration elapsed without a failure), 1 model errors,\n"
     "             2 usage or unreadable file, 3 the run failed or did not complete, or the\n"
@@ -282,7 +287,7 @@ report::RunDescription describe_run(const model::Model& m, const runtime::Engine
 
 int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
   std::string file, log_file, report_file;
-  double duration = 0.0, period = 0.0;
+  double duration = 0.0, period = 0.0, stall_time = runtime::kDefaultStallTime;
   bool realtime = false, quiet = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -298,6 +303,13 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       if (!seconds(duration, "--duration")) return kUsage;
     } else if (a == "--period") {
       if (!seconds(period, "--period")) return kUsage;
+    } else if (a == "--stall-time") {
+      if (i + 1 < args.size() && args[i + 1] == "0") {
+        stall_time = 0.0;
+        ++i;
+      } else if (!seconds(stall_time, "--stall-time")) {
+        return kUsage;
+      }
     } else if (a == "--realtime") {
       realtime = true;
     } else if (a == "--quiet") {
@@ -371,6 +383,7 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   if (m && !diags.has_errors()) {
     runtime::DeployOptions dopt;
     dopt.period = period;
+    dopt.stall_time = stall_time;
     engine = runtime::Engine::deploy(*m, dopt, diags);
   }
   if (!engine || diags.has_errors()) {
@@ -541,6 +554,16 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
     if (driver->limit_clamps() > 0) {
       out << "  the driver clamped a joint at its limits " << driver->limit_clamps() << " times\n";
     }
+  }
+  // Stalls are part of the summary (also when quiet): which task, since when, which joint.
+  for (std::size_t i = 0; i < engine->task_count(); ++i) {
+    const runtime::TaskView t = engine->task(i);
+    if (!t.stall.happened()) continue;
+    out << "stalled: task '" << terminal_escape(t.name) << "' made no progress from t = "
+        << fixed(t.stall.since, 3) << " s to " << fixed(t.stall.time, 3) << " s (error "
+        << fixed(t.stall.error, 5) << ") while joint '" << t.stall.joint << "' was "
+        << runtime::stall_limit_name(t.stall.limit) << "; e_stalled raised"
+        << (t.stalled ? ", still stalled at the end" : ", progressed again later") << '\n';
   }
   const std::string timing = std::to_string(cycles) + " cycles, " +
                              fixed(engine->time(), 3) + " s simulated in " + fixed(wall, 3) +

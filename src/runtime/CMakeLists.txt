@@ -8,7 +8,8 @@ add_library(itasc_runtime
   inline_properties.cpp
   load.cpp
   properties.cpp
-  registry.cpp)
+  registry.cpp
+  stall.cpp)
 # The engine joins every layer below it.
 target_link_libraries(itasc_runtime
   PUBLIC itasc_core itasc_model itasc_kinematics itasc_solver itasc_fsm Eigen3::Eigen

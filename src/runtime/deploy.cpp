@@ -598,6 +598,14 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
   for (Impl::Task& t : E.tasks) t.converged_event = E.intern("e_" + t.name + "_converged");
   for (Impl::Generator& g : E.generators) g.finished_event = E.intern("e_" + g.name + "_finished");
   E.emergency_event = E.intern("e_emergency");  // raised when a fault latches
+  E.stall.time = options.stall_time;
+  E.stall.event = E.intern("e_stalled");
+  E.stall.tasks.resize(E.tasks.size());
+  for (std::size_t i = 0; i < E.tasks.size(); ++i) {
+    E.stall.tasks[i].event = E.intern("e_" + E.tasks[i].name + "_stalled");
+    E.stall.tasks[i].by_joint.assign(static_cast<std::size_t>(E.n), 0);
+  }
+  E.stall.joint_limit.assign(static_cast<std::size_t>(E.n), StallLimit::None);
   E.pending.reserve(4 * (E.tasks.size() + E.generators.size()) + 64);
   if (E.driver_type) {
     for (const std::string& ev : E.driver_type->driver_events) (void)E.intern(ev);

@@ -241,9 +241,13 @@ Status run_cycle(Engine::Impl& E, const Measured& measured, Command& command) no
   // Keep every joint within its (scaled) velocity limit by slowing the whole motion down
   // uniformly: the direction the tasks asked for is kept.
   double scale = 1.0;
+  int velocity_joint = -1;  // the joint that set the scale (stall detection names it)
   for (int i = 0; i < E.n; ++i) {
     const double v = std::abs(E.qdot_cmd[i]);
-    if (v * scale > E.vmax[i]) scale = E.vmax[i] / v;
+    if (v * scale > E.vmax[i]) {
+      scale = E.vmax[i] / v;
+      velocity_joint = i;
+    }
   }
   scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
   if (scale < 1.0) E.qdot_cmd *= scale;
@@ -251,10 +255,14 @@ Status run_cycle(Engine::Impl& E, const Measured& measured, Command& command) no
   // uniformly until every joint's change is within amax * period (the direction of the change
   // is kept; a convex combination of two commands within the velocity limits stays within them).
   double accel_scale = 1.0;
+  int acceleration_joint = -1;
   for (int i = 0; i < E.n; ++i) {
     const double d = std::abs(E.qdot_cmd[i] - E.qdot_prev[i]);
     const double reach = E.amax[i] * E.period;
-    if (d * accel_scale > reach) accel_scale = reach / d;
+    if (d * accel_scale > reach) {
+      accel_scale = reach / d;
+      acceleration_joint = i;
+    }
   }
   accel_scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
   if (accel_scale < 1.0) {
@@ -263,6 +271,7 @@ Status run_cycle(Engine::Impl& E, const Measured& measured, Command& command) no
     }
   }
   E.qdot_prev = E.qdot_cmd;
+  E.find_limit(velocity_joint, acceleration_joint);
   for (int i = 0; i < E.n; ++i) {
     E.qdot[i] = E.qdot_cmd[i];
     command.qdot[i] = E.qdot_cmd[i];
@@ -279,6 +288,7 @@ Status run_cycle(Engine::Impl& E, const Measured& measured, Command& command) no
     g.was_finished = g.g->finished();
   }
   for (std::size_t i = 0; i < E.tasks.size(); ++i) E.monitor(static_cast<int>(i));
+  E.watch_progress();
   if (E.driver != nullptr) {
     try {
       E.driver->poll_events(E.sink);  // events from outside, e.g. the ROS driver's topic
@@ -428,6 +438,9 @@ TaskView Engine::task(std::size_t i) const noexcept {
   v.orientation_error = t.rot_err;
   v.distance = t.dist;
   v.angle = t.angle;
+  const StallWatch::Task& w = impl_->stall.tasks[i];
+  v.stall = w.last;
+  v.stalled = w.stalled;
   return v;
 }
 

@@ -23,6 +23,7 @@
 #include "itasc/kinematics/vkc.hpp"
 #include "itasc/runtime/driver.hpp"
 #include "fault.hpp"
+#include "stall.hpp"
 #include "itasc/runtime/task_math.hpp"
 #include "itasc/solver/problem.hpp"
 #include "itasc/solver/solver.hpp"
@@ -202,6 +203,10 @@ struct Engine::Impl {
   // The first fault of the run (fault.cpp): from its cycle on the command is zero.
   FaultLatch fault;
   int emergency_event = -1;  // e_emergency, raised when a fault latches
+  // Stall detection (stall.cpp): what limited this cycle's command, and each task's progress.
+  StallWatch stall;
+  void find_limit(int velocity_joint, int acceleration_joint) noexcept;
+  void watch_progress() noexcept;
 
   // fault.cpp: each latches the fault it describes (the first only) and returns its status.
   Status measured_fault(const Measured& m, const Status& cause) noexcept;

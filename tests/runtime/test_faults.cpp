@@ -226,5 +226,189 @@ TEST_F(RunFaults, AStatechartActionThatLoopsIsEndedByTheSandboxAndFaults) {
                        model_.path("itasc_fsm.lua") + ":6)");
 }
 
+
+// The engine alone, as a program embedding it sees a fault: latched from its cycle on (the fault
+// and a zero command from every later update(), whatever is measured), the application in its
+// emergency state, and the fault's cycle, like every other, allocates nothing.
+TEST(EngineFault, LatchesFromItsCycleOnWithAZeroCommandAndNoAllocation) {
+  ModelCopy m(kBase, "engine_latch");
+  ASSERT_EQ(m.replace("app.lua", "fault_after = 1000.0", "fault_after = 0.3"), 1);
+  ASSERT_EQ(m.replace("panda_driver.lua", "record = \"commands.csv\"", "record = \"\""), 1);
+  const Registry registry = itasc::testing::fault_registry();
+  CheckOptions check;
+  check.registry = &registry;
+  DeployOptions deploy;
+  deploy.registry = &registry;
+  Diagnostics d;
+  const std::optional<model::Model> app = load(m.path("app.lua"), check, d);
+  ASSERT_TRUE(app) << itasc::testing::rendered(d);
+  std::unique_ptr<Engine> e = Engine::deploy(*app, deploy, d);
+  ASSERT_TRUE(e) << itasc::testing::rendered(d);
+  std::unique_ptr<Driver> robot = make_driver(*e, d);
+  Measured measured = e->make_measured();
+  Command command = e->make_command();
+  ASSERT_TRUE(robot && robot->open(measured, d)) << itasc::testing::rendered(d);
+  e->connect(robot.get());
+  ASSERT_EQ(e->start(measured).code, StatusCode::Working);
+  Status s;
+  int cycles = 0;
+  std::size_t allocations = 0;
+  do {
+    ASSERT_TRUE(robot->read(measured).ok());
+    {
+      itasc::testing::AllocationCounter counter;
+      s = e->update(measured, command);
+      allocations += counter.count();
+    }
+    ++cycles;
+    if (s.ok()) {
+      ASSERT_TRUE(robot->write(command, e->driver_view()).ok());
+    }
+  } while (s.ok() && cycles < 1000);
+  EXPECT_EQ(cycles, 30);
+  EXPECT_EQ(allocations, 0u) << "over " << cycles << " cycles, the fault's among them";
+  EXPECT_EQ(s.code, StatusCode::NotFinite);
+  EXPECT_STREQ(s.reason, "setpoint generator 'home' of task 'go_home': position[3] is NaN");
+  const Fault& f = e->fault();
+  EXPECT_EQ(f.source, FaultSource::Generator);
+  EXPECT_EQ(f.name, "home");
+  EXPECT_EQ(f.index, 2);
+  EXPECT_NEAR(f.time, 0.3, 1e-12);
+  EXPECT_EQ(f.message, s.reason);
+  EXPECT_EQ(e->final_state(), "root.emergency");
+  for (double v : command.qdot) EXPECT_EQ(v, 0.0);
+  // Latched: later periods, however sane their measurement, get the fault and zero velocity.
+  for (int k = 0; k < 5; ++k) {
+    std::fill(command.qdot.begin(), command.qdot.end(), 1.0);
+    const Status later = e->update(measured, command);
+    EXPECT_EQ(later.code, StatusCode::NotFinite);
+    EXPECT_STREQ(later.reason, s.reason);
+    for (double v : command.qdot) EXPECT_EQ(v, 0.0);
+  }
+  for (double v : e->qdot()) EXPECT_EQ(v, 0.0);
+  EXPECT_NEAR(e->fault().time, 0.3, 1e-12);  // the first fault stays the one reported
+  robot->close();
+}
+
+
+// Stall detection: one joint at its limit blocks a task (tests/runtime/data/stall: panda_joint4
+// asked for beyond its upper limit). The run's summary names the task and the joint, the
+// statechart handles e_stalled (it stops the application), and the times follow from the log:
+// the error stopped decreasing when the joint reached its limit, the stall is raised the stall
+// time later.
+struct StallRun {
+  int status = -1;
+  std::string output;
+  Csv log;
+};
+
+StallRun run_stall(const std::string& options) {
+  ModelCopy m("tests/runtime/data/stall", "stall");
+  StallRun r;
+  const std::string log = m.path("run.csv"), out = m.path("run.out");
+  const int s = std::system((itasc::testing::itasc_binary() + " run " + m.path("app.lua") +
+                             " --quiet " + options + " --log " + log + " > " + out + " 2>&1")
+                                .c_str());
+  r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
+  r.output = read_file(out).value_or("");
+  r.log = read_csv(log, true);
+  return r;
+}
+
+constexpr double kJoint4Upper = -0.0698;  // robots/panda.urdf, panda_joint4's upper limit
+
+// The first row at which panda_joint4 is at its upper limit.
+std::size_t reached_limit(const Csv& log) {
+  for (std::size_t k = 0; k < log.rows.size(); ++k) {
+    if (log.num(k, "q[panda.panda_joint4]") >= kJoint4Upper - 1e-12) return k;
+  }
+  return log.rows.size();
+}
+
+void expect_stall(const StallRun& r, double stall_time) {
+  EXPECT_EQ(r.status, 0) << r.output;
+  const std::size_t limit = reached_limit(r.log);
+  ASSERT_LT(limit, r.log.rows.size()) << "panda_joint4 never reached its limit";
+  // The row in which e_stalled was raised.
+  std::size_t raised = r.log.rows.size();
+  for (std::size_t k = 0; k < r.log.rows.size(); ++k) {
+    if (r.log.at(k, "events").find("e_stalled") != std::string::npos) {
+      raised = k;
+      break;
+    }
+  }
+  ASSERT_LT(raised, r.log.rows.size()) << "e_stalled never raised";
+  EXPECT_NE(r.log.at(raised, "events").find("e_go_home_stalled"), std::string::npos);
+  // Raised the stall time after the joint reached its limit (within a few cycles of settling),
+  // the joint held there meanwhile, the other joints arrived: nothing else was left to do.
+  const double t_limit = r.log.num(limit, "time"), t_raised = r.log.num(raised, "time");
+  EXPECT_NEAR(t_raised - t_limit, stall_time, 0.05);
+  for (std::size_t k = limit; k <= raised; ++k) {
+    EXPECT_NEAR(r.log.num(k, "q[panda.panda_joint4]"), kJoint4Upper, 1e-12) << "row " << k;
+  }
+  if (stall_time >= kDefaultStallTime) {
+    for (int j = 1; j <= kJoints; ++j) {
+      if (j == 4) continue;
+      EXPECT_LT(std::abs(r.log.num(raised, "go_home.error[" + std::to_string(j) + "]")), 0.01)
+          << j;
+    }
+  }
+  EXPECT_NEAR(r.log.num(raised, "go_home.error[4]"), 0.4 - kJoint4Upper, 1e-9);
+  // The statechart handled it: the iTaSC level left `moving` for `blocked` in that cycle.
+  EXPECT_EQ(r.log.at(raised - 1, "state[itasc]"), "root.running.moving");
+  EXPECT_NE(r.log.at(raised, "state[itasc]"), "root.running.moving");
+  EXPECT_EQ(r.log.rows.size(), raised + 1) << "the application stopped in that cycle";
+  // The summary: the task, the joint, how it was limited, and the times the log shows.
+  char since[32], at[32];
+  std::snprintf(at, sizeof at, "%.3f", t_raised);
+  const std::string head = "stalled: task 'go_home' made no progress from t = ";
+  const std::size_t from = r.output.find(head);
+  ASSERT_NE(from, std::string::npos) << r.output;
+  const double t_since = std::strtod(r.output.c_str() + from + head.size(), nullptr);
+  EXPECT_NEAR(t_since, t_limit, 0.05);
+  EXPECT_NEAR(t_raised - t_since, stall_time, 1e-9);
+  std::snprintf(since, sizeof since, "%.3f", t_since);
+  EXPECT_NE(r.output.find("stalled: task 'go_home' made no progress from t = " +
+                          std::string(since) + " s to " + at +
+                          " s (error 0.46980) while joint 'panda.panda_joint4' was at its "
+                          "position limit; e_stalled raised, still stalled at the end\n"),
+            std::string::npos)
+      << r.output;
+}
+
+TEST(Stall, AJointAtItsLimitBlockingTheTaskIsNamedAndRaisesEStalled) {
+  expect_stall(run_stall(""), kDefaultStallTime);
+}
+
+TEST(Stall, TheStallTimeIsASetting) { expect_stall(run_stall("--stall-time 0.5"), 0.5); }
+
+TEST(Stall, OffWithStallTimeZero) {
+  const StallRun r = run_stall("--stall-time 0 --duration 5");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(r.output.find("stalled"), std::string::npos) << r.output;
+  EXPECT_EQ(r.log.rows.size(), 501u);
+  for (std::size_t k = 0; k < r.log.rows.size(); ++k) {
+    EXPECT_EQ(r.log.at(k, "events").find("e_stalled"), std::string::npos) << "row " << k;
+  }
+}
+
+// A task that progresses is no stall, however long its joints are limited: the running
+// example, whose reach saturates joints, completes without e_stalled.
+TEST(Stall, TheDrawerExampleNeverStalls) {
+  const fs::path dir = fs::temp_directory_path();
+  const std::string log = (dir / ("itasc_" + std::to_string(getpid()) + "_nostall.csv")).string();
+  const int s = std::system((itasc::testing::itasc_binary() +
+                             " run examples/02_open_drawer/app.lua --quiet --log " + log +
+                             " > /dev/null 2>&1")
+                                .c_str());
+  EXPECT_EQ(WIFEXITED(s) ? WEXITSTATUS(s) : -1, 0);
+  const Csv csv = read_csv(log, true);
+  EXPECT_GT(csv.rows.size(), 10000u);
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+    ASSERT_EQ(csv.at(k, "events").find("stalled"), std::string::npos) << "row " << k;
+  }
+  fs::remove(log);
+}
+
 }  // namespace
 }  // namespace itasc::runtime

@@ -40,6 +40,30 @@
 
 namespace itasc::runtime {
 
+// The default of DeployOptions::stall_time (s): well above the time a limited joint takes to
+// leave its limit in a task that progresses, well below the time a user waits for a frozen run.
+inline constexpr double kDefaultStallTime = 2.0;
+
+// What limited the command while a task stalled.
+enum class StallLimit : std::uint8_t {
+  None,
+  PositionLimit,        // a joint at its position limit (or the solver's margin) pushed outwards
+  VelocityScaled,       // the uniform velocity scaling: one joint at its velocity limit
+  AccelerationLimited,  // a joint at its acceleration limit
+};
+// "at its position limit", "at its velocity limit (every command scaled down)", ...
+std::string_view stall_limit_name(StallLimit l) noexcept;
+
+// A task that made no progress (DeployOptions::stall_time) while the command was limited.
+struct Stall {
+  double since = -1.0;    // s: the task's error last decreased (-1: never stalled)
+  double time = -1.0;     // s: detected, e_stalled raised
+  std::string_view joint;  // the joint that limited the command most often meanwhile
+  StallLimit limit = StallLimit::None;  // how it was limited (the last time)
+  double error = 0.0;     // the task's position_error + orientation_error then
+  bool happened() const noexcept { return time >= 0.0; }
+};
+
 struct DeployOptions {
   const Registry* registry = nullptr;  // nullptr: builtin_registry()
   double period = 0.0;                 // s; 0: the driver's `period` property, else 0.001
@@ -48,6 +72,10 @@ struct DeployOptions {
   std::size_t transition_log_capacity = 1024;  // transitions kept by transitions()
   // The driver type make_driver() builds when the model has no Driver entity ("": none).
   std::string fallback_driver = "itasc::SimulationDriver";
+  // Stall detection: a task whose error has not decreased for this long (s) while the command
+  // was limited (a joint at its position, velocity or acceleration limit) raises e_stalled and
+  // e_<task>_stalled (TaskView::stall names the joint). 0: off.
+  double stall_time = kDefaultStallTime;
 };
 
 // One task as the log and the command line see it (views into the engine's buffers).
@@ -68,6 +96,10 @@ struct TaskView {
   // Feature-space tasks: distance and rotation angle between o1 and o2.
   double distance = 0.0;
   double angle = 0.0;
+  // Its latest stall (Stall::happened() false when none), and whether it is still stalled (no
+  // progress since).
+  Stall stall;
+  bool stalled = false;
 };
 
 // Log records view names the engine holds for its lifetime (nothing allocates when one is made).

@@ -1,0 +1,90 @@
+// Stall detection (stall.hpp): per task, the lowest error since it last decreased, and how many
+// of the cycles since were limited and by which joint. A task whose setpoint is final (no
+// generator, or its generator finished) and whose error has not decreased for stall_time
+// seconds, most of them limited, is stalled: e_stalled and e_<task>_stalled are raised once, and
+// the task's view names the joint. Allocates nothing (the counters are sized at deploy).
+#include "engine_impl.hpp"
+
+namespace itasc::runtime {
+
+std::string_view stall_limit_name(StallLimit l) noexcept {
+  switch (l) {
+    case StallLimit::None: return "not limited";
+    case StallLimit::PositionLimit: return "at its position limit";
+    case StallLimit::VelocityScaled: return "at its velocity limit (every command scaled down)";
+    case StallLimit::AccelerationLimited: return "at its acceleration limit";
+  }
+  return "?";
+}
+
+using Impl = Engine::Impl;
+
+void Impl::find_limit(int velocity_joint, int acceleration_joint) noexcept {
+  stall.joint = -1;
+  stall.limit = StallLimit::None;
+  if (!(stall.time > 0.0)) return;
+  // A joint at a position limit (inside the solver's margin when it bounds q̇) whose command does
+  // not move it away: what the task asks of it goes nowhere.
+  const double margin = (uses_bounds ? limits.margin : 0.0) + 1e-3;
+  for (int i = 0; i < n; ++i) {
+    const double v = qdot_cmd[i];
+    const bool high = std::isfinite(upper[i]) && q[i] >= upper[i] - margin && v >= -1e-9;
+    const bool low = std::isfinite(lower[i]) && q[i] <= lower[i] + margin && v <= 1e-9;
+    if (high || low) {
+      stall.joint = i;
+      stall.limit = StallLimit::PositionLimit;
+      break;
+    }
+  }
+  if (stall.joint < 0 && velocity_joint >= 0) {
+    stall.joint = velocity_joint;
+    stall.limit = StallLimit::VelocityScaled;
+  } else if (stall.joint < 0 && acceleration_joint >= 0) {
+    stall.joint = acceleration_joint;
+    stall.limit = StallLimit::AccelerationLimited;
+  }
+  if (stall.joint >= 0) stall.joint_limit[static_cast<std::size_t>(stall.joint)] = stall.limit;
+}
+
+void Impl::watch_progress() noexcept {
+  if (!(stall.time > 0.0)) return;
+  for (std::size_t ti = 0; ti < tasks.size(); ++ti) {
+    const Task& t = tasks[ti];
+    StallWatch::Task& w = stall.tasks[ti];
+    const Generator* g = t.generator >= 0 ? &generators[static_cast<std::size_t>(t.generator)] : nullptr;
+    // Watched: an active task, not converged, whose setpoint is where it is going (a moving
+    // setpoint has its own progress); not the joint-limit task, which has its own setpoint.
+    const bool final_setpoint = g == nullptr ? !t.cc->has_own_setpoint() : g->started && g->g->finished();
+    const bool watched = t.enabled && t.weight > 0.0 && !t.converged && final_setpoint;
+    const double e = t.pos_err + t.rot_err;
+    const bool progress =
+        !std::isfinite(w.best) ||
+        e < w.best - std::max(kStallProgressAbsolute, kStallProgressRelative * w.best);
+    if (!watched || progress) {
+      w.best = watched ? e : std::numeric_limits<double>::infinity();
+      w.since = time;
+      w.cycles = w.limited = 0;
+      std::fill(w.by_joint.begin(), w.by_joint.end(), 0);
+      w.stalled = false;
+      continue;
+    }
+    ++w.cycles;
+    if (stall.joint >= 0) {
+      ++w.limited;
+      ++w.by_joint[static_cast<std::size_t>(stall.joint)];
+    }
+    if (w.stalled || time - w.since < stall.time - 1e-9 || w.limited == 0 ||
+        static_cast<double>(w.limited) < kStallLimitedShare * static_cast<double>(w.cycles)) {
+      continue;
+    }
+    // Stalled: named by the joint that limited the command most often meanwhile.
+    const auto most = std::max_element(w.by_joint.begin(), w.by_joint.end());
+    const std::size_t j = static_cast<std::size_t>(most - w.by_joint.begin());
+    w.stalled = true;
+    w.last = Stall{w.since, time, joint_names[j], stall.joint_limit[j], e};
+    queue(stall.event);
+    queue(w.event);
+  }
+}
+
+}  // namespace itasc::runtime
