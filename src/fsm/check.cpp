@@ -3,6 +3,7 @@
 // while resolving, in host.cpp.)
 #include <algorithm>
 #include <cctype>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -108,9 +109,11 @@ std::vector<Token> tokenize(const std::string& src) {
 
 // Events some action of these files raises: every string literal among the arguments of
 // `send_events(...)` / `send_event(...)`, and the first one of `raise(...)`. Every
-// `itasc.raise(event, 'target')` with a literal target goes to `sites`.
+// `itasc.raise(event, 'target')` with a literal target goes to `sites`, every
+// `itasc.<function>('literal', ...)` to `calls`.
 std::vector<std::string> scan_raised_events(const std::vector<std::string>& files,
-                                            std::vector<RaiseSite>* sites) {
+                                            std::vector<RaiseSite>* sites,
+                                            std::vector<HostCallSite>* calls) {
   std::vector<std::string> out;
   for (const std::string& f : files) {
     const auto text = read_file(f);
@@ -120,6 +123,34 @@ std::vector<std::string> scan_raised_events(const std::vector<std::string>& file
       return k < toks.size() && toks[k].kind == kind && toks[k].text == t;
     };
     for (std::size_t i = 0; i + 1 < toks.size(); ++i) {
+      // itasc.<function>('name' [, number] ...): the literal name, and a number literal that
+      // follows it (the tokenizer gives digits, signs and points one by one).
+      if (calls != nullptr && i >= 2 && toks[i].kind == Token::Name &&
+          is(i - 1, Token::Punct, ".") && is(i - 2, Token::Name, "itasc") &&
+          (i < 3 || !is(i - 3, Token::Punct, ".")) && is(i + 1, Token::Punct, "(") &&
+          i + 3 < toks.size() && toks[i + 2].kind == Token::String &&
+          toks[i + 3].kind == Token::Punct && (toks[i + 3].text == ")" || toks[i + 3].text == ",")) {
+        HostCallSite site{toks[i].text, toks[i + 2].text, false, 0.0,
+                          SourceRegion{f, toks[i].line, 0}};
+        if (toks[i + 3].text == ",") {
+          std::string num;
+          std::size_t k = i + 4;
+          for (; k < toks.size() && toks[k].kind == Token::Punct &&
+                 toks[k].text.find_first_not_of("0123456789.-+") == std::string::npos;
+               ++k) {
+            num += toks[k].text;
+          }
+          if (!num.empty() && k < toks.size() && is(k, Token::Punct, ")")) {
+            char* end = nullptr;
+            const double v = std::strtod(num.c_str(), &end);
+            if (end == num.c_str() + num.size()) {
+              site.has_number = true;
+              site.number = v;
+            }
+          }
+        }
+        calls->push_back(std::move(site));
+      }
       if (sites != nullptr && i >= 2 && is(i, Token::Name, "raise") &&
           is(i - 1, Token::Punct, ".") && is(i - 2, Token::Name, "itasc") &&
           is(i + 1, Token::Punct, "(")) {

@@ -393,7 +393,8 @@ int walk_protected(lua_State* L) {
 void check_model(const ChartModel& model, const std::vector<std::string>& known_events,
                  bool warn_unraised, Diagnostics& diags);
 std::vector<std::string> scan_raised_events(const std::vector<std::string>& files,
-                                            std::vector<RaiseSite>* sites);
+                                            std::vector<RaiseSite>* sites,
+                                            std::vector<HostCallSite>* calls);
 
 namespace {
 // Where a file that returns no root state should have: its last `return`, else its last line
@@ -469,7 +470,7 @@ std::unique_ptr<Chart> FsmHost::load(const std::string& path, Diagnostics& diags
   std::vector<std::string> files(
       sandbox_->loaded_files().begin() + static_cast<std::ptrdiff_t>(files_before),
       sandbox_->loaded_files().end());
-  ld.model.raised_events = scan_raised_events(files, &ld.model.raise_sites);
+  ld.model.raised_events = scan_raised_events(files, &ld.model.raise_sites, &ld.model.host_calls);
   const bool resolved = !ld.diags.has_errors();
   diags.append(ld.diags);
   if (resolved) {

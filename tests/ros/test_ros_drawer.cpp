@@ -273,9 +273,10 @@ TEST_F(RosDrawerTest, ARobotThatFallsSilentEndsTheRunNamingTheJoint) {
   const int status = run.wait(30.0);
   const std::string out = read_text(master_.dir() + "/run.out");
   EXPECT_EQ(status, 3) << out;
-  EXPECT_THAT(out, ::testing::ContainsRegex("failed at t = [0-9.]+ s: driver failed: no joint "
-                                            "state for '[a-z_]+_joint' on /joint_states for "
-                                            "1\\.[0-9]+ s"));
+  EXPECT_THAT(out, ::testing::ContainsRegex("fault at t = [0-9.]+ s: driver 'pr2_driver' could "
+                                            "not read the robot: no joint state for "
+                                            "'[a-z_]+_joint' on /joint_states for 1\\.[0-9]+ s; "
+                                            "zero joint velocities sent, e_emergency raised"));
 }
 
 }  // namespace

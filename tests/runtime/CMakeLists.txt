@@ -15,7 +15,7 @@ itasc_add_test(test_motion
 add_executable(itasc_faulty fault_cli_types.cpp fault_types.cpp)
 target_link_libraries(itasc_faulty PRIVATE itasc_cli_objects)
 itasc_add_test(test_faults
-  SOURCES test_faults.cpp fault_types.cpp
+  SOURCES test_faults.cpp test_faults_check.cpp fault_types.cpp
   LIBS itasc_runtime)
 add_dependencies(test_faults itasc_faulty)
 target_compile_definitions(test_faults PRIVATE ITASC_FAULTY="$<TARGET_FILE:itasc_faulty>")
