@@ -1,6 +1,7 @@
 add_library(itasc_runtime
   chart_api.cpp
   components.cpp
+  cycle.cpp
   deploy.cpp
   driver.cpp
   engine.cpp

@@ -12,13 +12,17 @@ namespace itasc::runtime {
 
 namespace {
 
-using Impl = Engine::Impl;
+// What an itasc.* function works on.
+struct Target {
+  const Deployment& dep;
+  Data& data;
+};
 
 // What a function takes after its name argument (every function but itasc.time takes a name).
 enum class Takes : std::uint8_t {
-  Nothing,  // itasc.time()
-  Name,     // itasc.enable_task(task)
-  NameAndNumber,  // itasc.set_weight(task, weight)
+  Nothing,         // itasc.time()
+  Name,            // itasc.enable_task(task)
+  NameAndNumber,   // itasc.set_weight(task, weight)
   NameAndNumbers,  // itasc.set_goal(generator, v1, v2, ...)
 };
 
@@ -31,7 +35,7 @@ struct ApiFunction {
   const char* name;       // the Lua name
   const char* signature;  // for the message when called wrongly
   Takes takes;
-  fsm::HostReply (*call)(Impl& E, const Arguments& a);
+  fsm::HostReply (*call)(const Target& E, const Arguments& a);
 };
 
 fsm::HostReply reply(const Outcome& r) {
@@ -40,45 +44,55 @@ fsm::HostReply reply(const Outcome& r) {
 
 constexpr std::array kApi{
     ApiFunction{"itasc.enable_task", "itasc.enable_task(task)", Takes::Name,
-                [](Impl& E, const Arguments& a) { return reply(E.set_enabled(*a.name, true)); }},
+                [](const Target& E, const Arguments& a) {
+                  return reply(set_task_enabled(E.dep, E.data, *a.name, true));
+                }},
     ApiFunction{"itasc.disable_task", "itasc.disable_task(task)", Takes::Name,
-                [](Impl& E, const Arguments& a) { return reply(E.set_enabled(*a.name, false)); }},
+                [](const Target& E, const Arguments& a) {
+                  return reply(set_task_enabled(E.dep, E.data, *a.name, false));
+                }},
     ApiFunction{"itasc.set_weight", "itasc.set_weight(task, weight)", Takes::NameAndNumber,
-                [](Impl& E, const Arguments& a) {
-                  return reply(E.set_weight(*a.name, a.numbers[0]));
+                [](const Target& E, const Arguments& a) {
+                  return reply(set_task_weight(E.dep, E.data, *a.name, a.numbers[0]));
                 }},
     ApiFunction{"itasc.set_priority", "itasc.set_priority(task, priority)", Takes::NameAndNumber,
-                [](Impl& E, const Arguments& a) {
+                [](const Target& E, const Arguments& a) {
                   const double p = a.numbers[0];
                   // A priority that is no int (1e300, 2.5, nan) is no level: say so with the
                   // number as written, never cast it (a cast would print 1e300 as -2147483648).
                   if (!(p >= INT_MIN && p <= INT_MAX) || std::floor(p) != p) {
-                    return fsm::HostReply::fail("priority " + dsl::format_number(p, false) +
-                                                " is not a level of this model (levels: " +
-                                                E.level_list() + ")");
+                    return fsm::HostReply::fail(
+                        "priority " + dsl::format_number(p, false) +
+                        " is not a level of this model (levels: " + E.dep.level_list() + ")");
                   }
-                  return reply(E.set_priority(*a.name, static_cast<int>(p)));
+                  return reply(set_task_priority(E.dep, E.data, *a.name, static_cast<int>(p)));
                 }},
     ApiFunction{"itasc.start_generator", "itasc.start_generator(name)", Takes::Name,
-                [](Impl& E, const Arguments& a) { return reply(E.start_gen(*a.name)); }},
+                [](const Target& E, const Arguments& a) {
+                  return reply(start_generator(E.dep, E.data, *a.name));
+                }},
     ApiFunction{"itasc.stop_generator", "itasc.stop_generator(name)", Takes::Name,
-                [](Impl& E, const Arguments& a) { return reply(E.stop_gen(*a.name)); }},
+                [](const Target& E, const Arguments& a) {
+                  return reply(stop_generator(E.dep, E.data, *a.name));
+                }},
     ApiFunction{"itasc.set_goal", "itasc.set_goal(name, v1, v2, ...)", Takes::NameAndNumbers,
-                [](Impl& E, const Arguments& a) { return reply(E.goal(*a.name, a.numbers)); }},
+                [](const Target& E, const Arguments& a) {
+                  return reply(set_generator_goal(E.dep, E.data, *a.name, a.numbers));
+                }},
     ApiFunction{"itasc.time", "itasc.time()", Takes::Nothing,
-                [](Impl& E, const Arguments&) { return fsm::HostReply::ok(E.time); }},
+                [](const Target& E, const Arguments&) { return fsm::HostReply::ok(E.data.time); }},
     ApiFunction{"itasc.task_error", "itasc.task_error(task)", Takes::Name,
-                [](Impl& E, const Arguments& a) {
-                  const int ti = E.find_task(*a.name);
+                [](const Target& E, const Arguments& a) {
+                  const int ti = E.dep.find_task(*a.name);
                   if (ti < 0) {
-                    return fsm::HostReply::fail(E.unknown("task", *a.name, E.task_names()));
+                    return fsm::HostReply::fail(unknown("task", *a.name, E.dep.task_names()));
                   }
-                  return fsm::HostReply::ok(E.tasks[ti].pos_err);
+                  return fsm::HostReply::ok(E.data.tasks[ti].pos_err);
                 }},
 };
 
 // The arguments of `c` as `f` takes them, or the message saying how to call it.
-fsm::HostReply call(Impl& E, const ApiFunction& f, const fsm::HostCall& c) {
+fsm::HostReply call(const Target& E, const ApiFunction& f, const fsm::HostCall& c) {
   Arguments a;
   if (f.takes != Takes::Nothing) {
     a.name = c.args.empty() ? nullptr : std::get_if<std::string_view>(&c.args[0]);
@@ -86,12 +100,13 @@ fsm::HostReply call(Impl& E, const ApiFunction& f, const fsm::HostCall& c) {
   }
   // Numbers after the name, gathered in the engine's scratch (reserved; grows only for goals
   // longer than any task's outputs).
-  std::vector<double>& numbers = E.call_numbers;
+  std::vector<double>& numbers = E.data.call_numbers;
   numbers.clear();
   for (std::size_t i = 1; i < c.args.size(); ++i) {
     const double* v = std::get_if<double>(&c.args[i]);
-    if (!v) return fsm::HostReply::fail(std::string(f.signature) + ": argument " +
-                                        std::to_string(i + 1) + " must be a number");
+    if (!v)
+      return fsm::HostReply::fail(std::string(f.signature) + ": argument " + std::to_string(i + 1) +
+                                  " must be a number");
     numbers.push_back(*v);
   }
   if (f.takes == Takes::NameAndNumber && numbers.size() != 1) {
@@ -103,15 +118,18 @@ fsm::HostReply call(Impl& E, const ApiFunction& f, const fsm::HostCall& c) {
 
 }  // namespace
 
-void install_chart_api(Impl& E) {
-  E.host = std::make_unique<fsm::FsmHost>(E.model->base_dir);
-  Impl* ip = &E;
+void install_chart_api(const Deployment& dep, Data& data) {
+  data.host = std::make_unique<fsm::FsmHost>(dep.model->base_dir);
+  const Deployment* dp = &dep;
+  Data* ip = &data;
   for (const ApiFunction& f : kApi) {
-    E.host->register_function(f.name, [ip, &f](const fsm::HostCall& c) { return call(*ip, f, c); });
+    data.host->register_function(f.name, [dp, ip, &f](const fsm::HostCall& c) {
+      return call({*dp, *ip}, f, c);
+    });
   }
-  E.bus.install(*E.host);
+  data.bus.install(*data.host);
   // itasc.raise also reaches the driver: wrap the bus's function.
-  E.host->register_function("itasc.raise", [ip](const fsm::HostCall& c) {
+  data.host->register_function("itasc.raise", [ip](const fsm::HostCall& c) {
     const std::string_view* ev =
         c.args.empty() ? nullptr : std::get_if<std::string_view>(&c.args[0]);
     if (!ev) return fsm::HostReply::fail("itasc.raise(event [, target]): event name expected");
@@ -129,11 +147,11 @@ void install_chart_api(Impl& E) {
     ip->to_driver(id);  // its answers (e_grasped) are queued for after this step
     return fsm::HostReply::ok();
   });
-  const std::vector<std::string> names(E.event_names.begin(), E.event_names.end());
-  E.host->declare_events(names);
+  const std::vector<std::string> names(data.event_names.begin(), data.event_names.end());
+  data.host->declare_events(names);
 }
 
-void load_charts(Impl& E, const model::Model& m, Diagnostics& diags) {
+void load_charts(Data& E, const model::Model& m, Diagnostics& diags) {
   // Every event any chart names, the engine raises or the driver raises is known to every chart
   // from the start: a chart meeting a name for the first time while running would intern it,
   // which allocates. A first pass reads the names the charts use.

@@ -1,3 +1,6 @@
+// The Engine's public calls: the cycle (start/update), run-time changes, events, introspection
+// and the model's driver, each a thin layer over the per-cycle functions of cycle.cpp on the
+// engine's (const Deployment&, Data&).
 #include "engine_impl.hpp"
 
 namespace itasc::runtime {
@@ -5,132 +8,106 @@ namespace itasc::runtime {
 Engine::Engine(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Engine::~Engine() = default;
 
+// ---------------------------------------------------------------------------------------------
+// The checks deploy() makes as a verification pass; the model's driver.
+
+model::Catalog runtime_catalog() { return builtin_registry().catalog(); }
+
+model::VerificationPass deployment_pass() {
+  return {"deployment", [](const model::Model& m, Diagnostics& diags) {
+            if (diags.has_errors()) return;
+            DeployOptions o;
+            o.load_statecharts = false;
+            (void)Engine::deploy(m, o, diags);
+          }};
+}
+
+std::unique_ptr<Driver> make_driver(const Engine& engine, Diagnostics& diags) {
+  const Deployment& D = *engine.impl().dep;
+  if (!D.driver_type) {
+    diags.error("app.drivers", "the model has no Driver entity and no fallback driver is set", {},
+                "add a Driver{...} to the application, or set DeployOptions::fallback_driver");
+    return nullptr;
+  }
+  if (!D.driver_type->make_driver) {
+    diags.error(D.context.path,
+                "driver type '" + D.driver_type->name + "' has no factory in the registry");
+    return nullptr;
+  }
+  try {
+    std::unique_ptr<Driver> drv = D.driver_type->make_driver(D.driver_config, D.context);
+    if (!drv)
+      diags.error(D.context.path, "driver type '" + D.driver_type->name + "' made no driver");
+    return drv;
+  } catch (const std::exception& ex) {
+    diags.error(D.context.path,
+                "driver type '" + D.driver_type->name + "' failed to start: " + ex.what());
+    return nullptr;
+  }
+}
 
 // ---------------------------------------------------------------------------------------------
-// Run-time changes (static helpers so that host functions can reach them through Impl).
-
-Outcome Engine::Impl::set_enabled(std::string_view task, bool on) {
-  Impl& E = *this;
-  const int ti = E.find_task(task);
-  if (ti < 0) return Outcome::failure(E.unknown("task", task, E.task_names()));
-  Impl::Task& t = E.tasks[ti];
-  t.enabled = on;
-  t.converged = false;
-  E.activate(t, t.level, on && t.weight > 0.0);
-  return Outcome::success();
-}
-
-Outcome Engine::Impl::set_weight(std::string_view task, double w) {
-  Impl& E = *this;
-  const int ti = E.find_task(task);
-  if (ti < 0) return Outcome::failure(E.unknown("task", task, E.task_names()));
-  if (!(w >= 0.0) || !std::isfinite(w)) {
-    return Outcome::failure("weight of task '" + std::string(task) +
-                            "' must be a finite number >= 0");
-  }
-  Impl::Task& t = E.tasks[ti];
-  t.weight = w;
-  E.activate(t, t.level, t.enabled && w > 0.0);
-  return Outcome::success();
-}
-
-Outcome Engine::Impl::set_priority(std::string_view task, int p) {
-  Impl& E = *this;
-  const int ti = E.find_task(task);
-  if (ti < 0) return Outcome::failure(E.unknown("task", task, E.task_names()));
-  const auto it = std::find(E.priorities.begin(), E.priorities.end(), p);
-  if (it == E.priorities.end()) {
-    return Outcome::failure("priority " + std::to_string(p) +
-                            " is not a level of this model (levels: " + E.level_list() + ")");
-  }
-  Impl::Task& t = E.tasks[ti];
-  E.activate(t, t.level, false);
-  t.level = static_cast<int>(it - E.priorities.begin());
-  t.priority = p;
-  E.activate(t, t.level, t.enabled && t.weight > 0.0);
-  return Outcome::success();
-}
-
-Outcome Engine::Impl::start_gen(std::string_view g) {
-  Impl& E = *this;
-  const int gi = E.find_generator(g);
-  if (gi < 0) return Outcome::failure(E.unknown("setpoint generator", g, E.generator_names()));
-  const Status s = E.start_generator_at(gi);
-  if (!s.ok()) return Outcome::failure(s.reason, s.code);
-  return Outcome::success();
-}
-
-Outcome Engine::Impl::stop_gen(std::string_view g) {
-  Impl& E = *this;
-  const int gi = E.find_generator(g);
-  if (gi < 0) return Outcome::failure(E.unknown("setpoint generator", g, E.generator_names()));
-  E.generators[gi].g->stop();
-  return Outcome::success();
-}
-
-Outcome Engine::Impl::goal(std::string_view g, std::span<const double> v) {
-  Impl& E = *this;
-  const int gi = E.find_generator(g);
-  if (gi < 0) return Outcome::failure(E.unknown("setpoint generator", g, E.generator_names()));
-  const Status r = E.generators[gi].g->set_goal(v);
-  if (!r.ok()) return Outcome::failure(r.reason, r.code);
-  E.generators[gi].was_finished = false;
-  E.tasks[E.generators[gi].task].converged = false;
-  return Outcome::success();
-}
+// Run-time changes.
 
 Outcome Engine::set_task_enabled(std::string_view task, bool enabled) {
-  return impl_->set_enabled(task, enabled);
+  return runtime::set_task_enabled(*impl_->dep, impl_->data, task, enabled);
 }
 Outcome Engine::set_task_weight(std::string_view task, double weight) {
-  return impl_->set_weight(task, weight);
+  return runtime::set_task_weight(*impl_->dep, impl_->data, task, weight);
 }
 Outcome Engine::set_task_priority(std::string_view task, int priority) {
-  return impl_->set_priority(task, priority);
+  return runtime::set_task_priority(*impl_->dep, impl_->data, task, priority);
 }
-Outcome Engine::start_generator(std::string_view g) { return impl_->start_gen(g); }
-Outcome Engine::stop_generator(std::string_view g) { return impl_->stop_gen(g); }
+Outcome Engine::start_generator(std::string_view g) {
+  return runtime::start_generator(*impl_->dep, impl_->data, g);
+}
+Outcome Engine::stop_generator(std::string_view g) {
+  return runtime::stop_generator(*impl_->dep, impl_->data, g);
+}
 Outcome Engine::set_generator_goal(std::string_view g, std::span<const double> v) {
-  return impl_->goal(g, v);
+  return runtime::set_generator_goal(*impl_->dep, impl_->data, g, v);
 }
 
 void Engine::raise(std::string_view event) {
-  impl_->queue(impl_->intern(event));
-  if (!impl_->in_step) impl_->process_events();
+  Data& data = impl_->data;
+  data.queue(data.intern(event));
+  if (!data.in_step) data.process_events();
 }
 
 // ---------------------------------------------------------------------------------------------
 // The cycle.
 
 Measured Engine::make_measured() const {
-  const Impl& E = *impl_;
+  const Data& data = impl_->data;
   Measured m;
-  m.q = E.q;
-  m.qdot.assign(E.q.size(), 0.0);
-  m.object_q = E.object_q;
-  m.object_q_measured.assign(E.object_q.size(), 0);
-  m.grasped.assign(E.context.grasp_pairs.size(), 0);
+  m.q = data.q;
+  m.qdot.assign(data.q.size(), 0.0);
+  m.object_q = data.object_q;
+  m.object_q_measured.assign(data.object_q.size(), 0);
+  m.grasped.assign(impl_->dep->context.grasp_pairs.size(), 0);
   return m;
 }
 
 Command Engine::make_command() const {
   Command c;
-  c.qdot.assign(impl_->q.size(), 0.0);
+  c.qdot.assign(impl_->data.q.size(), 0.0);
   return c;
 }
 
-const DriverContext& Engine::driver_context() const noexcept { return impl_->context; }
-DriverView Engine::driver_view() const noexcept { return impl_->view(); }
-void Engine::connect(Driver* driver) noexcept { impl_->driver = driver; }
+const DriverContext& Engine::driver_context() const noexcept { return impl_->dep->context; }
+DriverView Engine::driver_view() const noexcept { return impl_->data.view(); }
+void Engine::connect(Driver* driver) noexcept { impl_->data.driver = driver; }
 std::string_view Engine::driver_type() const noexcept {
-  return impl_->driver_type ? std::string_view(impl_->driver_type->name) : std::string_view();
+  const Deployment& dep = *impl_->dep;
+  return dep.driver_type ? std::string_view(dep.driver_type->name) : std::string_view();
 }
 
 namespace {
 
 // "This Measured belongs to this engine": the sizes make_measured() gave it.
-Status check_measured(const Engine::Impl& E, const Measured& m) noexcept {
-  const std::size_t n = E.q.size(), no = E.object_q.size();
+Status check_measured(const Deployment& dep, const Measured& m) noexcept {
+  const auto n = static_cast<std::size_t>(dep.n);
+  const std::size_t no = dep.object_initial.size();
   if (m.q.size() != n || m.qdot.size() != n) {
     return fail(StatusCode::WrongSize,
                 "Measured: q and qdot must have Engine::joint_names().size() entries (use "
@@ -141,7 +118,7 @@ Status check_measured(const Engine::Impl& E, const Measured& m) noexcept {
                 "Measured: object_q and object_q_measured must have "
                 "Engine::object_joint_names().size() entries (use Engine::make_measured())");
   }
-  if (m.grasped.size() != E.context.grasp_pairs.size()) {
+  if (m.grasped.size() != dep.context.grasp_pairs.size()) {
     return fail(StatusCode::WrongSize,
                 "Measured: grasped must have one entry per grasp pair (use "
                 "Engine::make_measured())");
@@ -164,204 +141,152 @@ Status check_measured(const Engine::Impl& E, const Measured& m) noexcept {
 }  // namespace
 
 Status Engine::start(const Measured& measured) {
-  Impl& E = *impl_;
-  Status r = check_measured(E, measured);
+  const Deployment& dep = *impl_->dep;
+  Data& data = impl_->data;
+  Status r = belongs_to(dep, data);
+  if (r.ok()) r = check_measured(dep, measured);
   if (!r.ok()) return r;
-  std::copy(measured.q.begin(), measured.q.end(), E.q.begin());
-  std::copy(measured.qdot.begin(), measured.qdot.end(), E.qdot.begin());
-  for (int i = 0; i < E.n; ++i) E.qdot_prev[i] = measured.qdot[i];
-  if (!E.sink) {
-    Impl* ip = &E;
-    E.sink = [ip](std::string_view ev) { ip->queue(ip->intern(ev), true); };
-  }
+  std::copy(measured.q.begin(), measured.q.end(), data.q.begin());
+  std::copy(measured.qdot.begin(), measured.qdot.end(), data.qdot.begin());
+  for (int i = 0; i < dep.n; ++i) data.qdot_prev[i] = measured.qdot[i];
   // Outputs at the initial configuration, so that generators started while entering start
   // from where the tasks are.
-  r = E.kinematics(&measured);
+  r = evaluate_kinematics(dep, data, &measured);
+  if (r.ok()) r = evaluate_tasks(dep, data, /*enabled_only=*/false);
   if (!r.ok()) return r;
-  for (Impl::Task& t : E.tasks) {
-    r = E.measure(t);
-    if (r.ok()) r = E.task_rows(t);
-    if (!r.ok()) return r;
+  data.started = true;
+  data.in_step = true;
+  if (!data.charts.empty()) {
+    data.bus.run_all();
+    for (Data::ChartSlot& s : data.charts) data.runtime_diags.append(s.chart->take_diagnostics());
   }
-  E.started = true;
-  E.in_step = true;
-  if (!E.charts.empty()) {
-    E.bus.run_all();
-    for (Impl::ChartSlot& s : E.charts) E.runtime_diags.append(s.chart->take_diagnostics());
-  }
-  E.in_step = false;
-  if (!E.pending.empty()) E.process_events();
-  return E.outcome();
+  data.in_step = false;
+  if (!data.pending.empty()) data.process_events();
+  return data.outcome();
 }
 
 Status Engine::update(const Measured& measured, Command& command) noexcept {
-  Impl& E = *impl_;
-  if (!E.started) return fail(StatusCode::NotConfigured, "Engine::update before Engine::start");
-  if (command.qdot.size() != E.q.size()) {
+  const Deployment& dep = *impl_->dep;
+  Data& data = impl_->data;
+  if (!data.started) return fail(StatusCode::NotConfigured, "Engine::update before Engine::start");
+  if (command.qdot.size() != data.q.size()) {
     return fail(StatusCode::WrongSize,
                 "Command: qdot must have Engine::joint_names().size() entries (use "
                 "Engine::make_command())");
   }
   std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
-  Status r = check_measured(E, measured);
+  Status r = belongs_to(dep, data);
+  if (r.ok()) r = check_measured(dep, measured);
   if (!r.ok()) return r;
-  std::copy(measured.q.begin(), measured.q.end(), E.q.begin());
-  std::copy(measured.qdot.begin(), measured.qdot.end(), E.qdot.begin());
-  r = E.kinematics(&measured);
+  std::copy(measured.q.begin(), measured.q.end(), data.q.begin());
+  std::copy(measured.qdot.begin(), measured.qdot.end(), data.qdot.begin());
+  r = evaluate_kinematics(dep, data, &measured);
   if (!r.ok()) return r;
-  for (Impl::Task& t : E.tasks) {
-    r = E.measure(t);
-    if (r.ok() && t.enabled) r = E.task_rows(t);
-    if (!r.ok()) return {r.code, r.reason, static_cast<int>(&t - E.tasks.data())};
-  }
-  if (E.uses_bounds) {
-    Eigen::Map<const Eigen::VectorXd> qv(E.q.data(), E.n);
-    solver::set_joint_bounds(*E.problem, qv, E.limits, E.period);
-    // Acceleration limits as bounds around the last command. Where they and the position
-    // bounds leave nothing, the acceleration wins (the step after the solve enforces it anyway).
-    for (int i = 0; i < E.n; ++i) {
-      const double reach = E.amax[i] * E.period;
-      const double lo = E.qdot_prev[i] - reach, hi = E.qdot_prev[i] + reach;
-      double& bmin = E.problem->qdot_min[i];
-      double& bmax = E.problem->qdot_max[i];
-      if (hi < bmin) {
-        bmin = bmax = hi;
-      } else if (lo > bmax) {
-        bmin = bmax = lo;
-      } else {
-        bmin = std::max(bmin, lo);
-        bmax = std::min(bmax, hi);
-      }
-    }
-    E.problem->qdot_min.array() /= E.joint_scale.array();
-    E.problem->qdot_max.array() /= E.joint_scale.array();
-  }
-  const solver::Status s = E.solver->solve(*E.problem, E.qdot_cmd);
-  E.qdot_cmd.array() *= E.joint_scale.array();
+  r = evaluate_tasks(dep, data, /*enabled_only=*/true);
+  if (!r.ok()) return r;
+  if (dep.uses_bounds) set_bounds(dep, data);
+  const solver::Status s = data.solver->solve(*data.problem, data.qdot_cmd);
+  data.qdot_cmd.array() *= dep.joint_scale.array();
   if (s.code == solver::StatusCode::InvalidInput || s.code == solver::StatusCode::NotSupported ||
-      !E.qdot_cmd.allFinite()) {
+      !data.qdot_cmd.allFinite()) {
     return fail(StatusCode::SolverFailed, s.reason.data(), s.level);
   }
-  // Keep every joint within its (scaled) velocity limit by slowing the whole motion down
-  // uniformly: the direction the tasks asked for is kept.
-  double scale = 1.0;
-  for (int i = 0; i < E.n; ++i) {
-    const double v = std::abs(E.qdot_cmd[i]);
-    if (v * scale > E.vmax[i]) scale = E.vmax[i] / v;
-  }
-  scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
-  if (scale < 1.0) E.qdot_cmd *= scale;
-  // Acceleration limits, for every solver: the change from the last command is shortened
-  // uniformly until every joint's change is within amax * period (the direction of the change
-  // is kept; a convex combination of two commands within the velocity limits stays within them).
-  double accel_scale = 1.0;
-  for (int i = 0; i < E.n; ++i) {
-    const double d = std::abs(E.qdot_cmd[i] - E.qdot_prev[i]);
-    const double reach = E.amax[i] * E.period;
-    if (d * accel_scale > reach) accel_scale = reach / d;
-  }
-  accel_scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
-  if (accel_scale < 1.0) {
-    for (int i = 0; i < E.n; ++i) {
-      E.qdot_cmd[i] = E.qdot_prev[i] + accel_scale * (E.qdot_cmd[i] - E.qdot_prev[i]);
-    }
-  }
-  E.qdot_prev = E.qdot_cmd;
-  for (int i = 0; i < E.n; ++i) {
-    E.qdot[i] = E.qdot_cmd[i];
-    command.qdot[i] = E.qdot_cmd[i];
+  limit_command(dep, data);
+  data.qdot_prev = data.qdot_cmd;
+  for (int i = 0; i < dep.n; ++i) {
+    data.qdot[i] = data.qdot_cmd[i];
+    command.qdot[i] = data.qdot_cmd[i];
   }
 
-  for (std::size_t gi = 0; gi < E.generators.size(); ++gi) {
-    Impl::Generator& g = E.generators[gi];
-    if (!g.started) continue;
-    r = g.g->step(E.period);
-    if (!r.ok()) return {r.code, r.reason, static_cast<int>(gi)};
-    if (g.g->finished() && !g.was_finished) E.queue(g.finished_event);
-    g.was_finished = g.g->finished();
-  }
-  for (std::size_t i = 0; i < E.tasks.size(); ++i) E.monitor(static_cast<int>(i));
-  E.time += E.period;
-  if (E.driver != nullptr) {
+  r = step_generators(dep, data);
+  if (!r.ok()) return r;
+  for (std::size_t i = 0; i < dep.tasks.size(); ++i) monitor(dep, data, i);
+  data.time += dep.period;
+  if (data.driver != nullptr) {
     try {
-      E.driver->poll_events(E.sink);  // events from outside, e.g. the ROS driver's topic
+      data.driver->poll_events(data.sink);  // events from outside, e.g. the ROS driver's topic
     } catch (...) {
       return fail(StatusCode::DriverFailed,
                   "the driver's events could not be queued (out of memory?)");
     }
   }
-  if (!E.pending.empty()) {
+  if (!data.pending.empty()) {
     try {
-      E.process_events();
+      data.process_events();
     } catch (...) {
       return fail(StatusCode::DriverFailed, "statechart step failed (out of memory?)");
     }
   }
-  return E.outcome();
+  return data.outcome();
 }
 
 Status Engine::set_configuration(std::span<const double> q) {
-  Impl& E = *impl_;
-  if (q.size() != E.q.size()) {
+  const Deployment& dep = *impl_->dep;
+  Data& data = impl_->data;
+  if (q.size() != data.q.size()) {
     return fail(StatusCode::WrongSize, "set_configuration: q must have one entry per joint");
   }
   for (std::size_t i = 0; i < q.size(); ++i) {
     if (!std::isfinite(q[i])) return fail(StatusCode::NotFinite, "set_configuration: q not finite");
-    E.q[i] = std::clamp(q[i], E.lower[i], E.upper[i]);
-    E.qdot[i] = 0.0;
-    E.qdot_prev[static_cast<Eigen::Index>(i)] = 0.0;
+    data.q[i] = std::clamp(q[i], dep.lower[i], dep.upper[i]);
+    data.qdot[i] = 0.0;
+    data.qdot_prev[static_cast<Eigen::Index>(i)] = 0.0;
   }
-  Status r = E.kinematics(nullptr);
-  if (!r.ok()) return r;
-  for (Impl::Task& t : E.tasks) {
-    r = E.measure(t);
-    if (r.ok()) r = E.task_rows(t);
-    if (!r.ok()) return r;
-  }
-  return {};
+  Status r = evaluate_kinematics(dep, data, nullptr);
+  if (r.ok()) r = evaluate_tasks(dep, data, /*enabled_only=*/false);
+  return r;
 }
 
 Eigen::MatrixXd Engine::task_rows(std::size_t i) const {
-  const Impl::Task& t = impl_->tasks[i];
-  if (t.feature) return t.A;
-  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(t.m, impl_->n);
-  const int offset = impl_->entities[t.robot].offset;
-  for (int k = 0; k < t.m; ++k) A(k, offset + k) = 1.0;
+  const Deployment& dep = *impl_->dep;
+  if (i >= dep.tasks.size()) return {};
+  const Deployment::Task& dt = dep.tasks[i];
+  if (dt.feature) return impl_->data.tasks[i].A;
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(dt.m, dep.n);
+  const int offset = dep.entities[dt.robot].offset;
+  for (int k = 0; k < dt.m; ++k) A(k, offset + k) = 1.0;
   return A;
 }
 
 // ---------------------------------------------------------------------------------------------
 // Introspection.
 
-double Engine::time() const noexcept { return impl_->time; }
-double Engine::period() const noexcept { return impl_->period; }
+double Engine::time() const noexcept { return impl_->data.time; }
+double Engine::period() const noexcept { return impl_->dep->period; }
 
 std::string_view Engine::final_state() const noexcept {
-  const Impl& E = *impl_;
-  if (E.app_chart < 0) return {};
-  return E.charts[E.app_chart].chart->active_leaf_fqn();
+  const Data& data = impl_->data;
+  if (data.app_chart < 0) return {};
+  return data.charts[data.app_chart].chart->active_leaf_fqn();
 }
 
-bool Engine::finished() const noexcept { return impl_->finished(); }
+bool Engine::finished() const noexcept { return impl_->data.finished(); }
 
-bool Engine::completed() const noexcept { return impl_->finished() && !impl_->in_emergency(); }
+bool Engine::completed() const noexcept {
+  return impl_->data.finished() && !impl_->data.in_emergency();
+}
 
-std::span<const std::string> Engine::joint_names() const noexcept { return impl_->joint_names; }
-std::span<const double> Engine::q() const noexcept { return impl_->q; }
-std::span<const double> Engine::qdot() const noexcept { return impl_->qdot; }
+std::span<const std::string> Engine::joint_names() const noexcept {
+  return impl_->dep->joint_names;
+}
+std::span<const double> Engine::q() const noexcept { return impl_->data.q; }
+std::span<const double> Engine::qdot() const noexcept { return impl_->data.qdot; }
 std::span<const std::string> Engine::object_joint_names() const noexcept {
-  return impl_->object_joint_names;
+  return impl_->dep->object_joint_names;
 }
-std::span<const double> Engine::object_q() const noexcept { return impl_->object_q; }
-std::span<const double> Engine::lower_limits() const noexcept { return impl_->lower; }
-std::span<const double> Engine::upper_limits() const noexcept { return impl_->upper; }
-std::size_t Engine::task_count() const noexcept { return impl_->tasks.size(); }
+std::span<const double> Engine::object_q() const noexcept { return impl_->data.object_q; }
+std::span<const double> Engine::lower_limits() const noexcept { return impl_->dep->lower; }
+std::span<const double> Engine::upper_limits() const noexcept { return impl_->dep->upper; }
+std::size_t Engine::task_count() const noexcept { return impl_->dep->tasks.size(); }
 
 TaskView Engine::task(std::size_t i) const noexcept {
-  const Impl::Task& t = impl_->tasks[i];
   TaskView v;
-  v.name = t.name;
-  v.feature_space = t.feature;
+  // An index out of range is a caller's bug: an empty view, never a read out of bounds.
+  if (i >= impl_->dep->tasks.size()) return v;
+  const Deployment::Task& dt = impl_->dep->tasks[i];
+  const Data::Task& t = impl_->data.tasks[i];
+  v.name = dt.name;
+  v.feature_space = dt.feature;
   v.enabled = t.enabled;
   v.weight = t.weight;
   v.priority = t.priority;
@@ -378,7 +303,7 @@ TaskView Engine::task(std::size_t i) const noexcept {
 
 std::vector<std::string> Engine::active_states() const {
   std::vector<std::string> out;
-  for (const Impl::ChartSlot& s : impl_->charts) {
+  for (const Data::ChartSlot& s : impl_->data.charts) {
     out.push_back(s.name + ": " + std::string(s.chart->active_leaf_fqn()));
   }
   return out;
@@ -386,20 +311,20 @@ std::vector<std::string> Engine::active_states() const {
 
 std::vector<std::string> Engine::chart_names() const {
   std::vector<std::string> out;
-  for (const Impl::ChartSlot& s : impl_->charts) out.push_back(s.name);
+  for (const Data::ChartSlot& s : impl_->data.charts) out.push_back(s.name);
   return out;
 }
 
-const solver::Solver& Engine::solver() const noexcept { return *impl_->solver; }
+const solver::Solver& Engine::solver() const noexcept { return *impl_->data.solver; }
 const RingLog<TransitionRecord>& Engine::transitions() const noexcept {
-  return impl_->transitions;
+  return impl_->data.transitions;
 }
-const RingLog<EventRecord>& Engine::events() const noexcept { return impl_->events; }
+const RingLog<EventRecord>& Engine::events() const noexcept { return impl_->data.events; }
 void Engine::on_transition(std::function<void(const TransitionRecord&)> fn) {
-  impl_->on_transition = std::move(fn);
+  impl_->data.on_transition = std::move(fn);
 }
-const Diagnostics& Engine::runtime_diagnostics() const noexcept { return impl_->runtime_diags; }
-
+const Diagnostics& Engine::runtime_diagnostics() const noexcept {
+  return impl_->data.runtime_diags;
+}
 
 }  // namespace itasc::runtime
-
