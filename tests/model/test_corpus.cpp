@@ -1,9 +1,11 @@
 // The corpus of invalid (and a few valid) models: each tests/corpus/<case>/app.lua is checked by
 // the real `itasc check`, and its output must be exactly tests/corpus/<case>/expected.txt (and
-// expected.json where present). A case with a derive.txt instead of an app.lua is one edit of
-// tests/corpus/paper_listings (the paper's listings): the test copies the base to
-// <tmp>/tests/corpus/<case>, applies the recipe, and checks it from <tmp>, so the diagnostics
-// name the same relative files as the golden. ITASC_UPDATE_GOLDEN=1 rewrites the goldens instead: review every
+// expected.json where present). A case with a derive.txt instead of an app.lua is one edit of a
+// base case: tests/corpus/paper_listings (the paper's listings), or the case a `base <case>` line
+// of the recipe names (tests/corpus/robust_base for the robust_* cases). The test copies the
+// base to <tmp>/tests/corpus/<case>, adds the case's own files (a URDF it needs), applies the
+// recipe, and checks it from <tmp>, so the diagnostics name the same relative files as the
+// golden. ITASC_UPDATE_GOLDEN=1 rewrites the goldens instead: review every
 // line of the diff before committing them.
 #include <gtest/gtest.h>
 #include <sys/resource.h>
@@ -15,7 +17,9 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "itasc/core/source.hpp"
@@ -81,16 +85,41 @@ bool update_goldens() {
   return u != nullptr && std::string(u) == "1";
 }
 
+// The case a recipe derives from (its `base <case>` line; the paper's listings when it has none),
+// and the recipe without that line.
+std::pair<std::string, std::string> split_base(const std::string& recipe) {
+  std::string base = "paper_listings", rest;
+  std::istringstream in(recipe);
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("base ", 0) == 0) {
+      base = line.substr(5);
+      while (!base.empty() && (base.back() == ' ' || base.back() == '\r')) base.pop_back();
+      rest += "\n";  // keeps the recipe's line numbers for its diagnostics
+    } else {
+      rest += line + "\n";
+    }
+  }
+  return {base, rest};
+}
+
 class Corpus : public ::testing::TestWithParam<std::string> {
  protected:
   // Where the case's model is checked from: the source tree, or a temporary copy of the base
   // with the case's recipe applied.
   void SetUp() override {
-    const std::string recipe = "tests/corpus/" + GetParam() + "/derive.txt";
+    const std::string dir = "tests/corpus/" + GetParam();
+    const std::string recipe = dir + "/derive.txt";
     if (!fs::exists(recipe)) return;
-    copy_ = std::make_unique<itasc::testing::ModelCopy>("tests/corpus/paper_listings", GetParam(),
-                                                        "tests/corpus/" + GetParam());
-    const std::string failed = copy_->apply(itasc::read_file(recipe).value_or(""));
+    const auto [base, edits] = split_base(itasc::read_file(recipe).value_or(""));
+    ASSERT_TRUE(fs::exists("tests/corpus/" + base + "/app.lua")) << recipe << ": no base " << base;
+    copy_ = std::make_unique<itasc::testing::ModelCopy>("tests/corpus/" + base, GetParam(), dir);
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      if (name == "derive.txt" || name.rfind("expected.", 0) == 0) continue;
+      fs::copy(e.path(), copy_->dir() / name,
+               fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    }
+    const std::string failed = copy_->apply(edits);
     ASSERT_EQ(failed, "") << recipe;
     cwd_ = copy_->root().string();
   }

@@ -33,6 +33,14 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
+// A recipe edit is one line: `\n` in its text or replacement stands for a line break.
+std::string unescape_newlines(std::string s) {
+  for (auto at = s.find("\\n"); at != std::string::npos; at = s.find("\\n", at + 1)) {
+    s.replace(at, 2, "\n");
+  }
+  return s;
+}
+
 }  // namespace
 
 std::string rendered(const Diagnostics& diags) {
@@ -109,8 +117,8 @@ std::string ModelCopy::apply(const std::string& recipe) {
     const auto bar2 = bar1 == std::string::npos ? bar1 : line.find('|', bar1 + 1);
     if (bar2 == std::string::npos) return where + "expected '<file> | <text> | <replacement>'";
     const std::string file = trim(line.substr(0, bar1));
-    const std::string text = trim(line.substr(bar1 + 1, bar2 - bar1 - 1));
-    const std::string replacement = trim(line.substr(bar2 + 1));
+    const std::string text = unescape_newlines(trim(line.substr(bar1 + 1, bar2 - bar1 - 1)));
+    const std::string replacement = unescape_newlines(trim(line.substr(bar2 + 1)));
     if (replace(file, text, replacement) == 0) return where + "no '" + text + "' in " + file;
   }
   return "";

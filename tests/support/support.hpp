@@ -47,6 +47,7 @@ class ModelCopy {
   bool rename(const std::string& from, const std::string& to);
   // Applies a recipe (tests/corpus/<case>/derive.txt): one edit per line,
   //   <file> | <text> | <replacement>     every <text> in <file> becomes <replacement>
+  //                                       (`\n` in either: a line break)
   //   rename <file> <new name>
   // blank lines and lines starting with '#' ignored. Returns "" or what failed.
   std::string apply(const std::string& recipe);

@@ -1,4 +1,4 @@
--- A task from a frame to itself.
+-- A valid model in one file: the base of the robust_* cases (each derive.txt changes one thing).
 return Application {
   dsl_version = '0.1',
   name = 'open_drawer',
@@ -28,7 +28,7 @@ return Application {
           p = Vector{X=0.75, Y=-0.19, Z=0.75}}}},
     task_settings = {
       TaskSetting{task = "pull_drawer_handle", weight = 1.0, priority = 1,
-                  o1 = "pr2.r_gripper_tool_frame", o2 = "pr2.r_gripper_tool_frame"},
+                  o1 = "upper_drawer.handle", o2 = "pr2.r_gripper_tool_frame"},
       TaskSetting{task = "keep_joint_config", weight = 1.0, priority = 2, robot = "pr2"}},
     solver = Solver{name = "Solver", type = "iTaSC::WDLSPriorVelSolver"},
     tasks = {
