@@ -261,21 +261,87 @@ TEST_F(RosDrawerTest, AnEventFromAPlainPublisherReachesTheStatecharts) {
 namespace itasc::drivers {
 namespace {
 
-TEST_F(RosDrawerTest, ARobotThatFallsSilentEndsTheRunNamingTheJoint) {
-  start_sim_node();
-  ChildProcess run;
-  ASSERT_TRUE(
-      run.start({itasc::testing::itasc_binary(), "run", app_.path("app.lua"), "--period", "0.01"},
-                master_.dir() + "/run.out"));
-  // The robot dies while the arm reaches; the run stops within timeout_periods (1 s here).
-  std::this_thread::sleep_for(std::chrono::seconds(2));
-  sim_.stop(9);
-  const int status = run.wait(30.0);
-  const std::string out = read_text(master_.dir() + "/run.out");
-  EXPECT_EQ(status, 3) << out;
-  EXPECT_THAT(out, ::testing::ContainsRegex("failed at t = [0-9.]+ s: driver failed: no joint "
-                                            "state for '[a-z_]+_joint' on /joint_states for "
-                                            "1\\.[0-9]+ s"));
+// The drawer application on a scripted PR2 (tests/ros/robot_double.cpp) that breaks 50 periods
+// after the first command reached it: wherever the run is by then (a slow start under the
+// sanitizers or a loaded machine does not move the fault before the control loop).
+struct FaultRun {
+  int status = -1;
+  std::string out;
+  RobotRecord record;
+};
+
+class RosDrawerFaultTest : public RosDrawerTest {
+ protected:
+  FaultRun run_with_fault(const std::string& fault, const std::string& joint) {
+    FaultRun r;
+    std::string names, q0;
+    for (const std::string& s : initial_) {
+      const auto eq = s.find('=');
+      names += (names.empty() ? "" : ",") + s.substr(0, eq);
+      q0 += (q0.empty() ? "" : ",") + s.substr(eq + 1);
+    }
+    RobotDouble robot;
+    EXPECT_TRUE(robot.start({"--joints", names, "--q0", q0, "--period", "0.01", "--split", "3",
+                             "--fault", fault, "--fault-joint", joint, "--fault-after", "50"},
+                            master_.dir()));
+    ChildProcess run;
+    EXPECT_TRUE(
+        run.start({itasc::testing::itasc_binary(), "run", app_.path("app.lua"), "--period", "0.01"},
+                  master_.dir() + "/run.out"));
+    r.status = run.wait(60.0);
+    if (r.status < 0) run.stop();
+    r.out = read_text(master_.dir() + "/run.out");
+    r.record = robot.stop();
+    return r;
+  }
+
+  // After the fault (t = 0 on the robot's clock) the robot is stopped: zeros on every joint's
+  // topic, the last command on each is zero, and from the driver's hold on (two periods, plus one
+  // for a command computed from the last good measurement still in flight) nothing else.
+  static void expect_zero_commands_after_the_fault(const RobotRecord& rec) {
+    std::size_t nonzero_late = 0, late = 0;
+    std::map<std::string, double> last;
+    std::map<std::string, int> zeros_after;
+    for (const RobotRecord::Cmd& c : rec.cmds) {
+      ASSERT_EQ(c.values.size(), 1u) << c.topic;
+      last[c.topic] = c.values[0];
+      if (c.t > 0.0 && c.values[0] == 0.0) ++zeros_after[c.topic];
+      if (c.t <= 0.03) continue;
+      ++late;
+      if (c.values[0] != 0.0) ++nonzero_late;
+    }
+    EXPECT_EQ(last.size(), 17u);  // one topic per PR2 joint
+    EXPECT_EQ(zeros_after.size(), 17u) << "the stop went out on every topic";
+    EXPECT_EQ(nonzero_late, 0u) << "of " << late << " commands later than 0.03 s after the fault";
+    for (const auto& [topic, v] : last) EXPECT_EQ(v, 0.0) << topic;
+  }
+};
+
+TEST_F(RosDrawerFaultTest, ARobotThatFallsSilentEndsTheRunNamingTheJoint) {
+  const FaultRun r = run_with_fault("silence", "");
+  // timeout_periods = 100 here (SetUp): the run stops a second after the last joint state.
+  EXPECT_EQ(r.status, 3) << r.out;
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("failed at t = [0-9.]+ s: driver failed: no joint "
+                                              "state for '[a-z_]+_joint' on /joint_states for "
+                                              "1\\.[0-9]+ s"));
+  expect_zero_commands_after_the_fault(r.record);
+}
+
+TEST_F(RosDrawerFaultTest, ANanPositionEndsTheRunNamingTheJoint) {
+  const FaultRun r = run_with_fault("nan", "r_elbow_flex_joint");
+  EXPECT_EQ(r.status, 3) << r.out;
+  EXPECT_THAT(r.out, ::testing::HasSubstr("driver failed: joint state of 'r_elbow_flex_joint' on "
+                                          "/joint_states: position is nan"));
+  expect_zero_commands_after_the_fault(r.record);
+}
+
+TEST_F(RosDrawerFaultTest, AJointMissingFromTheMessagesEndsTheRunNamingIt) {
+  const FaultRun r = run_with_fault("drop", "r_wrist_flex_joint");
+  EXPECT_EQ(r.status, 3) << r.out;
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("driver failed: no joint state for "
+                                              "'r_wrist_flex_joint' on /joint_states for "
+                                              "1\\.[0-9]+ s"));
+  expect_zero_commands_after_the_fault(r.record);
 }
 
 }  // namespace
