@@ -12,6 +12,8 @@
 #include "itasc/core/suggest.hpp"
 #include "itasc/drivers/ros.hpp"
 #include "itasc/kinematics/model.hpp"
+#include "itasc/load.hpp"
+#include "itasc/runtime/engine.hpp"
 #include "shipped_robots.hpp"
 
 namespace itasc::cli {
@@ -21,12 +23,16 @@ namespace kin = itasc::kinematics;
 
 constexpr std::string_view kUsageText =
     "usage: itasc sim-node <FILE.urdf | NAME> [options]\n"
+    "       itasc sim-node --app APP.lua [options]\n"
     "\n"
     "A simulated robot on ROS 1 (ROS_MASTER_URI): integrates the velocity commands it receives,\n"
     "clamped to the URDF's velocity limits and then its position limits, and publishes\n"
     "sensor_msgs/JointState every period, until SIGINT or SIGTERM. The topics and the command\n"
     "form are those of itasc::RosDriver, with the same defaults.\n"
     "\n"
+    "  --app APP.lua           the robot an application's itasc::RosDriver drives, with that\n"
+    "                          driver's period, topics, command form, base joints and\n"
+    "                          initial_positions (options given after it override them)\n"
     "  --set JOINT=VALUE       initial position of a joint (repeatable; default: the URDF's\n"
     "                          initial configuration)\n"
     "  --period S              JointState period (default 0.01)\n"
@@ -63,10 +69,56 @@ bool to_number(const std::string& s, double& v) {
   return !s.empty() && end == s.c_str() + s.size();
 }
 
+// The robot of an application's RosDriver, as that driver expects it: the entity's URDF, and the
+// driver's topics, command form, period and initial positions. False with the model's
+// diagnostics printed when it does not load or its driver is no RosDriver.
+bool from_app(const std::string& file, std::string& urdf, drivers::SimNodeOptions& options,
+              std::vector<std::pair<std::string, std::string>>& sets, std::ostream& err) {
+  Diagnostics diags;
+  CheckOptions lo;
+  lo.deployment_checks = false;  // deploy() makes them
+  const std::optional<model::Model> m = load(file, lo, diags);
+  runtime::DeployOptions dopt;
+  dopt.load_statecharts = false;
+  std::unique_ptr<runtime::Engine> engine;
+  if (m && !diags.has_errors()) engine = runtime::Engine::deploy(*m, dopt, diags);
+  std::unique_ptr<runtime::Driver> driver;
+  if (engine && !diags.has_errors()) driver = runtime::make_driver(*engine, diags);
+  if (!driver || diags.has_errors()) {
+    render_text(err, diags);
+    err << "itasc sim-node: --app " << file << " has errors\n";
+    return false;
+  }
+  const auto* ros = dynamic_cast<const drivers::RosDriver*>(driver.get());
+  const runtime::DriverContext& c = engine->driver_context();
+  if (ros == nullptr || c.robot < 0) {
+    err << "itasc sim-node: --app " << file << ": its driver is " << engine->driver_type()
+        << ", not itasc::RosDriver (the simulated robot plays what a RosDriver talks to)\n";
+    return false;
+  }
+  urdf = c.entities[static_cast<std::size_t>(c.robot)].urdf;
+  const drivers::RosDriverOptions& o = ros->options();
+  options.topics = o;
+  options.period = o.period;
+  for (const auto& [name, value] : o.initial_positions) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.17g", value);
+    sets.emplace_back(name, text);
+  }
+  return true;
+}
+
 int run(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
   std::string target, report_path;
   std::vector<std::pair<std::string, std::string>> sets;
   drivers::SimNodeOptions options;
+  std::string app_urdf;
+  for (std::size_t i = 0; i + 1 < args.size(); ++i) {
+    if (args[i] != "--app") continue;
+    if (!from_app(args[i + 1], app_urdf, options, sets, err)) return kModelErrors;
+    target = app_urdf;
+    break;
+  }
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     auto value = [&](std::string& v) {
@@ -77,6 +129,10 @@ int run(std::span<const std::string> args, std::ostream& out, std::ostream& err)
     std::string v;
     if (a.rfind("--", 0) != 0) {
       if (!target.empty()) {
+        if (!app_urdf.empty()) {
+          err << "itasc sim-node: --app names the robot already ('" << a << "')\n";
+          return kUsage;
+        }
         err << "itasc sim-node: one robot only ('" << target << "' and '" << a << "')\n";
         return kUsage;
       }
@@ -84,6 +140,8 @@ int run(std::span<const std::string> args, std::ostream& out, std::ostream& err)
     } else if (!value(v)) {
       err << "itasc sim-node: " << a << " takes a value\n\n" << kUsageText;
       return kUsage;
+    } else if (a == "--app") {
+      // Read before the other options (above).
     } else if (a == "--set") {
       const std::size_t eq = v.find('=');
       if (eq == std::string::npos) {

@@ -24,3 +24,9 @@ add_executable(ros_latency ros_latency.cpp ros_harness.cpp robot_double_client.c
 target_link_libraries(ros_latency PRIVATE itasc_ros)
 target_compile_definitions(ros_latency PRIVATE ITASC_ROBOT_DOUBLE="$<TARGET_FILE:ros_robot_double>")
 add_dependencies(ros_latency ros_robot_double)
+
+# ros/itasc/launch/drawer.launch through roslaunch against the test's own master.
+itasc_add_test(test_ros_launch
+  SOURCES test_ros_launch.cpp ros_harness.cpp robot_double_client.cpp)
+target_compile_definitions(test_ros_launch PRIVATE ITASC_ROBOT_DOUBLE="$<TARGET_FILE:ros_robot_double>")
+add_dependencies(test_ros_launch ros_robot_double itasc)

@@ -11,3 +11,11 @@ target_link_libraries(itasc_ros_link PUBLIC Eigen3::Eigen PkgConfig::ROSCPP)
 
 add_library(itasc_ros ros_driver.cpp ros_properties.cpp $<TARGET_OBJECTS:itasc_ros_link>)
 target_link_libraries(itasc_ros PUBLIC itasc_runtime Eigen3::Eigen PkgConfig::ROSCPP)
+
+# The ROS package (ros/itasc: package.xml, the launch file, the node wrapper) and the drawer
+# application it launches, installed so that the launch file's paths relative to itself hold
+# as in the source tree: <data>/ros/itasc/launch/../../.. is <data> with robots/ and examples/.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/ros/itasc DESTINATION ${ITASC_DATA_SUBDIR}/ros
+  USE_SOURCE_PERMISSIONS)
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/examples/02_open_drawer
+  DESTINATION ${ITASC_DATA_SUBDIR}/examples)
