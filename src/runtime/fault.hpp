@@ -29,9 +29,9 @@ inline int first_non_finite(std::span<const double> v) noexcept {
 }
 
 struct FaultLatch {
-  Fault fault;                    // what Engine::fault() shows (views into the buffers below)
-  std::array<char, 96> name{};    // the entity's name
-  std::array<char, 512> text{};   // the message
+  Fault fault;                   // what Engine::fault() shows (views into the buffers below)
+  std::array<char, 96> name{};   // the entity's name
+  std::array<char, 512> text{};  // the message
 
   bool active() const noexcept { return fault.active(); }
   // The status update() returns from the fault's cycle on: the cause's code, the message.
@@ -49,10 +49,9 @@ struct FaultLatch {
     va_start(args, fmt);
     const int len = std::vsnprintf(text.data(), text.size(), fmt, args);
     va_end(args);
-    const std::size_t used =
-        len < 0 ? 0 : std::min(static_cast<std::size_t>(len), text.size() - 1);
-    fault = Fault{source, code, std::string_view(name.data(), n), index, time,
-                  std::string_view(text.data(), used)};
+    const std::size_t used = len < 0 ? 0 : std::min(static_cast<std::size_t>(len), text.size() - 1);
+    fault = Fault{source, code, std::string_view(name.data(), n),
+                  index,  time, std::string_view(text.data(), used)};
     return true;
   }
 };

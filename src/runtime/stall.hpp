@@ -18,20 +18,18 @@ inline constexpr double kStallProgressAbsolute = 1e-6;
 // Of the cycles without progress, at least this share must have been limited.
 inline constexpr double kStallLimitedShare = 0.5;
 
+// Data's part of stall detection (the setting and the event ids are the Deployment's).
 struct StallWatch {
   struct Task {
     double best = std::numeric_limits<double>::infinity();  // lowest error since progress
-    double since = 0.0;        // time of the last progress
-    long long cycles = 0;      // cycles since then
-    long long limited = 0;     // of those, limited ones
-    std::vector<long long> by_joint;  // limited cycles per joint since then
-    bool stalled = false;      // raised for the current stall (re-armed by progress)
-    int event = -1;            // e_<task>_stalled
-    Stall last;                // the latest stall (joint names view the engine's)
+    double since = 0.0;                                     // time of the last progress
+    long long cycles = 0;                                   // cycles since then
+    long long limited = 0;                                  // of those, limited ones
+    std::vector<long long> by_joint;                        // limited cycles per joint since then
+    bool stalled = false;  // raised for the current stall (re-armed by progress)
+    Stall last;            // the latest stall (joint names view the engine's)
   };
-  double time = 0.0;  // s; 0: detection off
   std::vector<Task> tasks;
-  int event = -1;  // e_stalled
   // This cycle's limit: the joint that bounded the command, and how (-1, None: free).
   int joint = -1;
   StallLimit limit = StallLimit::None;

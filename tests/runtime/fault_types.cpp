@@ -49,7 +49,8 @@ class FaultyDriver final : public runtime::Driver {
     for (std::size_t i = 0; i < ctx.joint_names.size(); ++i) {
       const std::string& n = ctx.joint_names[i];
       const std::string& want = c.text("fault_joint");
-      if (n == want || (n.size() > want.size() && n.ends_with("." + want))) joint_ = static_cast<int>(i);
+      if (n == want || (n.size() > want.size() && n.ends_with("." + want)))
+        joint_ = static_cast<int>(i);
     }
     rows_.reserve(1 << 16);
   }
@@ -58,7 +59,9 @@ class FaultyDriver final : public runtime::Driver {
     o.period = c.given("period") ? c.real("period") : 0.0;
     return o;
   }
-  bool open(runtime::Measured& first, Diagnostics& diags) override { return sim_.open(first, diags); }
+  bool open(runtime::Measured& first, Diagnostics& diags) override {
+    return sim_.open(first, diags);
+  }
   runtime::Status read(runtime::Measured& m) noexcept override {
     const runtime::Status s = sim_.read(m);
     ++reads_;
@@ -123,7 +126,8 @@ class FaultyGenerator final : public runtime::SetpointGenerator {
   runtime::Status set_goal(std::span<const double>) noexcept override { return {}; }
   runtime::Status step(double dt) noexcept override {
     t_ += dt;
-    if (t_ >= fault_after_ - 1e-9 && index_ >= 0 && static_cast<std::size_t>(index_) < pos_.size()) {
+    if (t_ >= fault_after_ - 1e-9 && index_ >= 0 &&
+        static_cast<std::size_t>(index_) < pos_.size()) {
       (in_position_ ? pos_ : vel_)[static_cast<std::size_t>(index_)] = value_;
     }
     return {};
@@ -178,12 +182,14 @@ class FailingSolver final : public solver::Solver {
  public:
   FailingSolver(const solver::ProblemLayout& layout, long long after, int level)
       : inner_(layout), after_(after), level_(level) {}
-  solver::Status solve(const solver::Problem& p, Eigen::Ref<Eigen::VectorXd> qdot) noexcept override {
+  solver::Status solve(const solver::Problem& p,
+                       Eigen::Ref<Eigen::VectorXd> qdot) noexcept override {
     ++solves_;
     const solver::Status s = inner_.solve(p, qdot);
     if (after_ > 0 && solves_ >= after_) {
       qdot.setZero();
-      return {solver::StatusCode::InvalidInput, level_ - 1, "a level's rows could not be factorised"};
+      return {solver::StatusCode::InvalidInput, level_ - 1,
+              "a level's rows could not be factorised"};
     }
     return s;
   }
@@ -203,7 +209,9 @@ runtime::ComponentType faulty_driver_type() {
       "test::FaultyDriver", K::Driver,
       "the kinematic simulation, whose measurement of a joint turns NaN or inf",
       runtime::driver_properties(
-          {PropertySpec("fault_cycle", V::Count).default_to(0.0).described("first bad read (0: none)"),
+          {PropertySpec("fault_cycle", V::Count)
+               .default_to(0.0)
+               .described("first bad read (0: none)"),
            PropertySpec("fault_joint", V::Text).default_to(std::string("")).described("joint name"),
            value_spec(),
            PropertySpec("fault_in", V::Text).default_to(std::string("q")).one_of({"q", "qdot"}),
@@ -217,7 +225,8 @@ runtime::ComponentType faulty_driver_type() {
 
 runtime::ComponentType faulty_generator_type() {
   runtime::ComponentType t{
-      "test::FaultyGenerator", K::SetpointGenerator,
+      "test::FaultyGenerator",
+      K::SetpointGenerator,
       "a constant setpoint whose output turns NaN or inf after a while",
       {PropertySpec("setpoint", V::RealArray).needed().sized(ArraySize::by("n_outputs")),
        PropertySpec("fault_after", V::Real).default_to(0.1).at_least(0.0).described("s"),
@@ -238,7 +247,8 @@ runtime::ComponentType faulty_generator_type() {
 
 runtime::ComponentType faulty_controller_type() {
   runtime::ComponentType t{
-      "test::FaultyController", K::ConstraintController,
+      "test::FaultyController",
+      K::ConstraintController,
       "a joint-space P controller whose desired velocity turns NaN or inf",
       {PropertySpec("Kp", V::Real).default_to(2.0).at_least(0.0),
        PropertySpec("fault_after", V::Count).default_to(0.0).described("computes (0: never)"),
@@ -255,7 +265,9 @@ runtime::ComponentType faulty_controller_type() {
 
 runtime::ComponentType failing_solver_type() {
   runtime::ComponentType t{
-      "test::FailingSolver", K::Solver, "WDLS that fails at a level after a number of solves",
+      "test::FailingSolver",
+      K::Solver,
+      "WDLS that fails at a level after a number of solves",
       {PropertySpec("fail_after", V::Count).default_to(0.0).described("solves (0: never)"),
        PropertySpec("fail_level", V::Count).default_to(1.0).at_least(1.0).described("1-based")}};
   t.make_solver = [](const runtime::Config& c, const solver::ProblemLayout& layout) {

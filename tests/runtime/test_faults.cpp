@@ -166,8 +166,8 @@ TEST_F(RunFaults, InfiniteVelocityMeasuredByTheDriver) {
   edit("panda_driver.lua", "fault_cycle = 0", "fault_cycle = 20");
   edit("panda_driver.lua", "fault_in = \"q\"", "fault_in = \"qdot\"");
   edit("panda_driver.lua", "fault_value = \"nan\"", "fault_value = \"-inf\"");
-  expect_safe_stop(run(), 0.2,
-                   "driver 'panda_driver': measured velocity of joint 'panda.panda_joint4' is -inf");
+  expect_safe_stop(
+      run(), 0.2, "driver 'panda_driver': measured velocity of joint 'panda.panda_joint4' is -inf");
 }
 
 TEST_F(RunFaults, ADriverThatStopsAnsweringStopsTheRobot) {
@@ -179,8 +179,7 @@ TEST_F(RunFaults, ADriverThatStopsAnsweringStopsTheRobot) {
 
 TEST_F(RunFaults, NaNFromASetpointGeneratorNamesItAndItsTask) {
   edit("app.lua", "fault_after = 1000.0", "fault_after = 0.3");
-  expect_safe_stop(run(), 0.3,
-                   "setpoint generator 'home' of task 'go_home': position[3] is NaN");
+  expect_safe_stop(run(), 0.3, "setpoint generator 'home' of task 'go_home': position[3] is NaN");
 }
 
 TEST_F(RunFaults, InfFromAConstraintControllerNamesTheTaskAndTheOutput) {
@@ -199,8 +198,9 @@ TEST_F(RunFaults, ASolverFailingAtALevelNamesTheLevel) {
 }
 
 TEST_F(RunFaults, AStatechartActionThatErrorsNamesTheChartAndTheLine) {
+  // A name computed at run time (a literal one `itasc check` refuses before the run).
   edit("itasc_fsm.lua", "entry = function() local check = 0 end",
-       "entry = function() itasc.enable_task(\"go_hom\") end");
+       "entry = function() local task = \"go_\" .. \"hom\"; itasc.enable_task(task) end");
   const RunResult r = run();
   const std::size_t at = r.last_line().find("fault at t = ");
   ASSERT_NE(at, std::string::npos) << r.output;
@@ -225,7 +225,6 @@ TEST_F(RunFaults, AStatechartActionThatLoopsIsEndedByTheSandboxAndFaults) {
                    "10000000 exceeded (an endless loop?) (" +
                        model_.path("itasc_fsm.lua") + ":6)");
 }
-
 
 // The engine alone, as a program embedding it sees a fault: latched from its cycle on (the fault
 // and a zero command from every later update(), whatever is measured), the application in its
@@ -290,7 +289,6 @@ TEST(EngineFault, LatchesFromItsCycleOnWithAZeroCommandAndNoAllocation) {
   robot->close();
 }
 
-
 // Stall detection: one joint at its limit blocks a task (tests/runtime/data/stall: panda_joint4
 // asked for beyond its upper limit). The run's summary names the task and the joint, the
 // statechart handles e_stalled (it stops the application), and the times follow from the log:
@@ -349,8 +347,7 @@ void expect_stall(const StallRun& r, double stall_time) {
   if (stall_time >= kDefaultStallTime) {
     for (int j = 1; j <= kJoints; ++j) {
       if (j == 4) continue;
-      EXPECT_LT(std::abs(r.log.num(raised, "go_home.error[" + std::to_string(j) + "]")), 0.01)
-          << j;
+      EXPECT_LT(std::abs(r.log.num(raised, "go_home.error[" + std::to_string(j) + "]")), 0.01) << j;
     }
   }
   EXPECT_NEAR(r.log.num(raised, "go_home.error[4]"), 0.4 - kJoint4Upper, 1e-9);

@@ -65,10 +65,10 @@ TEST(CheckHostCalls, AMisspelledTaskIsAnErrorWithDidYouMean) {
 
 TEST(CheckHostCalls, AnUnknownGeneratorListsTheModelsGenerators) {
   ModelCopy m("examples/02_open_drawer", "hostcalls_gen");
-  ASSERT_EQ(m.replace("itasc_supervisor.lua",
-                      "itasc.start_generator(\"approach_trajectory_generator\")",
-                      "itasc.start_generator(\"reach_gn\")"),
-            1);
+  ASSERT_EQ(
+      m.replace("itasc_supervisor.lua", "itasc.start_generator(\"approach_trajectory_generator\")",
+                "itasc.start_generator(\"reach_gn\")"),
+      1);
   const Cli c = check(m);
   EXPECT_EQ(c.code, 1) << c.out;
   EXPECT_NE(c.out.find("itasc.start_generator: unknown setpoint generator 'reach_gn' (the action "
