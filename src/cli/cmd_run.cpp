@@ -559,10 +559,11 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   for (std::size_t i = 0; i < engine->task_count(); ++i) {
     const runtime::TaskView t = engine->task(i);
     if (!t.stall.happened()) continue;
-    out << "stalled: task '" << terminal_escape(t.name) << "' made no progress from t = "
-        << fixed(t.stall.since, 3) << " s to " << fixed(t.stall.time, 3) << " s (error "
-        << fixed(t.stall.error, 5) << ") while joint '" << t.stall.joint << "' was "
-        << runtime::stall_limit_name(t.stall.limit) << "; e_stalled raised"
+    out << "stalled: task '" << terminal_escape(t.name)
+        << "' made no progress from t = " << fixed(t.stall.since, 3) << " s to "
+        << fixed(t.stall.time, 3) << " s (error " << fixed(t.stall.error, 5) << ") while joint '"
+        << t.stall.joint << "' was " << runtime::stall_limit_name(t.stall.limit)
+        << "; e_stalled raised"
         << (t.stalled ? ", still stalled at the end" : ", progressed again later") << '\n';
   }
   const std::string timing = std::to_string(cycles) + " cycles, " +

@@ -129,7 +129,8 @@ std::vector<std::string> scan_raised_events(const std::vector<std::string>& file
           is(i - 1, Token::Punct, ".") && is(i - 2, Token::Name, "itasc") &&
           (i < 3 || !is(i - 3, Token::Punct, ".")) && is(i + 1, Token::Punct, "(") &&
           i + 3 < toks.size() && toks[i + 2].kind == Token::String &&
-          toks[i + 3].kind == Token::Punct && (toks[i + 3].text == ")" || toks[i + 3].text == ",")) {
+          toks[i + 3].kind == Token::Punct &&
+          (toks[i + 3].text == ")" || toks[i + 3].text == ",")) {
         HostCallSite site{toks[i].text, toks[i + 2].text, false, 0.0,
                           SourceRegion{f, toks[i].line, 0}};
         if (toks[i + 3].text == ",") {

@@ -80,9 +80,9 @@ struct NamedCall {
   bool generator;  // else a task
 };
 constexpr NamedCall kNamedCalls[] = {
-    {"enable_task", false},    {"disable_task", false},   {"set_weight", false},
-    {"set_priority", false},   {"task_error", false},     {"start_generator", true},
-    {"stop_generator", true},  {"set_goal", true},
+    {"enable_task", false},   {"disable_task", false}, {"set_weight", false},
+    {"set_priority", false},  {"task_error", false},   {"start_generator", true},
+    {"stop_generator", true}, {"set_goal", true},
 };
 
 // Every itasc.<function>('literal', ...) of the loaded charts checked against the model as the
@@ -134,8 +134,7 @@ void check_host_calls(const std::vector<std::unique_ptr<Chart>>& loaded, const m
         continue;
       }
       if (call.function == "set_priority" && call.has_number &&
-          std::find(levels.begin(), levels.end(), static_cast<int>(call.number)) ==
-              levels.end()) {
+          std::find(levels.begin(), levels.end(), static_cast<int>(call.number)) == levels.end()) {
         reported.push_back(key);
         diags.error(path,
                     "itasc.set_priority('" + call.name + "', " + format_number(call.number) +

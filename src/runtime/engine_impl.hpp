@@ -21,6 +21,7 @@
 #include <cmath>
 #include <deque>
 
+#include "fault.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/core/suggest.hpp"
 #include "itasc/dsl/loader.hpp"
@@ -34,7 +35,6 @@
 #include "itasc/runtime/task_math.hpp"
 #include "itasc/solver/problem.hpp"
 #include "itasc/solver/solver.hpp"
-#include "fault.hpp"
 #include "stall.hpp"
 
 namespace itasc::runtime {
@@ -130,9 +130,9 @@ struct Deployment {
   // Data::event_names starts with them.
   std::vector<std::string> event_names;
   std::size_t event_queue_capacity = 64;  // events one cycle may raise
-  int emergency_event = -1;  // e_emergency, raised when a fault latches (fault.cpp)
-  int stalled_event = -1;    // e_stalled (stall.cpp)
-  double stall_time = 0.0;   // s, DeployOptions::stall_time (0: off)
+  int emergency_event = -1;               // e_emergency, raised when a fault latches (fault.cpp)
+  int stalled_event = -1;                 // e_stalled (stall.cpp)
+  double stall_time = 0.0;                // s, DeployOptions::stall_time (0: off)
 
   int find_task(std::string_view name) const noexcept;
   int find_generator(std::string_view name) const noexcept;

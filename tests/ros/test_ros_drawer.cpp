@@ -321,17 +321,20 @@ TEST_F(RosDrawerFaultTest, ARobotThatFallsSilentEndsTheRunNamingTheJoint) {
   const FaultRun r = run_with_fault("silence", "");
   // timeout_periods = 100 here (SetUp): the run stops a second after the last joint state.
   EXPECT_EQ(r.status, 3) << r.out;
-  EXPECT_THAT(r.out, ::testing::ContainsRegex("fault at t = [0-9.]+ s: driver 'pr2_driver' could "
-                                              "not read the robot: no joint state for '[a-z_]+_joint' on /joint_states for "
-                                              "1\\.[0-9]+ s"));
+  EXPECT_THAT(r.out,
+              ::testing::ContainsRegex(
+                  "fault at t = [0-9.]+ s: driver 'pr2_driver' could "
+                  "not read the robot: no joint state for '[a-z_]+_joint' on /joint_states for "
+                  "1\\.[0-9]+ s"));
   expect_zero_commands_after_the_fault(r.record);
 }
 
 TEST_F(RosDrawerFaultTest, ANanPositionEndsTheRunNamingTheJoint) {
   const FaultRun r = run_with_fault("nan", "r_elbow_flex_joint");
   EXPECT_EQ(r.status, 3) << r.out;
-  EXPECT_THAT(r.out, ::testing::HasSubstr("could not read the robot: joint state of 'r_elbow_flex_joint' on "
-                                          "/joint_states: position is nan"));
+  EXPECT_THAT(r.out, ::testing::HasSubstr(
+                         "could not read the robot: joint state of 'r_elbow_flex_joint' on "
+                         "/joint_states: position is nan"));
   expect_zero_commands_after_the_fault(r.record);
 }
 

@@ -87,8 +87,8 @@ struct RaiseSite {
 // A call `itasc.<function>('name', ...)` whose first argument is a string literal, in one of
 // the chart's files (`itasc check` checks the name against the model).
 struct HostCallSite {
-  std::string function;  // "enable_task", "start_generator", "set_priority", "raise", ...
-  std::string name;      // the literal first argument
+  std::string function;     // "enable_task", "start_generator", "set_priority", "raise", ...
+  std::string name;         // the literal first argument
   bool has_number = false;  // the second argument is a number literal (set_priority's level)
   double number = 0.0;
   SourceRegion where;  // the line of the call

@@ -56,11 +56,11 @@ std::string_view stall_limit_name(StallLimit l) noexcept;
 
 // A task that made no progress (DeployOptions::stall_time) while the command was limited.
 struct Stall {
-  double since = -1.0;    // s: the task's error last decreased (-1: never stalled)
-  double time = -1.0;     // s: detected, e_stalled raised
-  std::string_view joint;  // the joint that limited the command most often meanwhile
+  double since = -1.0;                  // s: the task's error last decreased (-1: never stalled)
+  double time = -1.0;                   // s: detected, e_stalled raised
+  std::string_view joint;               // the joint that limited the command most often meanwhile
   StallLimit limit = StallLimit::None;  // how it was limited (the last time)
-  double error = 0.0;     // the task's position_error + orientation_error then
+  double error = 0.0;                   // the task's position_error + orientation_error then
   bool happened() const noexcept { return time >= 0.0; }
 };
 
