@@ -47,7 +47,8 @@ int main(int argc, char** argv) {
   record(cycles);
   while (s.code == runtime::StatusCode::Working && robot->read(measured).ok()) {
     s = engine->update(measured, command);
-    if (s.failed() || !robot->write(command, engine->driver_view()).ok()) break;
+    // After a fault too: update() made the command zero, the robot must get it.
+    if (!robot->write(command, engine->driver_view()).ok() || s.failed()) break;
     record(++cycles);
   }
   robot->close();

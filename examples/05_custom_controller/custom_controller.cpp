@@ -99,7 +99,8 @@ int main(int argc, char** argv) {
   int cycles = 0;
   while (s.ok() && cycles < 10000 && error > 1e-4 && robot->read(measured).ok()) {
     s = engine->update(measured, command);
-    if (s.failed() || !robot->write(command, engine->driver_view()).ok()) break;
+    // After a fault too: update() made the command zero, the robot must get it.
+    if (!robot->write(command, engine->driver_view()).ok() || s.failed()) break;
     for (double v : command.qdot) fastest = std::max(fastest, std::abs(v));
     error = engine->task(0).position_error;
     ++cycles;

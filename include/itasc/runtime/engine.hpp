@@ -16,8 +16,8 @@
 //   runtime::Status s = engine->start(measured);
 //   while (s.code == runtime::StatusCode::Working) {
 //     if (!driver->read(measured).ok()) break;
-//     s = engine->update(measured, command);
-//     if (s.failed() || !driver->write(command, engine->driver_view()).ok()) break;
+//     s = engine->update(measured, command);  // a fault: the zero command, sent all the same
+//     if (!driver->write(command, engine->driver_view()).ok() || s.failed()) break;
 //   }
 //   driver->close();
 #pragma once
