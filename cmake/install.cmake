@@ -15,7 +15,25 @@ target_link_libraries(itasc_itasc INTERFACE ${ITASC_LIBRARIES})
 target_compile_features(itasc_itasc INTERFACE cxx_std_20)
 add_library(itasc::itasc ALIAS itasc_itasc)
 
-install(TARGETS ${ITASC_LIBRARIES} itasc_itasc EXPORT itascTargets
+# The drivers beside the built-in simulation, as components of the package:
+# find_package(itasc COMPONENTS ros mujoco) gives itasc::ros and itasc::mujoco. Each is linked
+# whole (the MuJoCo driver registers itself as a built-in type; an unreferenced registration
+# would be dropped by the linker otherwise).
+set_target_properties(itasc_ros PROPERTIES EXPORT_NAME ros_library)
+set_target_properties(itasc_mujoco PROPERTIES EXPORT_NAME mujoco_library)
+set_target_properties(itasc_mujoco_lib PROPERTIES EXPORT_NAME mujoco_engine)
+foreach(driver IN ITEMS ros mujoco)
+  add_library(itasc_${driver}_whole INTERFACE)
+  set_target_properties(itasc_${driver}_whole PROPERTIES EXPORT_NAME ${driver})
+  # The installed name is the imported one (an export does not rename inside $<LINK_LIBRARY>).
+  target_link_libraries(itasc_${driver}_whole INTERFACE
+    "$<BUILD_INTERFACE:$<LINK_LIBRARY:WHOLE_ARCHIVE,itasc_${driver}>>"
+    "$<INSTALL_INTERFACE:$<LINK_LIBRARY:WHOLE_ARCHIVE,itasc::${driver}_library>>")
+  add_library(itasc::${driver} ALIAS itasc_${driver}_whole)
+endforeach()
+
+install(TARGETS ${ITASC_LIBRARIES} itasc_itasc itasc_ros itasc_mujoco itasc_mujoco_lib
+                itasc_ros_whole itasc_mujoco_whole EXPORT itascTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

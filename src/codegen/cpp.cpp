@@ -135,6 +135,24 @@ std::string texts(const std::vector<std::string>& v) {
   return s + "}";
 }
 
+}  // namespace
+
+// The drivers that live in their own library of the package (itasc::ros, itasc::mujoco): the
+// generated program links it, and registers the type where the library does not itself.
+const DriverLibrary* driver_library(std::string_view type) {
+  static const DriverLibrary kLibraries[] = {
+      {"itasc::RosDriver", "ros", "itasc/drivers/ros.hpp",
+       "const runtime::RegisterBuiltin kDriverRegistered(&drivers::ros_driver_type);"},
+      {"itasc::MujocoDriver", "mujoco", "", ""},  // linked whole, it registers itself
+  };
+  for (const DriverLibrary& l : kLibraries) {
+    if (l.type == type) return &l;
+  }
+  return nullptr;
+}
+
+namespace {
+
 const char* kHelpers = R"cpp(
   // Plain data for the model's inline config tables (what the Lua loader would have built).
   Value num(double v) {
@@ -314,13 +332,18 @@ const char* kMain = R"cpp(
       } else if (a == "--help" || a == "-h") {
         std::cout << kUsage;
         return 0;
+      } else if (a.find(":=") != std::string::npos) {
+        // A ROS remapping (roslaunch passes __name:= and __log:=): the driver's topics are its
+        // properties, so there is nothing to remap here.
       } else {
         std::cerr << "unknown argument '" << a << "'\n" << kUsage;
         return 2;
       }
     }
     // The robots and the statechart library of the installed package, unless told otherwise.
-    setenv("ITASC_DATA_DIR", ITASC_INSTALLED_DATA_DIR, 0);
+    if (const char* d = std::getenv("ITASC_DATA_DIR"); d == nullptr || *d == '\0') {
+      setenv("ITASC_DATA_DIR", ITASC_INSTALLED_DATA_DIR, 1);
+    }
 
     const model::Model m = make_model(APP_DIR);
     Diagnostics diags;
@@ -456,9 +479,18 @@ Output generate_cpp(const model::Model& m, const Deployment& d, const Options& o
     << "#include <thread>\n#include <utility>\n#include <vector>\n\n"
     << "#include \"itasc/core/diagnostic.hpp\"\n#include \"itasc/dsl/value.hpp\"\n"
     << "#include \"itasc/model/model.hpp\"\n#include \"itasc/runtime/engine.hpp\"\n"
-    << "#include \"itasc/runtime/registry.hpp\"\n\n"
-    << "using namespace itasc;\nusing dsl::Value;\nusing dsl::ValueKind;\n\nnamespace {\n\n"
+    << "#include \"itasc/runtime/registry.hpp\"\n";
+  const std::string driver_type = d.drivers.empty() ? "" : d.drivers.front().type;
+  const DriverLibrary* library = driver_library(driver_type);
+  if (library != nullptr && !library->header.empty()) {
+    o << "#include \"" << library->header << "\"\n";
+  }
+  o << "\nusing namespace itasc;\nusing dsl::Value;\nusing dsl::ValueKind;\n\nnamespace {\n\n"
     << "constexpr const char* APP_NAME = " << str(m.application.name) << ";\n";
+  if (library != nullptr && !library->registration.empty()) {
+    o << "// " << driver_type << " joins the registry, as in the `itasc` binary.\n"
+      << library->registration << "\n";
+  }
   double period = 0.0;
   for (const ComponentFacts& dr : d.drivers) {
     if (dr.config.given("period")) {
@@ -614,9 +646,11 @@ Output generate_cpp(const model::Model& m, const Deployment& d, const Options& o
         << "project(" << project << " LANGUAGES CXX)\n"
         << "set(CMAKE_CXX_STANDARD 20)\nset(CMAKE_CXX_STANDARD_REQUIRED ON)\n"
         << "if(NOT CMAKE_BUILD_TYPE)\n  set(CMAKE_BUILD_TYPE Release)\nendif()\n"
-        << "find_package(itasc REQUIRED)\n"
+        << "find_package(itasc REQUIRED"
+        << (library != nullptr ? " COMPONENTS " + library->component : std::string()) << ")\n"
         << "add_executable(app main.cpp)\n"
-        << "target_link_libraries(app PRIVATE itasc::itasc)\n"
+        << "target_link_libraries(app PRIVATE itasc::itasc"
+        << (library != nullptr ? " itasc::" + library->component : std::string()) << ")\n"
         << "# The statecharts beside this file; the installed robots and statechart library.\n"
         << "target_compile_definitions(app PRIVATE APP_DIR=\"${CMAKE_CURRENT_SOURCE_DIR}\"\n"
         << "  ITASC_INSTALLED_DATA_DIR=\"${itasc_DATA_DIR}\")\n";

@@ -10,7 +10,7 @@
 namespace itasc::codegen {
 
 namespace {
-constexpr std::array<std::string_view, 3> kNames = {"dot", "orocos", "cpp"};
+constexpr std::array<std::string_view, 4> kNames = {"dot", "orocos", "cpp", "ros"};
 }  // namespace
 
 std::string_view target_name(Target t) { return kNames[static_cast<std::size_t>(t)]; }
@@ -46,6 +46,9 @@ std::optional<Output> generate(const model::Model& m, Target target, const Optio
       break;
     case Target::Orocos:
       out = detail::generate_orocos(m, *d, options, diags);
+      break;
+    case Target::Ros:
+      out = detail::generate_ros(m, *d, options, diags);
       break;
   }
   if (diags.count(Severity::Error) > errors) return std::nullopt;

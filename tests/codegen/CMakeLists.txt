@@ -13,4 +13,15 @@ if(NOT ITASC_SANITIZE)
   set_tests_properties(Codegen.CppTargetAgainstTheInstalledPackage PROPERTIES
     FIXTURES_REQUIRED itasc_installed TIMEOUT 600
     ENVIRONMENT "ITASC_TEST_PREFIX=${CMAKE_BINARY_DIR}/package-test/prefix;ITASC_BINARY=$<TARGET_FILE:itasc>")
+
+  # --target ros: the generated package's launch file run by roslaunch against a rosmaster of
+  # the test's own (tests/ros/ros_harness), the node built against the installed package.
+  add_executable(test_codegen_ros test_ros_package.cpp ${PROJECT_SOURCE_DIR}/tests/ros/ros_harness.cpp)
+  target_include_directories(test_codegen_ros PRIVATE ${PROJECT_SOURCE_DIR}/tests/ros)
+  target_link_libraries(test_codegen_ros PRIVATE itasc_codegen itasc_ros itasc_testing GTest::gtest GTest::gtest_main)
+  target_link_options(test_codegen_ros PRIVATE -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc)
+  add_test(NAME Codegen.RosTargetRoslaunchAgainstTheInstalledPackage COMMAND test_codegen_ros)
+  set_tests_properties(Codegen.RosTargetRoslaunchAgainstTheInstalledPackage PROPERTIES
+    FIXTURES_REQUIRED itasc_installed TIMEOUT 600
+    ENVIRONMENT "ITASC_TEST_PREFIX=${CMAKE_BINARY_DIR}/package-test/prefix;ITASC_BINARY=$<TARGET_FILE:itasc>")
 endif()

@@ -117,5 +117,14 @@ TEST(CppTarget, HqpDrawerProgramRunsAsItascRunToTheLastCycle) {
   compare_with_itasc_run(copy);
 }
 
+// A driver from its own library of the package (itasc::mujoco): the program links it and runs
+// the same physics as `itasc run`.
+TEST(CppTarget, MujocoDrawerProgramRunsAsItascRunToTheLastCycle) {
+  itasc::testing::ModelCopy copy("examples/02_open_drawer", "codegen_cpp_mujoco");
+  ASSERT_EQ(copy.replace("pr2driver.lua", "\"itasc::SimulationDriver\"", "\"itasc::MujocoDriver\""),
+            1);
+  compare_with_itasc_run(copy);
+}
+
 }  // namespace
 }  // namespace itasc::codegen::testing

@@ -27,9 +27,10 @@ enum class Target : std::uint8_t {
   Dot,     // Graphviz: the model diagram and one diagram per statechart
   Orocos,  // the original iTaSC's Orocos deployment: .ops and rttlua scripts, .cpf files, tables
   Cpp,     // a standalone C++ program with the model compiled in, built with find_package(itasc)
+  Ros,     // a ROS 1 package: the cpp program as a node with itasc::RosDriver, a launch file
 };
 
-std::string_view target_name(Target t);  // "dot", "orocos", "cpp"
+std::string_view target_name(Target t);  // "dot", "orocos", "cpp", "ros"
 std::optional<Target> parse_target(std::string_view name);
 std::span<const std::string_view> target_names();  // every name parse_target accepts
 
