@@ -15,12 +15,16 @@
   the cupboard like the handle, z along the lip (the cupboard's -y), so the same cylindrical task
   space applies with the lip as its axis; the gripper grasps it rolled a quarter turn, its
   fingers closing on the lip from above and below.
-  `door`: the hinged door of the lower compartment, 0.6 m wide and 0.55 m high (0.05..0.6 m),
+  `door`: the hinged door of the lower compartment, 0.6 m wide and 0.6 m high (0.05..0.65 m),
   hinged on the front's right edge (y = -0.3, seen from in front) about the vertical; it swings
   out towards whoever stands in front by 0..1.75 rad (100 degrees). `door_handle`: a vertical bar
-  0.04 m in front of the door, 0.1 m from its free edge, 0.5 m high, axes as `handle`'s when the
-  door is closed: 0.50 m from the hinge, the radius of the paper's cylindrical coordinates about
-  the pivot (the "drawer that swivels open like a door" of its section VI).
+  0.04 m in front of the door, 0.2 m from its free edge, 0.63 m high (near the door's top, so
+  that a PR2 at the origin reaches it with its elbow bent), axes as `handle`'s when the door is
+  closed: 0.40 m from the hinge, the radius of the paper's cylindrical coordinates about the
+  pivot (the "drawer that swivels open like a door" of its section VI). `door_hinge`: on the
+  hinge's axis at the door's foot, fixed to the cupboard (it does not turn with the door), axes
+  as `cupboard`'s: the origin of those cylindrical coordinates (RotZ about it is the door's
+  opening angle).
 
   Physics (itasc::MujocoDriver; kinematics ignores it). No published figures exist for this
   cupboard; the values are assumed for a wooden kitchen drawer on runners: a 2 kg drawer box
@@ -63,12 +67,13 @@
   <!-- The door and its handle (see the comment at the top). -->
   <link name="door">
     <inertial>
-      <origin xyz="0.01 0.3 0.275" rpy="0 0 0"/>
+      <origin xyz="0.01 0.3 0.3" rpy="0 0 0"/>
       <mass value="3.0"/>
-      <inertia ixx="0.1656" ixy="0" ixz="0" iyy="0.0757" iyz="0" izz="0.0901"/>
+      <inertia ixx="0.18" ixy="0" ixz="0" iyy="0.0901" iyz="0" izz="0.0901"/>
     </inertial>
   </link>
   <link name="door_handle"/>
+  <link name="door_hinge"/>
   <joint name="door_joint" type="revolute">
     <parent link="cupboard"/>
     <child link="door"/>
@@ -77,9 +82,16 @@
     <limit lower="0" upper="1.75" effort="50" velocity="1.0"/>
     <dynamics damping="0.5" friction="0.5"/>
   </joint>
+  <!-- The hinge's axis, fixed to the cupboard (it does not turn with the door): the origin of the
+       door's cylindrical coordinates (RotZ about the hinge, then height and radius). -->
+  <joint name="door_hinge_joint" type="fixed">
+    <parent link="cupboard"/>
+    <child link="door_hinge"/>
+    <origin xyz="0 -0.3 0.05" rpy="0 0 0"/>
+  </joint>
   <joint name="door_handle_joint" type="fixed">
     <parent link="door"/>
     <child link="door_handle"/>
-    <origin xyz="-0.04 0.5 0.45" rpy="0 0 0"/>
+    <origin xyz="-0.04 0.4 0.58" rpy="0 0 0"/>
   </joint>
 </robot>

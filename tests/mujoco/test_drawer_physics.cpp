@@ -199,6 +199,55 @@ TEST(DrawerPhysics, TheHqpVariantOpensTheDrawerOnMujocoToo) {
   check_drawer_in_physics(app, "HQP");
 }
 
+// The door application (tests/variants/door.txt) in physics: the weld holds the gripper on the
+// door's handle and the arm swings the door about its hinge, against the hinge's friction.
+TEST(DrawerPhysics, TheDoorApplicationSwingsTheDoorOpenOnMujoco) {
+  ModelCopy app("examples/02_open_drawer", "door_mujoco");
+  use_mujoco(app);
+  ASSERT_EQ(
+      app.apply(
+          itasc::read_file(itasc::testing::source_path("tests/variants/door.txt")).value_or("-")),
+      "");
+  const Outcome o = run(app);
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const Log& log = o.log;
+  const std::size_t last = log.rows.size() - 1;
+  const std::string door = "object[upper_drawer.door_joint]";
+  const std::size_t grasp = log.first_with_event("e_grasp");
+  ASSERT_LT(grasp, log.rows.size()) << o.output;
+  EXPECT_LT(log.num(grasp, "pull_drawer_handle.distance"), 0.002);
+  EXPECT_LE(log.first_with_event("e_grasped"), grasp + 1) << o.output;
+  for (std::size_t i = 0; i < grasp; ++i) ASSERT_LT(std::abs(log.num(i, door)), 1e-9) << i;
+  const std::size_t release = log.first_with_event("e_release", grasp);
+  ASSERT_LT(release, log.rows.size()) << o.output;
+  double worst_on_handle = 0.0;
+  for (std::size_t i = grasp; i < release; ++i) {
+    worst_on_handle = std::max(worst_on_handle, log.num(i, "pull_drawer_handle.distance"));
+  }
+  EXPECT_LT(worst_on_handle, 0.005);
+  // Measured by the physics: opened 60 degrees or more, the drawer untouched.
+  EXPECT_GE(log.num(last, door), 60.0 * M_PI / 180.0);
+  EXPECT_LT(std::abs(log.num(last, "object[upper_drawer.upper_drawer_joint]")), 1e-6);
+  itasc::Diagnostics d;
+  const auto pr2 =
+      itasc::kinematics::load_urdf_file(itasc::testing::source_path("robots/pr2.urdf"), d);
+  ASSERT_TRUE(pr2);
+  const std::vector<std::string> names = pr2->q_names();
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const std::size_t c = log.col("q[pr2." + names[j] + "]");
+    for (std::size_t i = 0; i < log.rows.size(); ++i) {
+      const double q = std::strtod(log.rows[i][c].c_str(), nullptr);
+      ASSERT_GE(q, pr2->lower_limits()[j]) << names[j];
+      ASSERT_LE(q, pr2->upper_limits()[j]) << names[j];
+    }
+  }
+  EXPECT_EQ(log.text(last, "state[application]"), "root.stopped");
+  std::printf(
+      "[ measured ] door on MuJoCo: opened %.1f degrees, the gripper at most %.4f mm off the "
+      "handle; root.stopped at t=%.3f s\n",
+      log.num(last, door) * 180.0 / M_PI, worst_on_handle * 1e3, log.num(last, "time"));
+}
+
 // A property the driver does not have, or a joint the robot does not have, is found by
 // `itasc check`, at the line of the driver file, before anything runs.
 TEST(DrawerPhysics, CheckFindsAMisspelledJointInTheDriverFile) {

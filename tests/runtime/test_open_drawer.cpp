@@ -90,6 +90,31 @@ Outcome run(const std::string& app, const std::string& name) {
   return o;
 }
 
+// Joint limits: every joint inside the URDF's limits at every cycle, and the simulation never
+// had to clamp one (the controller itself kept them inside). Returns the closest approach.
+double expect_within_joint_limits(const Log& log) {
+  Diagnostics d;
+  const auto pr2 = kinematics::load_urdf_file("robots/pr2.urdf", d);
+  EXPECT_TRUE(pr2);
+  if (!pr2) return 0.0;
+  const std::vector<std::string> names = pr2->q_names();
+  double worst_margin = INFINITY;
+  for (std::size_t j = 0; j < names.size(); ++j) {
+    const std::size_t c = log.col("q[pr2." + names[j] + "]");
+    const double lo = pr2->lower_limits()[j], hi = pr2->upper_limits()[j];
+    for (const auto& row : log.rows) {
+      const double q = std::strtod(row[c].c_str(), nullptr);
+      if (q < lo || q > hi) {
+        ADD_FAILURE() << names[j] << " = " << q << " outside [" << lo << ", " << hi << "]";
+        return 0.0;
+      }
+      if (std::isfinite(lo)) worst_margin = std::min({worst_margin, q - lo, hi - q});
+    }
+  }
+  EXPECT_EQ(log.num(log.rows.size() - 1, "clamps"), 0.0);
+  return worst_margin;
+}
+
 // The acceptance criteria of the running example (issue 6), with the numbers printed.
 void check_drawer_run(const std::string& app, const std::string& name, const std::string& arm) {
   const Outcome o = run(app, name);
@@ -139,24 +164,7 @@ void check_drawer_run(const std::string& app, const std::string& name, const std
   EXPECT_LT(worst_on_handle, 0.005) << arm;
   EXPECT_GE(opened, 0.30) << arm;
 
-  // Joint limits: every joint inside the URDF's limits at every cycle, and the simulation never
-  // had to clamp one (the controller itself kept them inside).
-  Diagnostics d;
-  const auto pr2 = kinematics::load_urdf_file("robots/pr2.urdf", d);
-  ASSERT_TRUE(pr2);
-  const std::vector<std::string> names = pr2->q_names();
-  double worst_margin = INFINITY;
-  for (std::size_t j = 0; j < names.size(); ++j) {
-    const std::size_t c = log.col("q[pr2." + names[j] + "]");
-    const double lo = pr2->lower_limits()[j], hi = pr2->upper_limits()[j];
-    for (const auto& row : log.rows) {
-      const double q = std::strtod(row[c].c_str(), nullptr);
-      ASSERT_GE(q, lo) << names[j];
-      ASSERT_LE(q, hi) << names[j];
-      if (std::isfinite(lo)) worst_margin = std::min({worst_margin, q - lo, hi - q});
-    }
-  }
-  EXPECT_EQ(log.num(log.rows.size() - 1, "clamps"), 0.0);
+  const double worst_margin = expect_within_joint_limits(log);
 
   // The application ends in its final state.
   EXPECT_EQ(log.text(log.rows.size() - 1, "state[application]"), "root.stopped");
@@ -180,15 +188,16 @@ TEST(OpenDrawer, LeftArmDoesTheSameWithOneWordChanged) {
   // The example with one word changed, r_gripper_tool_frame -> l_gripper_tool_frame (itasc.lua
   // names the gripper once).
   itasc::testing::ModelCopy left("examples/02_open_drawer", "open_drawer_left");
-  ASSERT_EQ(left.replace("itasc.lua", "\"pr2.r_gripper_tool_frame\"", "\"pr2.l_gripper_tool_frame\""),
-            1);
+  ASSERT_EQ(
+      left.replace("itasc.lua", "\"pr2.r_gripper_tool_frame\"", "\"pr2.l_gripper_tool_frame\""), 1);
   check_drawer_run(left.path("app.lua"), "open_drawer_left", "left");
 }
 
 TEST(OpenDrawer, HqpSolverDoesTheSameWithTheSolverTypeChanged) {
   // The example with one line changed: the Solver's type.
   itasc::testing::ModelCopy hqp("examples/02_open_drawer", "open_drawer_hqp");
-  ASSERT_EQ(hqp.replace("itasc.lua", "type=\"iTaSC::WDLSPriorVelSolver\"", "type=\"itasc::HQPVelSolver\""),
+  ASSERT_EQ(hqp.replace("itasc.lua", "type=\"iTaSC::WDLSPriorVelSolver\"",
+                        "type=\"itasc::HQPVelSolver\""),
             1);
   check_drawer_run(hqp.path("app.lua"), "open_drawer_hqp", "right (HQP)");
 }
@@ -274,7 +283,7 @@ TEST(OpenDrawer, SimulatedDoorTurnsAboutItsHingeWithTheGrippingHand) {
     EXPECT_EQ(log.num(i, "object[upper_drawer.upper_drawer_joint]"), 0.0);
   }
   EXPECT_LT(worst, 1e-3);
-  // Pulled 0.35 m straight back from 0.5 m off the hinge: about atan(0.35 / 0.5), 35 degrees.
+  // Pulled 0.35 m straight back from 0.4 m off the hinge: about atan(0.35 / 0.4), 41 degrees.
   EXPECT_GT(opened, 0.5);
   EXPECT_LE(opened, 1.75);
   std::printf(
@@ -283,20 +292,93 @@ TEST(OpenDrawer, SimulatedDoorTurnsAboutItsHingeWithTheGrippingHand) {
       opened, worst);
 }
 
+// Paper section VI, "in case the drawer doesn't slide but swivels open like a door": the
+// cupboard's hinged door (robots/cupboard.urdf), opened with the pull task's VKC in cylindrical
+// coordinates about the hinge, so that the pull constrains the angle about the pivot and the chain
+// keeps the gripper on the arc. The edits, and why each, are tests/variants/door.txt.
+TEST(OpenDrawer, DoorApplicationSwingsTheDoorOpenWithTheVkcAboutThePivot) {
+  itasc::testing::ModelCopy door("examples/02_open_drawer", "open_door");
+  ASSERT_EQ(
+      door.apply(read_file(itasc::testing::source_path("tests/variants/door.txt")).value_or("-")),
+      "");
+  int changed = 0;
+  for (const char* f : {"itasc.lua", "tasks.lua", "open_drawer_traj_gen.cpf"}) {
+    const int c = changed_lines(f, door);
+    ASSERT_GE(c, 0) << f;
+    changed += c;
+  }
+  EXPECT_EQ(changed, 5);
+  const Outcome o = run(door.path("app.lua"), "open_door");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const Log& log = o.log;
+  std::size_t grasp = 0, release = 0;
+  for (std::size_t i = 0; i < log.rows.size() && grasp == 0; ++i) {
+    if (log.text(i, "events").find("e_grasp") != std::string::npos) grasp = i;
+  }
+  ASSERT_GT(grasp, 0u) << o.output;
+  for (std::size_t i = grasp; i < log.rows.size() && release == 0; ++i) {
+    if (log.text(i, "events").find("e_release") != std::string::npos) release = i;
+  }
+  ASSERT_GT(release, grasp) << o.output;
+
+  // Gripper and door handle from the URDFs at the logged joints and door angle (the PR2 at the
+  // origin, the cupboard at (0.8, 0, 0)), not from the engine's own measure.
+  Diagnostics d;
+  const auto pr2 = kinematics::load_urdf_file("robots/pr2.urdf", d);
+  const auto cupboard = kinematics::load_urdf_file("robots/cupboard.urdf", d);
+  ASSERT_TRUE(pr2 && cupboard);
+  kinematics::Data pd(*pr2), cd(*cupboard);
+  cd.world_T_root.translation() << 0.8, 0.0, 0.0;
+  const int tool = *pr2->frame_index("r_gripper_tool_frame");
+  const int handle = *cupboard->frame_index("door_handle");
+  const std::vector<std::string> names = pr2->q_names();
+  const auto gap = [&](std::size_t row) {
+    Eigen::VectorXd q(pr2->nq()), qc(cupboard->nq());
+    for (int j = 0; j < pr2->nq(); ++j) {
+      q[j] = log.num(row, "q[pr2." + names[static_cast<std::size_t>(j)] + "]");
+    }
+    for (int j = 0; j < cupboard->nq(); ++j) {
+      qc[j] = log.num(
+          row, "object[upper_drawer." + cupboard->q_names()[static_cast<std::size_t>(j)] + "]");
+    }
+    EXPECT_TRUE(kinematics::forward_kinematics(*pr2, pd, q).ok());
+    EXPECT_TRUE(kinematics::forward_kinematics(*cupboard, cd, qc).ok());
+    return (pd.frame_pose[static_cast<std::size_t>(tool)].translation() -
+            cd.frame_pose[static_cast<std::size_t>(handle)].translation())
+        .norm();
+  };
+  EXPECT_LT(gap(grasp), 0.002);
+  double worst = 0.0, opened = 0.0;
+  for (std::size_t i = grasp; i <= release; ++i) worst = std::max(worst, gap(i));
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    opened = std::max(opened, log.num(i, "object[upper_drawer.door_joint]"));
+    EXPECT_EQ(log.num(i, "object[upper_drawer.upper_drawer_joint]"), 0.0);
+  }
+  EXPECT_GE(opened, 60.0 * M_PI / 180.0);
+  EXPECT_LT(worst, 0.005);
+  const double margin = expect_within_joint_limits(log);
+  EXPECT_EQ(log.text(log.rows.size() - 1, "state[application]"), "root.stopped");
+  std::printf(
+      "[ measured ] door application (%d lines changed): reached the door handle within %.3f mm, "
+      "opened %.1f degrees, the gripper at most %.3f mm off the handle; closest joint to a limit "
+      "%.4f; root.stopped at t=%.3f s\n",
+      changed, gap(grasp) * 1e3, opened * 180.0 / M_PI, worst * 1e3, margin,
+      log.num(log.rows.size() - 1, "time"));
+}
+
 TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
   const char* bin = std::getenv("ITASC_BINARY");
   ASSERT_NE(bin, nullptr);
-  const fs::path dir = fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_refuse");
+  const fs::path dir =
+      fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_refuse");
   fs::remove_all(dir);
   fs::copy("examples/02_open_drawer", dir, fs::copy_options::recursive);
   std::string tasks = read_file((dir / "tasks.lua").string()).value();
   tasks.replace(tasks.find("name = \"pull_drawer_handle\""), 4, "ame");
   std::ofstream(dir / "tasks.lua") << tasks;
   const std::string out = (dir / "out.txt").string();
-  const int status =
-      std::system((std::string(bin) + " run " + (dir / "app.lua").string() + " > " + out +
-                   " 2>&1")
-                      .c_str());
+  const int status = std::system(
+      (std::string(bin) + " run " + (dir / "app.lua").string() + " > " + out + " 2>&1").c_str());
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 1);
   const std::string text = read_file(out).value_or("");
@@ -318,14 +400,18 @@ int run_cli(const std::string& args, std::string& output) {
   if (bin == nullptr) return -1;
   // One file per test: ctest runs the tests of this suite in parallel.
   const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  const std::string out = (fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_" + test + ".out")).string();
-  const int status = std::system((std::string(bin) + " run " + args + " > " + out + " 2>&1").c_str());
+  const std::string out =
+      (fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_" + test + ".out"))
+          .string();
+  const int status =
+      std::system((std::string(bin) + " run " + args + " > " + out + " 2>&1").c_str());
   output = read_file(out).value_or("");
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 TEST(ItascRun, DurationAndJsonLinesLog) {
-  const std::string log = (fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_short.jsonl")).string();
+  const std::string log =
+      (fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_short.jsonl")).string();
   std::string out;
   ASSERT_EQ(run_cli("examples/02_open_drawer/app.lua --duration 0.05 --quiet --log " + log, out), 0)
       << out;
@@ -378,8 +464,7 @@ TEST(ItascRun, UsageErrors) {
             std::string::npos)
       << out;
   EXPECT_EQ(run_cli("examples/does_not_exist/app.lua", out), 2);
-  EXPECT_NE(out.find("cannot read model file examples/does_not_exist/app.lua"),
-            std::string::npos)
+  EXPECT_NE(out.find("cannot read model file examples/does_not_exist/app.lua"), std::string::npos)
       << out;
 }
 
@@ -427,11 +512,10 @@ Cli itasc_cli(const std::string& args) {
   const char* bin = std::getenv("ITASC_BINARY");
   if (bin == nullptr) return {};
   const std::string test = ::testing::UnitTest::GetInstance()->current_test_info()->name();
-  const std::string out = (fs::temp_directory_path() /
-                           ("itasc_" + std::to_string(getpid()) + "_" + test + "_cli.out"))
-                              .string();
-  const int status =
-      std::system((std::string(bin) + " " + args + " > " + out + " 2>&1").c_str());
+  const std::string out =
+      (fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_" + test + "_cli.out"))
+          .string();
+  const int status = std::system((std::string(bin) + " " + args + " > " + out + " 2>&1").c_str());
   Cli c;
   c.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   c.out = read_file(out).value_or("");
@@ -441,7 +525,8 @@ Cli itasc_cli(const std::string& args) {
 
 // A copy of the drawer example in a fresh temporary folder, edited by the test.
 struct ExampleCopy {
-  explicit ExampleCopy(const std::string& tag, const std::string& from = "examples/02_open_drawer") {
+  explicit ExampleCopy(const std::string& tag,
+                       const std::string& from = "examples/02_open_drawer") {
     dir = fs::temp_directory_path() / ("itasc_" + std::to_string(getpid()) + "_" + tag);
     fs::remove_all(dir);
     fs::copy(from, dir, fs::copy_options::recursive);
@@ -464,8 +549,7 @@ struct ExampleCopy {
 TEST(ItascCheck, ReportsDeploymentErrorsExactlyAsItascRunDoes) {
   ExampleCopy m("check_deploy");
   // A property file with a misspelled property, and an inline config with an ill-typed value.
-  const int cpf_line =
-      m.edit("approach_traj_gen.cpf", "name=\"max_acc\"", "name=\"max_accel\"");
+  const int cpf_line = m.edit("approach_traj_gen.cpf", "name=\"max_acc\"", "name=\"max_accel\"");
   const int lua_line =
       m.edit("tasks.lua", "{margin = 0.15, Kp = 2.0}", "{margin = \"wide\", Kp = 2.0}");
   const std::string cpf = m.path("approach_traj_gen.cpf"), tasks = m.path("tasks.lua");
@@ -474,16 +558,14 @@ TEST(ItascCheck, ReportsDeploymentErrorsExactlyAsItascRunDoes) {
       ": err@ app.itasc.tasks[3].cc.config[1].margin: property 'margin': expected a double but "
       "got a string\n" +
       "  " + std::to_string(lua_line) + " |       config = {{margin = \"wide\", Kp = 2.0}}}},\n" +
-      "     |                  ^\n" +
-      cpf + ":" + std::to_string(cpf_line) +
+      "     |                  ^\n" + cpf + ":" + std::to_string(cpf_line) +
       ": err@ app.setpoint_generators[1].config[1].max_accel: unknown property 'max_accel' for "
       "trajectory_generators::nAxesGeneratorPos\n" +
       "  " + std::to_string(cpf_line) + " |   <struct name=\"max_accel\" type=\"array\">\n" +
-      "  help: did you mean 'max_acc'?\n" +
-      cpf + ":3: err@ app.setpoint_generators[1]: missing required property 'max_acc' (array of "
+      "  help: did you mean 'max_acc'?\n" + cpf +
+      ":3: err@ app.setpoint_generators[1]: missing required property 'max_acc' (array of "
       "double) of trajectory_generators::nAxesGeneratorPos\n" +
-      "  3 | <properties>\n" +
-      "  help: add 'max_acc' to " + cpf + "\n";
+      "  3 | <properties>\n" + "  help: add 'max_acc' to " + cpf + "\n";
   const Cli check = itasc_cli("check " + m.path("app.lua"));
   EXPECT_EQ(check.code, 1);
   EXPECT_EQ(check.out, expected + m.path("app.lua") + ": 3 errors, 0 warnings\n");
@@ -529,8 +611,9 @@ TEST(LongModelPath, DiagnosticsKeepTheWholeFilePath) {
   ASSERT_GT(m.path("itasc_supervisor.lua").size(), 150u);
   {
     // A Lua run-time error in a statechart action, while running.
-    const int line = m.edit("itasc_supervisor.lua", "entry = function() itasc.raise(\"e_grasp\") end}",
-                            "entry = function() local grip = nil; grip.close = true end}");
+    const int line =
+        m.edit("itasc_supervisor.lua", "entry = function() itasc.raise(\"e_grasp\") end}",
+               "entry = function() local grip = nil; grip.close = true end}");
     const std::string expected = m.path("itasc_supervisor.lua") + ":" + std::to_string(line) +
                                  ": err@ root.running.grasping.entry: attempt to index a nil "
                                  "value (local 'grip')\n";
@@ -556,7 +639,8 @@ TEST(LongModelPath, DiagnosticsKeepTheWholeFilePath) {
   }
   {
     // A Lua run-time error in a model file, and a metamodel error located by the DSL's records.
-    const int line = m.edit("tasks.lua", "my_tasks = tasks{", "local n = #my_robots\nmy_tasks = tasks{");
+    const int line =
+        m.edit("tasks.lua", "my_tasks = tasks{", "local n = #my_robots\nmy_tasks = tasks{");
     Cli check = itasc_cli("check " + m.path("app.lua"));
     EXPECT_EQ(check.code, 1);
     EXPECT_NE(check.out.find(m.path("tasks.lua") + ":" + std::to_string(line) +
@@ -565,7 +649,8 @@ TEST(LongModelPath, DiagnosticsKeepTheWholeFilePath) {
               std::string::npos)
         << check.out;
     m.edit("tasks.lua", "local n = #my_robots\n", "");
-    const int field = m.edit("tasks.lua", "name = \"pull_drawer_handle\"", "ame = \"pull_drawer_handle\"");
+    const int field =
+        m.edit("tasks.lua", "name = \"pull_drawer_handle\"", "ame = \"pull_drawer_handle\"");
     check = itasc_cli("check " + m.path("app.lua"));
     EXPECT_EQ(check.code, 1);
     EXPECT_NE(check.out.find(m.path("tasks.lua") + ":" + std::to_string(field) +
