@@ -77,6 +77,47 @@ class TempDir {
   fs::path path_;
 };
 
+// A CSV log (`itasc run --log`, the generated programs' --log) as text cells.
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int column(const std::string& name) const {  // -1 when absent
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+  std::size_t col(const std::string& name) const {  // a test failure when absent
+    const int c = column(name);
+    if (c < 0) ADD_FAILURE() << "no column " << name;
+    return c < 0 ? 0 : static_cast<std::size_t>(c);
+  }
+  double num(std::size_t row, std::size_t col) const { return std::stod(rows[row][col]); }
+};
+
+inline Csv read_csv(const fs::path& p) {
+  Csv c;
+  std::istringstream in(slurp(p));
+  auto split = [](const std::string& l) {
+    std::vector<std::string> v;
+    std::string cell;
+    std::istringstream s(l);
+    while (std::getline(s, cell, ',')) v.push_back(cell);
+    return v;
+  };
+  std::string line;
+  if (std::getline(in, line)) c.header = split(line);
+  while (std::getline(in, line)) c.rows.push_back(split(line));
+  return c;
+}
+
+// The package installed by tests/package's fixture (ctest sets ITASC_TEST_PREFIX).
+inline std::string prefix() {
+  const char* p = std::getenv("ITASC_TEST_PREFIX");
+  EXPECT_NE(p, nullptr) << "ITASC_TEST_PREFIX: the installed package (ctest sets it)";
+  return p ? p : "";
+}
+
 // The model as `itasc generate` verifies it (every check of `itasc check`).
 inline std::optional<model::Model> load_verified(const std::string& file, Diagnostics& diags) {
   return itasc::load(file, {}, diags);

@@ -10,39 +10,6 @@
 namespace itasc::codegen::testing {
 namespace {
 
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  int column(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) return static_cast<int>(i);
-    }
-    return -1;
-  }
-};
-
-Csv read_csv(const fs::path& p) {
-  Csv c;
-  std::istringstream in(slurp(p));
-  auto split = [](const std::string& l) {
-    std::vector<std::string> v;
-    std::string cell;
-    std::istringstream s(l);
-    while (std::getline(s, cell, ',')) v.push_back(cell);
-    return v;
-  };
-  std::string line;
-  if (std::getline(in, line)) c.header = split(line);
-  while (std::getline(in, line)) c.rows.push_back(split(line));
-  return c;
-}
-
-std::string prefix() {
-  const char* p = std::getenv("ITASC_TEST_PREFIX");
-  EXPECT_NE(p, nullptr) << "ITASC_TEST_PREFIX: the installed package (ctest sets it)";
-  return p ? p : "";
-}
-
 // Generates `app` (in a copy the test deletes before the run), builds, runs with --log; returns
 // the program's log.
 Csv build_and_run(itasc::testing::ModelCopy& copy, const TempDir& tmp, std::string& output) {

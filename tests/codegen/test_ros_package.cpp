@@ -24,41 +24,6 @@ namespace {
 // The model names itasc::RosDriver: this program knows it as the `itasc` binary does.
 const runtime::RegisterBuiltin kRosDriver(&drivers::ros_driver_type);
 
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  std::size_t column(const std::string& name) const {
-    for (std::size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) return i;
-    }
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
-  double num(std::size_t row, std::size_t col) const { return std::stod(rows[row][col]); }
-};
-
-Csv read_csv(const fs::path& p) {
-  Csv c;
-  std::istringstream in(slurp(p));
-  auto split = [](const std::string& l) {
-    std::vector<std::string> v;
-    std::string cell;
-    std::istringstream s(l);
-    while (std::getline(s, cell, ',')) v.push_back(cell);
-    return v;
-  };
-  std::string line;
-  if (std::getline(in, line)) c.header = split(line);
-  while (std::getline(in, line)) c.rows.push_back(split(line));
-  return c;
-}
-
-std::string prefix() {
-  const char* p = std::getenv("ITASC_TEST_PREFIX");
-  EXPECT_NE(p, nullptr) << "ITASC_TEST_PREFIX: the installed package (ctest sets it)";
-  return p ? p : "";
-}
-
 // An entity's kinematics placed where the model's scene puts it.
 struct Placed {
   kinematics::Model model;
@@ -148,10 +113,10 @@ TEST(RosTarget, RoslaunchOfTheGeneratedPackageOpensTheDrawer) {
   ASSERT_TRUE(tool && handle);
   const Csv csv = read_csv(log);
   ASSERT_GT(csv.rows.size(), 1000u);
-  const std::size_t drawer = csv.column("object[upper_drawer.upper_drawer_joint]");
-  const std::size_t itasc_state = csv.column("state[itasc]");
+  const std::size_t drawer = csv.col("object[upper_drawer.upper_drawer_joint]");
+  const std::size_t itasc_state = csv.col("state[itasc]");
   std::vector<std::size_t> q_cols;
-  for (const std::string& j : pr2.model.q_names()) q_cols.push_back(csv.column("q[pr2." + j + "]"));
+  for (const std::string& j : pr2.model.q_names()) q_cols.push_back(csv.col("q[pr2." + j + "]"));
   Eigen::VectorXd q(pr2.model.nq()), qd(cupboard.model.nq());
   double at_grasp = -1.0, while_pulling = 0.0, opened = 0.0;
   std::size_t pulling = 0;
@@ -183,7 +148,7 @@ TEST(RosTarget, RoslaunchOfTheGeneratedPackageOpensTheDrawer) {
   EXPECT_LT(at_grasp, 0.002);
   EXPECT_LT(while_pulling, 0.005);
   EXPECT_GE(opened, 0.30);
-  EXPECT_EQ(csv.rows.back()[csv.column("state[application]")], "root.stopped");
+  EXPECT_EQ(csv.rows.back()[csv.col("state[application]")], "root.stopped");
 }
 
 TEST(RosTarget, AModelWhoseDriverIsNotTheRosDriverIsRefusedWithTheOneWordToChange) {
