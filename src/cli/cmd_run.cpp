@@ -84,7 +84,8 @@ class Logger {
     for (std::size_t i = 0; i < e.task_count(); ++i) {
       const runtime::TaskView t = e.task(i);
       const std::string p(t.name);
-      h += "," + p + ".enabled";
+      // Weight and priority as the statecharts may change them at run time.
+      h += "," + p + ".enabled," + p + ".weight," + p + ".priority";
       for (const char* what : {"y", "y_d", "ydot_d", "error"}) {
         for (std::size_t k = 0; k < t.y.size(); ++k) {
           h += "," + p + "." + what + "[" + std::to_string(k + 1) + "]";
@@ -126,6 +127,9 @@ class Logger {
         if (i) line_ += ',';
         line_ += '"' + json_escape(t.name) + "\":{\"enabled\":";
         line_ += t.enabled ? "true" : "false";
+        line_ += ",\"weight\":";
+        num(t.weight);
+        line_ += ",\"priority\":" + std::to_string(t.priority);
         array("y", t.y);
         array("y_d", t.y_d);
         array("ydot_d", t.ydot_d);
@@ -189,7 +193,9 @@ class Logger {
       list(e.object_q());
       for (std::size_t i = 0; i < e.task_count(); ++i) {
         const runtime::TaskView t = e.task(i);
-        line_ += t.enabled ? ",1" : ",0";
+        line_ += t.enabled ? ",1," : ",0,";
+        num(t.weight);
+        line_ += ',' + std::to_string(t.priority);
         list(t.y);
         list(t.y_d);
         list(t.ydot_d);

@@ -366,6 +366,38 @@ TEST(OpenDrawer, DoorApplicationSwingsTheDoorOpenWithTheVkcAboutThePivot) {
       log.num(log.rows.size() - 1, "time"));
 }
 
+// Paper section VI: weights changed at run time by the iTaSC-level statechart. When the pull
+// starts, the posture task is given a fifth of its weight; the log shows it from the cycle the
+// opening state was entered, and the drawer opens with the example's acceptance. (Moving the
+// posture task up to the joint-limit level instead, itasc.set_priority("keep_joint_config", 2),
+// stalls: the two then share a level, the posture pulls the torso into its limit, and the run
+// names the torso and the stalled task.)
+TEST(OpenDrawer, TheItascStatechartChangesAWeightAtRunTime) {
+  itasc::testing::ModelCopy app("examples/02_open_drawer", "open_drawer_reweighted");
+  ASSERT_EQ(app.replace("itasc_supervisor.lua",
+                        "        itasc.start_generator(\"open_drawer_trajectory_generator\")\n",
+                        "        itasc.start_generator(\"open_drawer_trajectory_generator\")\n"
+                        "        itasc.set_weight(\"keep_joint_config\", 0.2)\n"),
+            1);
+  const Outcome o = run(app.path("app.lua"), "open_drawer_reweighted");
+  ASSERT_EQ(o.exit_code, 0) << o.output;
+  const Log& log = o.log;
+  std::size_t opening = 0;
+  for (std::size_t i = 0; i < log.rows.size() && opening == 0; ++i) {
+    if (log.text(i, "state[itasc]") == "root.running.opening") opening = i;
+  }
+  ASSERT_GT(opening, 0u) << o.output;
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    const bool after = i >= opening;
+    ASSERT_EQ(log.num(i, "keep_joint_config.weight"), after ? 0.2 : 1.0) << "row " << i;
+    ASSERT_EQ(log.num(i, "keep_joint_config.priority"), 3.0) << "row " << i;
+    ASSERT_EQ(log.num(i, "pull_drawer_handle.weight"), 1.0) << "row " << i;
+  }
+  std::printf("[ measured ] reweighted at t=%.3f s (the opening state's entry)\n",
+              log.num(opening, "time"));
+  check_drawer_run(app.path("app.lua"), "open_drawer_reweighted", "right (reweighted)");
+}
+
 TEST(OpenDrawer, RefusesToRunAModelWithErrors) {
   const char* bin = std::getenv("ITASC_BINARY");
   ASSERT_NE(bin, nullptr);
