@@ -50,7 +50,7 @@ endforeach()
 
 # One library target per layer, in the order data flows; a layer's folder owns its CMakeLists.txt.
 # Every layer is built: a missing folder is an error, never a smaller build.
-set(ITASC_LAYERS core dsl meta model kinematics solver fsm runtime codegen)
+set(ITASC_LAYERS core dsl meta model kinematics solver fsm runtime codegen lsp)
 foreach(layer IN LISTS ITASC_LAYERS)
   if(NOT EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/src/${layer}/CMakeLists.txt")
     message(FATAL_ERROR "layer '${layer}' is in ITASC_LAYERS but src/${layer}/CMakeLists.txt is missing")

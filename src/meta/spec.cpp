@@ -32,6 +32,7 @@ class StringSpec final : public Spec {
   }
   bool accepts(const Value& v) const override { return v.is_string(); }
   std::string expected() const override { return "a string"; }
+  SpecInfo info() const override { return {.kind = SpecInfo::Kind::String}; }
 };
 
 class NumberSpec final : public Spec {
@@ -59,6 +60,7 @@ class NumberSpec final : public Spec {
   }
   bool accepts(const Value& v) const override { return v.is_number(); }
   std::string expected() const override { return "a number"; }
+  SpecInfo info() const override { return {.kind = SpecInfo::Kind::Number, .number = &o_}; }
 
  private:
   NumberOptions o_;
@@ -73,6 +75,7 @@ class BoolSpec final : public Spec {
   }
   bool accepts(const Value& v) const override { return v.kind == ValueKind::Boolean; }
   std::string expected() const override { return "a boolean"; }
+  SpecInfo info() const override { return {.kind = SpecInfo::Kind::Bool}; }
 };
 
 class EnumSpec final : public Spec {
@@ -92,6 +95,7 @@ class EnumSpec final : public Spec {
   }
   bool accepts(const Value& v) const override { return v.is_string(); }
   std::string expected() const override { return "one of the enum values"; }
+  SpecInfo info() const override { return {.kind = SpecInfo::Kind::Enum, .values = &values_}; }
 
  private:
   std::vector<std::string> values_;
@@ -106,6 +110,7 @@ class AnySpec final : public Spec {
   }
   bool accepts(const Value& v) const override { return !v.is_nil(); }
   std::string expected() const override { return "a value"; }
+  SpecInfo info() const override { return {.kind = SpecInfo::Kind::Any}; }
 };
 
 class TableSpec : public Spec {
@@ -123,6 +128,7 @@ class TableSpec : public Spec {
   }
   bool accepts(const Value& v) const override { return v.is_table() && v.cls.empty(); }
   std::string expected() const override { return "a table {...}"; }
+  SpecInfo info() const override { return {.kind = SpecInfo::Kind::Table, .table = &o_}; }
 
  protected:
   bool check_table(const Value& v, const std::string& path, Diagnostics& d) const {
@@ -209,6 +215,9 @@ class ObjectSpec final : public TableSpec {
   }
   bool accepts(const Value& v) const override { return v.is_table() && v.cls == cls_; }
   std::string expected() const override { return cls_ + "{...}"; }
+  SpecInfo info() const override {
+    return {.kind = SpecInfo::Kind::Object, .cls = cls_, .table = &o_};
+  }
 
  private:
   std::string cls_;

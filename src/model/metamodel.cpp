@@ -32,6 +32,7 @@ class FileUriSpec final : public meta::Spec {
   }
   bool accepts(const dsl::Value& v) const override { return v.is_string(); }
   std::string expected() const override { return "a file URI \"file://...\""; }
+  meta::SpecInfo info() const override { return {.kind = meta::SpecInfo::Kind::String}; }
 };
 
 // The first of several specs that accepts the value checks it (tasks = tasks{...} or {...}).
@@ -51,6 +52,7 @@ class EitherSpec final : public meta::Spec {
     return false;
   }
   std::string expected() const override { return specs_.front()->expected(); }
+  meta::SpecInfo info() const override { return specs_.front()->info(); }
 
  private:
   std::vector<SpecPtr> specs_;

@@ -6,6 +6,7 @@
 //   meta::check(*task, value, "app.itasc.tasks[1]", diags);
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -20,6 +21,19 @@ namespace itasc::meta {
 
 class Spec;
 using SpecPtr = std::shared_ptr<const Spec>;
+struct TableOptions;
+struct NumberOptions;
+
+// What a spec is, for tools that explain a model as it is written (an editor's completion and
+// hover): its kind and, where it has them, its fields, bounds or values.
+struct SpecInfo {
+  enum class Kind : std::uint8_t { String, Number, Bool, Enum, Any, Table, Object };
+  Kind kind = Kind::Any;
+  std::string cls;                                 // Object: the constructor's name
+  const TableOptions* table = nullptr;             // Table and Object
+  const NumberOptions* number = nullptr;           // Number
+  const std::vector<std::string>* values = nullptr;  // Enum
+};
 
 class Spec {
  public:
@@ -32,6 +46,7 @@ class Spec {
   virtual bool accepts(const dsl::Value& v) const = 0;
   // What the spec wants, for help texts: "a string", "Task{...}".
   virtual std::string expected() const = 0;
+  virtual SpecInfo info() const { return {}; }
 };
 
 // Called on a table after its structure checked clean; adds its own diagnostics.

@@ -1,0 +1,585 @@
+// The server: JSON-RPC dispatch, the open documents, and the checks. A document belongs to an
+// application (the model file that returns Application{...}: itself, or one in its folder); every
+// change re-checks that application with `itasc::load`, the open buffers standing in for their
+// files, and publishes the diagnostics of every file of it (and empty lists for files that no
+// longer have any, so stale squiggles disappear).
+#include "itasc/lsp/server.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <istream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <ostream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "itasc/core/diagnostic.hpp"
+#include "itasc/core/files.hpp"
+#include "itasc/kinematics/catalog.hpp"
+#include "itasc/kinematics/model.hpp"
+#include "itasc/load.hpp"
+#include "itasc/runtime/properties.hpp"
+#include "itasc/runtime/registry.hpp"
+#include "knowledge.hpp"
+#include "text.hpp"
+
+namespace itasc::lsp {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+// JSON-RPC error codes of the protocol.
+constexpr int kParseError = -32700;
+constexpr int kInvalidRequest = -32600;
+constexpr int kMethodNotFound = -32601;
+constexpr int kInternalError = -32603;
+constexpr int kServerNotInitialized = -32002;
+
+std::string path_of_uri(const std::string& uri) {
+  if (uri.rfind("file://", 0) != 0) return uri;
+  std::string p = uri.substr(7);
+  std::string out;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p[i] == '%' && i + 2 < p.size() && std::isxdigit(static_cast<unsigned char>(p[i + 1])) &&
+        std::isxdigit(static_cast<unsigned char>(p[i + 2]))) {
+      out += static_cast<char>(std::stoi(p.substr(i + 1, 2), nullptr, 16));
+      i += 2;
+    } else {
+      out += p[i];
+    }
+  }
+  return out;
+}
+
+std::string uri_of_path(const std::string& path) {
+  std::string out = "file://";
+  for (unsigned char c : path) {
+    if (std::isalnum(c) != 0 || std::string_view("/-_.~").find(static_cast<char>(c)) != std::string_view::npos) {
+      out += static_cast<char>(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+std::string normal(const std::string& path) {
+  std::error_code ec;
+  fs::path p = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  return ec ? path : p.string();
+}
+
+json position_json(Position p) { return {{"line", p.line}, {"character", p.character}}; }
+json range_json(Range r) { return {{"start", position_json(r.start)}, {"end", position_json(r.end)}}; }
+
+bool looks_like_application(std::string_view text) {
+  static const std::regex re(R"(\bApplication\s*[\{\(])");
+  return std::regex_search(text.begin(), text.end(), re);
+}
+
+std::string read_disk(const std::string& path) {
+  const FileText t = read_text_file(path);
+  return t.ok() ? t.text : "";
+}
+
+}  // namespace
+
+struct Server::Impl {
+  ServerOptions options;
+  bool initialized = false;
+  bool shutdown = false;
+  bool exited = false;
+  std::map<std::string, std::string> buffers;  // normalised path -> text (open documents)
+  std::map<std::string, std::set<std::string>> published;  // root -> files given diagnostics
+  std::map<std::string, model::Model> last_good;            // root -> last model that checked clean
+  std::map<std::string, std::vector<std::string>> root_files;  // root -> its files (last load)
+  std::vector<std::string> out;
+
+  void send(const json& j) { out.push_back(j.dump(-1, ' ', false, json::error_handler_t::replace)); }
+  void reply(const json& id, json result) { send({{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}}); }
+  void error(const json& id, int code, const std::string& message) {
+    send({{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", code}, {"message", message}}}});
+  }
+  void notify(const std::string& method, json params) {
+    send({{"jsonrpc", "2.0"}, {"method", method}, {"params", std::move(params)}});
+  }
+  void log(const std::string& message, int type = 3) {
+    notify("window/logMessage", {{"type", type}, {"message", message}});
+  }
+
+  std::string text_of(const std::string& path) {
+    if (auto it = buffers.find(path); it != buffers.end()) return it->second;
+    return read_disk(path);
+  }
+
+  // The application a file belongs to: itself when it returns an Application, else the one of
+  // the last check that loaded it, else an application model in its folder (app.lua first).
+  std::optional<std::string> root_for(const std::string& path) {
+    const std::string text = text_of(path);
+    if (path.ends_with(".lua") && looks_like_application(text)) return path;
+    for (const auto& [root, files] : root_files) {
+      if (std::find(files.begin(), files.end(), path) != files.end()) return root;
+    }
+    const fs::path dir = fs::path(path).parent_path();
+    std::error_code ec;
+    std::vector<std::string> candidates;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (!e.is_regular_file(ec) || e.path().extension() != ".lua") continue;
+      candidates.push_back(e.path().string());
+    }
+    std::sort(candidates.begin(), candidates.end(), [](const std::string& a, const std::string& b) {
+      const bool aa = fs::path(a).filename() == "app.lua", bb = fs::path(b).filename() == "app.lua";
+      return aa != bb ? aa : a < b;
+    });
+    for (const std::string& c : candidates) {
+      if (looks_like_application(text_of(c))) return c;
+    }
+    return std::nullopt;
+  }
+
+  void check(const std::string& root) {
+    Diagnostics diags;
+    std::optional<model::Model> m;
+    {
+      const OpenBuffers stand_in(&buffers);
+      m = itasc::load(root, {}, diags);
+    }
+    std::vector<std::string> files;
+    if (m) {
+      files = m->source_files;
+      for (std::string& f : files) f = normal(f);
+      last_good.erase(root);
+      last_good.emplace(root, *m);
+    } else if (auto it = root_files.find(root); it != root_files.end()) {
+      files = it->second;
+    }
+    if (std::find(files.begin(), files.end(), root) == files.end()) files.push_back(root);
+    root_files[root] = files;
+
+    std::map<std::string, json> by_file;
+    for (const std::string& f : published[root]) by_file[f] = json::array();
+    for (const Diagnostic& d : diags.items()) {
+      const std::string file = d.where.known() ? normal(d.where.file) : root;
+      const std::string text = text_of(file);
+      const Range r = d.where.line > 0 ? token_range(text, d.where.line, d.where.column) : Range{};
+      std::string message = std::string(severity_tag(d.severity)) + "@ " + d.path + ": " + d.message;
+      if (!d.help.empty()) message += "\nhelp: " + d.help;
+      const int severity = d.severity == Severity::Error ? 1 : d.severity == Severity::Warning ? 2 : 3;
+      by_file[file].push_back({{"range", range_json(r)}, {"severity", severity}, {"source", "itasc"},
+                               {"message", message}});
+    }
+    std::set<std::string> now;
+    for (auto& [file, list] : by_file) {
+      if (!list.empty()) now.insert(file);
+      notify("textDocument/publishDiagnostics", {{"uri", uri_of_path(file)}, {"diagnostics", list}});
+    }
+    published[root] = now;
+  }
+
+  void changed(const std::string& path) {
+    if (auto root = root_for(path)) {
+      check(*root);
+    } else {
+      // No application to check it in (a lone statechart or property file): nothing to say yet.
+      notify("textDocument/publishDiagnostics", {{"uri", uri_of_path(path)}, {"diagnostics", json::array()}});
+    }
+  }
+
+  // ---- knowledge of the model being edited ----
+
+  const model::Model* model_for(const std::string& path) {
+    auto root = root_for(path);
+    if (!root) return nullptr;
+    auto it = last_good.find(*root);
+    return it == last_good.end() ? nullptr : &it->second;
+  }
+
+  // The URDF of a robot or object of the last good model.
+  const kinematics::Model* urdf_of(const model::Model& m, const std::string& entity) {
+    const model::Component* c = nullptr;
+    for (const model::Robot& r : m.robots) {
+      if (r.name == entity) c = &r;
+    }
+    for (const model::Object& o : m.objects) {
+      if (o.name == entity) c = &o;
+    }
+    if (c == nullptr) return nullptr;
+    std::optional<std::string> uri;
+    Diagnostics ignore;
+    for (const model::ConfigSource& s : c->config) {
+      if (s.kind == model::ConfigSource::Kind::Inline) {
+        if (const dsl::Value* u = s.properties.field("urdf"); u != nullptr && u->is_string()) uri = u->string;
+      } else if (auto src = runtime::read_cpf(s.file, "", ignore)) {
+        for (const runtime::PropertyNode& p : src->properties) {
+          if (p.name == "urdf" && p.kind == runtime::PropertyNode::Kind::Text) uri = p.text;
+        }
+      }
+    }
+    const auto urdf = kinematics::urdf_for_entity(c->type, uri, m.base_dir);
+    return urdf ? kinematics::cached_model(*urdf, ignore) : nullptr;
+  }
+
+  // Names defined in the application's files (works while the model does not load).
+  std::vector<std::pair<NamedEntity, std::string>> definitions(const std::string& path) {
+    std::vector<std::pair<NamedEntity, std::string>> out;
+    std::vector<std::string> files = {path};
+    if (auto root = root_for(path)) {
+      if (auto it = root_files.find(*root); it != root_files.end()) files = it->second;
+      if (std::find(files.begin(), files.end(), path) == files.end()) files.push_back(path);
+    }
+    for (const std::string& f : files) {
+      if (!f.ends_with(".lua")) continue;
+      for (NamedEntity& e : named_entities(text_of(f))) out.emplace_back(std::move(e), f);
+    }
+    return out;
+  }
+
+  json completion(const std::string& path, Position pos) {
+    const std::string text = text_of(path);
+    const std::size_t off = offset_of(text, pos);
+    const Context c = context_at(text, off);
+    json items = json::array();
+    auto item = [&](const std::string& label, int kind, const std::string& detail,
+                    const std::string& doc = "") {
+      json i = {{"label", label}, {"kind", kind}, {"detail", detail}};
+      if (!doc.empty()) i["documentation"] = {{"kind", "markdown"}, {"value", doc}};
+      items.push_back(i);
+    };
+    constexpr int kField = 5, kClass = 7, kValue = 12, kFile = 17, kReference = 18, kEnum = 20;
+    if (c.in_comment) return items;
+    if (path.ends_with(".cpf")) {
+      // Property names of the component type this file configures (any that names it).
+      for (const runtime::ComponentType* t : component_types_for("")) {
+        for (const runtime::PropertySpec& p : t->properties) {
+          item(p.name, kField, t->name + ": " + std::string(runtime::value_type_name(p.type)), p.doc);
+        }
+      }
+      return items;
+    }
+    const std::string ctor = c.ctor();
+    if (c.in_string) {
+      const std::string& s = c.string_prefix;
+      if (s.rfind("file://", 0) == 0 || c.key == "fsm" || c.key == "file") {
+        const fs::path dir = fs::path(path).parent_path();
+        std::error_code ec;
+        for (auto it = fs::recursive_directory_iterator(dir, ec);
+             !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+          if (it.depth() > 2) it.disable_recursion_pending();
+          if (!it->is_regular_file(ec)) continue;
+          const std::string rel = fs::relative(it->path(), dir, ec).string();
+          item("file://" + rel, kFile, "a file of the model's folder");
+        }
+        return items;
+      }
+      if (c.key == "type") {
+        for (const runtime::ComponentType* t : component_types_for(ctor)) {
+          item(t->name, kClass, std::string(model::constructor_of(t->kind)), describe_type(*t));
+        }
+        return items;
+      }
+      bool in_chain = false;
+      for (const OpenTable& t : c.tables) in_chain = in_chain || t.key == "chain";
+      if (in_chain) {
+        for (const std::string& p : chain_primitives()) item(p, kEnum, "VKC chain primitive");
+        return items;
+      }
+      if (const auto dot = s.find('.'); dot != std::string::npos && (c.key == "o1" || c.key == "o2")) {
+        const model::Model* m = model_for(path);
+        const kinematics::Model* k = m ? urdf_of(*m, s.substr(0, dot)) : nullptr;
+        if (k != nullptr) {
+          for (const std::string& f : k->frame_names()) item(s.substr(0, dot + 1) + f, kReference, "frame of " + s.substr(0, dot));
+        }
+        return items;
+      }
+      // References by name: the kinds each field may name.
+      static const std::map<std::string, std::vector<std::string>> refs = {
+          {"task", {"Task"}}, {"robot", {"Robot"}}, {"object", {"Object"}},
+          {"o1", {"Robot", "Object"}}, {"o2", {"Robot", "Object"}}};
+      if (auto it = refs.find(c.key); it != refs.end()) {
+        for (const auto& [e, file] : definitions(path)) {
+          if (std::find(it->second.begin(), it->second.end(), e.ctor) == it->second.end()) continue;
+          item(c.key == "o1" || c.key == "o2" ? e.name + "." : e.name, kReference, e.ctor);
+        }
+      }
+      return items;
+    }
+    if (!ctor.empty()) {
+      const auto& all = constructors();
+      if (auto it = all.find(ctor); it != all.end()) {
+        for (const FieldInfo& f : it->second.fields) {
+          item(f.name, kField, f.expected + (f.optional ? " (optional)" : " (required)"), f.meaning);
+        }
+      }
+      return items;
+    }
+    for (const auto& [name, info] : constructors()) item(name, kValue, "constructor " + name + "{...}");
+    return items;
+  }
+
+  json hover(const std::string& path, Position pos) {
+    const std::string text = text_of(path);
+    const std::size_t off = offset_of(text, pos);
+    const Token tok = token_at(text, off);
+    const Context c = context_at(text, tok.begin);
+    std::string md;
+    if (tok.quoted) {
+      if (const runtime::ComponentType* t = component_type(tok.text)) {
+        md = describe_type(*t);
+      } else if (const auto dot = tok.text.find('.'); dot != std::string::npos) {
+        const model::Model* m = model_for(path);
+        const kinematics::Model* k = m ? urdf_of(*m, tok.text.substr(0, dot)) : nullptr;
+        if (k != nullptr) {
+          if (auto fi = k->frame_index(tok.text.substr(dot + 1))) {
+            const kinematics::Link& l = k->links()[*fi];
+            md = "**" + tok.text + "**: link of " + k->source();
+            if (l.parent_joint >= 0) {
+              const kinematics::Joint& j = k->joints()[l.parent_joint];
+              md += "\n\nparent link `" + k->links()[l.parent_link].name + "`, joint `" + j.name +
+                    "` (" + std::string(kinematics::joint_type_name(j.type)) + ")";
+            } else {
+              md += "\n\nthe root link";
+            }
+          }
+        }
+      }
+    } else if (!tok.text.empty()) {
+      // A field: `priority = ...` inside TaskSetting{.
+      std::size_t after = tok.end;
+      while (after < text.size() && (text[after] == ' ' || text[after] == '\t')) ++after;
+      const std::string ctor = c.ctor();
+      if (after < text.size() && text[after] == '=' && !ctor.empty()) {
+        const auto& all = constructors();
+        if (auto it = all.find(ctor); it != all.end()) {
+          for (const FieldInfo& f : it->second.fields) {
+            if (f.name != tok.text) continue;
+            md = "**" + ctor + "." + f.name + "**: " + f.expected + ", " +
+                 (f.optional ? "optional" : "required") + "\n\n" + f.meaning;
+          }
+        }
+      } else if (constructors().contains(tok.text)) {
+        const ConstructorInfo& ci = constructors().at(tok.text);
+        md = "**" + ci.name + "{...}**\n";
+        for (const FieldInfo& f : ci.fields) {
+          md += "\n- `" + f.name + "`: " + f.expected + (f.optional ? " (optional)" : "");
+        }
+      }
+    }
+    if (md.empty()) return nullptr;
+    return {{"contents", {{"kind", "markdown"}, {"value", md}}},
+            {"range", range_json({position_of(text, tok.begin), position_of(text, tok.end)})}};
+  }
+
+  json definition(const std::string& path, Position pos) {
+    const std::string text = text_of(path);
+    const Token tok = token_at(text, offset_of(text, pos));
+    if (!tok.quoted || tok.text.empty()) return nullptr;
+    auto location = [](const std::string& file, Range r) {
+      return json{{"uri", uri_of_path(file)}, {"range", range_json(r)}};
+    };
+    if (tok.text.rfind("file://", 0) == 0) {
+      const FileRef ref = resolve_model_file(tok.text, fs::path(path).parent_path().string(),
+                                             FileScope::for_model(fs::path(path).parent_path().string()));
+      if (!ref.ok()) return nullptr;
+      return location(normal(ref.path), {});
+    }
+    // A statechart transition's source or target: the state of that name in this file.
+    const Context c = context_at(text, tok.begin);
+    if (c.key == "tgt" || c.key == "src") {
+      std::string state = tok.text;
+      if (const auto dot = state.rfind('.'); dot != std::string::npos) state = state.substr(dot + 1);
+      const std::regex re("(^|[\\s,{])" + state + "\\s*=\\s*rfsm\\.");
+      std::smatch mt;
+      if (std::regex_search(text, mt, re)) {
+        const std::size_t b = static_cast<std::size_t>(mt.position(0)) + mt[1].length();
+        return location(path, {position_of(text, b), position_of(text, b + state.size())});
+      }
+      return nullptr;
+    }
+    std::string name = tok.text;
+    if (c.key == "o1" || c.key == "o2") name = name.substr(0, name.find('.'));
+    for (const auto& [e, file] : definitions(path)) {
+      if (e.name != name) continue;
+      const std::string t = file == path ? text : text_of(file);
+      return location(file, {position_of(t, e.offset), position_of(t, e.offset + e.name.size())});
+    }
+    return nullptr;
+  }
+
+  json symbols(const std::string& path) {
+    const std::string text = text_of(path);
+    json out = json::array();
+    static const std::map<std::string, int> kinds = {
+        {"Application", 2}, {"iTASC", 2}, {"iTaSC", 2}, {"Robot", 5}, {"Object", 19},
+        {"Task", 12}, {"SetpointGenerator", 12}, {"Driver", 11}, {"Solver", 5}};
+    // Nest by containment of the entities' tables.
+    std::vector<std::pair<NamedEntity, json>> stack;
+    auto close_until = [&](std::size_t offset) {
+      while (!stack.empty() && stack.back().first.end <= offset) {
+        json done = std::move(stack.back().second);
+        stack.pop_back();
+        (stack.empty() ? out : stack.back().second["children"]).push_back(std::move(done));
+      }
+    };
+    for (const NamedEntity& e : named_entities(text)) {
+      auto k = kinds.find(e.ctor);
+      if (k == kinds.end()) continue;
+      close_until(e.begin);
+      const Range full{position_of(text, e.begin), position_of(text, e.end)};
+      const Range sel{position_of(text, e.offset), position_of(text, e.offset + e.name.size())};
+      stack.emplace_back(e, json{{"name", e.name}, {"detail", e.ctor}, {"kind", k->second},
+                                 {"range", range_json(full)}, {"selectionRange", range_json(sel)},
+                                 {"children", json::array()}});
+    }
+    close_until(std::string::npos);
+    return out;
+  }
+
+  // ---- dispatch ----
+
+  void handle(const json& msg) {
+    const bool has_id = msg.contains("id");
+    const json id = has_id ? msg["id"] : json(nullptr);
+    if (!msg.contains("method") || !msg["method"].is_string()) {
+      if (has_id) error(id, kInvalidRequest, "a request needs a method");
+      return;
+    }
+    const std::string method = msg["method"];
+    const json params = msg.value("params", json::object());
+    if (method == "exit") {
+      exited = true;
+      return;
+    }
+    if (method == "initialize") {
+      initialized = true;
+      reply(id, {{"capabilities",
+                  {{"textDocumentSync", {{"openClose", true}, {"change", 1}, {"save", true}}},
+                   {"completionProvider", {{"triggerCharacters", {"{", "\"", ".", "/", " "}}}},
+                   {"hoverProvider", true},
+                   {"definitionProvider", true},
+                   {"documentSymbolProvider", true}}},
+                 {"serverInfo", {{"name", "itasc"}, {"version", "0.1.0"}}}});
+      return;
+    }
+    if (!initialized) {
+      if (has_id) error(id, kServerNotInitialized, "initialize first");
+      return;
+    }
+    if (method == "shutdown") {
+      shutdown = true;
+      reply(id, nullptr);
+      return;
+    }
+    auto doc_path = [&]() { return normal(path_of_uri(params.at("textDocument").at("uri").get<std::string>())); };
+    auto position = [&]() {
+      return Position{params.at("position").at("line").get<int>(), params.at("position").at("character").get<int>()};
+    };
+    if (method == "textDocument/didOpen") {
+      const std::string p = doc_path();
+      buffers[p] = params.at("textDocument").at("text").get<std::string>();
+      changed(p);
+    } else if (method == "textDocument/didChange") {
+      const std::string p = doc_path();
+      for (const json& ch : params.at("contentChanges")) {
+        if (!ch.contains("range")) buffers[p] = ch.at("text").get<std::string>();
+      }
+      changed(p);
+    } else if (method == "textDocument/didSave") {
+      changed(doc_path());
+    } else if (method == "textDocument/didClose") {
+      const std::string p = doc_path();
+      buffers.erase(p);
+      changed(p);
+    } else if (method == "textDocument/completion") {
+      reply(id, completion(doc_path(), position()));
+    } else if (method == "textDocument/hover") {
+      reply(id, hover(doc_path(), position()));
+    } else if (method == "textDocument/definition") {
+      reply(id, definition(doc_path(), position()));
+    } else if (method == "textDocument/documentSymbol") {
+      reply(id, symbols(doc_path()));
+    } else if (has_id) {
+      error(id, kMethodNotFound, "method not supported: " + method);
+    }
+  }
+};
+
+Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>()) { impl_->options = options; }
+Server::~Server() = default;
+bool Server::exited() const { return impl_->exited; }
+int Server::exit_code() const { return impl_->shutdown ? 0 : 1; }
+
+std::vector<std::string> Server::handle(const std::string& message) {
+  impl_->out.clear();
+  json msg = json::parse(message, nullptr, /*allow_exceptions=*/false);
+  if (msg.is_discarded()) {
+    impl_->error(nullptr, kParseError, "not JSON: the message is skipped");
+  } else if (!msg.is_object()) {
+    impl_->error(nullptr, kInvalidRequest, "a message is a JSON object");
+  } else {
+    try {
+      impl_->handle(msg);
+    } catch (const std::exception& e) {
+      // A request with missing or ill-typed parameters: answered, and the server goes on.
+      if (msg.contains("id")) impl_->error(msg["id"], kInternalError, std::string("bad request: ") + e.what());
+      else impl_->log(std::string("ignored a notification: ") + e.what(), 2);
+    }
+  }
+  return std::move(impl_->out);
+}
+
+std::string frame(const std::string& body) {
+  return "Content-Length: " + std::to_string(body.size()) + "\r\n\r\n" + body;
+}
+
+int Server::run(std::istream& in, std::ostream& out, std::ostream& log) {
+  std::string line;
+  while (!exited()) {
+    std::size_t length = 0;
+    bool have_length = false, any_header = false;
+    while (std::getline(in, line)) {
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      if (line.empty()) {
+        if (any_header) break;
+        continue;
+      }
+      any_header = true;
+      constexpr std::string_view kLength = "Content-Length:";
+      if (line.size() > kLength.size() && std::equal(kLength.begin(), kLength.end(), line.begin(),
+                                                     [](char a, char b) { return std::tolower(a) == std::tolower(b); })) {
+        try {
+          length = std::stoull(line.substr(kLength.size()));
+          have_length = true;
+        } catch (const std::exception&) {
+          log << "itasc lsp: bad Content-Length header: " << line << '\n';
+        }
+      }
+    }
+    if (!in) return exit_code();
+    if (!have_length) {
+      log << "itasc lsp: a message without Content-Length is skipped\n";
+      continue;
+    }
+    if (length > impl_->options.max_message_bytes) {
+      log << "itasc lsp: a message of " << length << " bytes is larger than the limit of "
+          << impl_->options.max_message_bytes << " and is skipped\n";
+      in.ignore(static_cast<std::streamsize>(length));
+      continue;
+    }
+    std::string body(length, '\0');
+    in.read(body.data(), static_cast<std::streamsize>(length));
+    if (static_cast<std::size_t>(in.gcount()) != length) return exit_code();
+    for (const std::string& reply : handle(body)) out << frame(reply);
+    out.flush();
+  }
+  return exit_code();
+}
+
+}  // namespace itasc::lsp
