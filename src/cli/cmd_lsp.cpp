@@ -16,7 +16,8 @@ constexpr std::string_view kUsageText =
     "unsaved buffers), completion, hover, go to definition and document symbols. An editor\n"
     "starts it; editors/ has set-ups for VS Code and Neovim.\n"
     "\n"
-    "exit status: 0 after shutdown and exit, 1 when the input ended or exit came without shutdown\n";
+    "exit status: 0 after shutdown and exit, 1 when the input ended or exit came without "
+    "shutdown\n";
 
 int run_lsp(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
   if (!args.empty()) {
@@ -28,8 +29,8 @@ int run_lsp(std::span<const std::string> args, std::ostream& out, std::ostream& 
   return server.run(std::cin, out, err);
 }
 
-const CommandRegistrar reg{{"lsp", "the language server for editors (LSP over stdio)", kUsageText,
-                            run_lsp}};
+const CommandRegistrar reg{
+    {"lsp", "the language server for editors (LSP over stdio)", kUsageText, run_lsp}};
 
 }  // namespace
 }  // namespace itasc::cli

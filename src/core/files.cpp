@@ -273,6 +273,26 @@ std::optional<std::string> resolve_model_file(std::string_view ref, std::string_
   return std::nullopt;
 }
 
+namespace {
+thread_local const std::map<std::string, std::string>* t_open_buffers = nullptr;
+
+const std::string* open_buffer(const std::string& path) {
+  if (t_open_buffers == nullptr) return nullptr;
+  char* real = ::realpath(path.c_str(), nullptr);
+  if (real == nullptr) return nullptr;
+  const std::string key(real);
+  std::free(real);
+  const auto it = t_open_buffers->find(key);
+  return it == t_open_buffers->end() ? nullptr : &it->second;
+}
+}  // namespace
+
+OpenBuffers::OpenBuffers(const std::map<std::string, std::string>* by_canonical_path)
+    : previous_(t_open_buffers) {
+  t_open_buffers = by_canonical_path;
+}
+OpenBuffers::~OpenBuffers() { t_open_buffers = previous_; }
+
 FileText read_text_file(const std::string& path, std::size_t max_bytes) {
   FileText out;
   auto fail = [&](FileStatus st, std::string message) {
@@ -311,6 +331,12 @@ FileText read_text_file(const std::string& path, std::size_t max_bytes) {
                 "'" + path + "' is a file of the system (/proc, /sys), not a model's file");
   }
   const std::string too_large = "'" + path + "' is larger than " + size_text(max_bytes);
+  if (const std::string* buffer = open_buffer(path)) {
+    if (buffer->size() > max_bytes) return fail(FileStatus::TooLarge, too_large);
+    out.text = *buffer;
+    remembered().put(path, out.text);
+    return out;
+  }
   if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
     return fail(FileStatus::TooLarge, too_large);
   out.text.reserve(static_cast<std::size_t>(st.st_size));

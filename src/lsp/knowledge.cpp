@@ -18,25 +18,43 @@ namespace {
 // What a field means, in a sentence (hover). "Ctor.field" first, then the field alone.
 const std::map<std::string, std::string>& meanings() {
   static const std::map<std::string, std::string> m = {
-      {"name", "The entity's name: unique across the whole model; references (task, robot, object, o1/o2) use it."},
+      {"name",
+       "The entity's name: unique across the whole model; references (task, robot, object, o1/o2) "
+       "use it."},
       {"uri", "An identifier of the level (informational)."},
-      {"dsl_version", "The iTaSC metamodel version the model is written for (current: 0.1); another version is a warning."},
+      {"dsl_version",
+       "The iTaSC metamodel version the model is written for (current: 0.1); another version is a "
+       "warning."},
       {"fsm", "The level's statechart: FSM{fsm = \"file://...\"}, an rFSM file next to the model."},
       {"FSM.fsm", "The statechart file, as file://name relative to this model file's folder."},
       {"type", "The component type, a key of the registry (e.g. iTaSC::CC_sixDof_pff)."},
       {"package", "The package the component came from in the original iTaSC (informational)."},
-      {"config", "Property files (file://x.cpf, Orocos XML) and inline tables of properties, applied in order; a later one overrides."},
-      {"setpoint_generators", "The application's setpoint generators: SetpointGenerator{...} entries."},
-      {"drivers", "The application's drivers: Driver{...}, one per robot; its type chooses simulation, MuJoCo or ROS."},
-      {"itasc", "The composite task: iTASC{...} (robots, objects, scene, task settings, solver, tasks)."},
+      {"config",
+       "Property files (file://x.cpf, Orocos XML) and inline tables of properties, applied in "
+       "order; a later one overrides."},
+      {"setpoint_generators",
+       "The application's setpoint generators: SetpointGenerator{...} entries."},
+      {"drivers",
+       "The application's drivers: Driver{...}, one per robot; its type chooses simulation, MuJoCo "
+       "or ROS."},
+      {"itasc",
+       "The composite task: iTASC{...} (robots, objects, scene, task settings, solver, tasks)."},
       {"robots", "The robots: Robot{...} entries, each from its URDF."},
-      {"objects", "The objects: Object{...} entries (no controlled joints; a drawer's joint moves when pulled)."},
+      {"objects",
+       "The objects: Object{...} entries (no controlled joints; a drawer's joint moves when "
+       "pulled)."},
       {"scene", "Where each robot and object stands: SceneElement{...}, one per entity."},
-      {"task_settings", "How each task runs: TaskSetting{...}, one per task (priority, weight, frames)."},
-      {"solver", "The solver: Solver{name, type} (iTaSC::WDLSPriorVelSolver or itasc::HQPVelSolver)."},
+      {"task_settings",
+       "How each task runs: TaskSetting{...}, one per task (priority, weight, frames)."},
+      {"solver",
+       "The solver: Solver{name, type} (iTaSC::WDLSPriorVelSolver or itasc::HQPVelSolver)."},
       {"tasks", "The tasks: tasks{Task{...}, ...}."},
-      {"vkc", "The virtual kinematic chain between o1 and o2: VKC{type, config = {..., {chain = {...}}}}. Absent for joint-space tasks."},
-      {"cc", "The constraint controller: CC{type, config}; it selects the outputs and imposes their desired velocity."},
+      {"vkc",
+       "The virtual kinematic chain between o1 and o2: VKC{type, config = {..., {chain = {...}}}}. "
+       "Absent for joint-space tasks."},
+      {"cc",
+       "The constraint controller: CC{type, config}; it selects the outputs and imposes their "
+       "desired velocity."},
       {"SetpointGenerator.task", "The task whose outputs this generator sets."},
       {"TaskSetting.task", "The task this setting applies to."},
       {"Driver.robot", "The robot this driver connects to."},
@@ -45,13 +63,21 @@ const std::map<std::string, std::string>& meanings() {
       {"SceneElement.object", "The object this element places."},
       {"TaskSetting.robot", "The robot of a joint-space task (no o1/o2)."},
       {"location", "The entity's pose in the world: Frame{M = Rotation{...}, p = Vector{...}}."},
-      {"weight", "The task's weight within its priority level (>= 0; 0 switches the task off); multiplies the CC's per-output weights."},
-      {"priority", "The task's priority level: a whole number, 1 the most important; a lower level only uses the freedom higher ones leave."},
+      {"weight",
+       "The task's weight within its priority level (>= 0; 0 switches the task off); multiplies "
+       "the CC's per-output weights."},
+      {"priority",
+       "The task's priority level: a whole number, 1 the most important; a lower level only uses "
+       "the freedom higher ones leave."},
       {"o1", "The chain's first frame, entity.frame (e.g. upper_drawer.handle)."},
       {"o2", "The chain's last frame, entity.frame (e.g. pr2.r_gripper_tool_frame)."},
-      {"M", "The rotation: Rotation{X_x, Y_x, Z_x, X_y, ...}, columns the entity's axes in world coordinates."},
+      {"M",
+       "The rotation: Rotation{X_x, Y_x, Z_x, X_y, ...}, columns the entity's axes in world "
+       "coordinates."},
       {"p", "The position: Vector{X, Y, Z} in metres."},
-      {"chain", "The VKC's primitives from o1 to o2, one feature coordinate each: TransX TransY TransZ RotX RotY RotZ."},
+      {"chain",
+       "The VKC's primitives from o1 to o2, one feature coordinate each: TransX TransY TransZ RotX "
+       "RotY RotZ."},
   };
   return m;
 }
@@ -143,9 +169,12 @@ std::string describe_type(const runtime::ComponentType& t) {
   for (const runtime::PropertySpec& p : t.properties) {
     std::string def = p.required ? "required" : !p.has_default ? "none" : "";
     if (def.empty()) {
-      if (!p.default_text.empty()) def = p.default_text;
-      else if (p.type == runtime::ValueType::Boolean) def = p.default_bool ? "true" : "false";
-      else def = number(p.default_real);
+      if (!p.default_text.empty())
+        def = p.default_text;
+      else if (p.type == runtime::ValueType::Boolean)
+        def = p.default_bool ? "true" : "false";
+      else
+        def = number(p.default_real);
     }
     std::string range;
     if (std::isfinite(p.min) || std::isfinite(p.max)) {

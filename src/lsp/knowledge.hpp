@@ -17,7 +17,7 @@ struct FieldInfo {
   std::string name;
   std::string expected;  // "a string", "Task{...}", "a number"
   bool optional = false;
-  std::string meaning;   // one sentence
+  std::string meaning;  // one sentence
 };
 
 struct ConstructorInfo {

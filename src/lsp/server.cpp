@@ -60,7 +60,8 @@ std::string path_of_uri(const std::string& uri) {
 std::string uri_of_path(const std::string& path) {
   std::string out = "file://";
   for (unsigned char c : path) {
-    if (std::isalnum(c) != 0 || std::string_view("/-_.~").find(static_cast<char>(c)) != std::string_view::npos) {
+    if (std::isalnum(c) != 0 ||
+        std::string_view("/-_.~").find(static_cast<char>(c)) != std::string_view::npos) {
       out += static_cast<char>(c);
     } else {
       char buf[4];
@@ -78,7 +79,9 @@ std::string normal(const std::string& path) {
 }
 
 json position_json(Position p) { return {{"line", p.line}, {"character", p.character}}; }
-json range_json(Range r) { return {{"start", position_json(r.start)}, {"end", position_json(r.end)}}; }
+json range_json(Range r) {
+  return {{"start", position_json(r.start)}, {"end", position_json(r.end)}};
+}
 
 bool looks_like_application(std::string_view text) {
   static const std::regex re(R"(\bApplication\s*[\{\(])");
@@ -99,12 +102,16 @@ struct Server::Impl {
   bool exited = false;
   std::map<std::string, std::string> buffers;  // normalised path -> text (open documents)
   std::map<std::string, std::set<std::string>> published;  // root -> files given diagnostics
-  std::map<std::string, model::Model> last_good;            // root -> last model that checked clean
+  std::map<std::string, model::Model> last_good;           // root -> last model that checked clean
   std::map<std::string, std::vector<std::string>> root_files;  // root -> its files (last load)
   std::vector<std::string> out;
 
-  void send(const json& j) { out.push_back(j.dump(-1, ' ', false, json::error_handler_t::replace)); }
-  void reply(const json& id, json result) { send({{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}}); }
+  void send(const json& j) {
+    out.push_back(j.dump(-1, ' ', false, json::error_handler_t::replace));
+  }
+  void reply(const json& id, json result) {
+    send({{"jsonrpc", "2.0"}, {"id", id}, {"result", std::move(result)}});
+  }
   void error(const json& id, int code, const std::string& message) {
     send({{"jsonrpc", "2.0"}, {"id", id}, {"error", {{"code", code}, {"message", message}}}});
   }
@@ -170,16 +177,22 @@ struct Server::Impl {
       const std::string file = d.where.known() ? normal(d.where.file) : root;
       const std::string text = text_of(file);
       const Range r = d.where.line > 0 ? token_range(text, d.where.line, d.where.column) : Range{};
-      std::string message = std::string(severity_tag(d.severity)) + "@ " + d.path + ": " + d.message;
+      std::string message =
+          std::string(severity_tag(d.severity)) + "@ " + d.path + ": " + d.message;
       if (!d.help.empty()) message += "\nhelp: " + d.help;
-      const int severity = d.severity == Severity::Error ? 1 : d.severity == Severity::Warning ? 2 : 3;
-      by_file[file].push_back({{"range", range_json(r)}, {"severity", severity}, {"source", "itasc"},
+      const int severity = d.severity == Severity::Error     ? 1
+                           : d.severity == Severity::Warning ? 2
+                                                             : 3;
+      by_file[file].push_back({{"range", range_json(r)},
+                               {"severity", severity},
+                               {"source", "itasc"},
                                {"message", message}});
     }
     std::set<std::string> now;
     for (auto& [file, list] : by_file) {
       if (!list.empty()) now.insert(file);
-      notify("textDocument/publishDiagnostics", {{"uri", uri_of_path(file)}, {"diagnostics", list}});
+      notify("textDocument/publishDiagnostics",
+             {{"uri", uri_of_path(file)}, {"diagnostics", list}});
     }
     published[root] = now;
   }
@@ -189,7 +202,8 @@ struct Server::Impl {
       check(*root);
     } else {
       // No application to check it in (a lone statechart or property file): nothing to say yet.
-      notify("textDocument/publishDiagnostics", {{"uri", uri_of_path(path)}, {"diagnostics", json::array()}});
+      notify("textDocument/publishDiagnostics",
+             {{"uri", uri_of_path(path)}, {"diagnostics", json::array()}});
     }
   }
 
@@ -216,7 +230,8 @@ struct Server::Impl {
     Diagnostics ignore;
     for (const model::ConfigSource& s : c->config) {
       if (s.kind == model::ConfigSource::Kind::Inline) {
-        if (const dsl::Value* u = s.properties.field("urdf"); u != nullptr && u->is_string()) uri = u->string;
+        if (const dsl::Value* u = s.properties.field("urdf"); u != nullptr && u->is_string())
+          uri = u->string;
       } else if (auto src = runtime::read_cpf(s.file, "", ignore)) {
         for (const runtime::PropertyNode& p : src->properties) {
           if (p.name == "urdf" && p.kind == runtime::PropertyNode::Kind::Text) uri = p.text;
@@ -259,7 +274,8 @@ struct Server::Impl {
       // Property names of the component type this file configures (any that names it).
       for (const runtime::ComponentType* t : component_types_for("")) {
         for (const runtime::PropertySpec& p : t->properties) {
-          item(p.name, kField, t->name + ": " + std::string(runtime::value_type_name(p.type)), p.doc);
+          item(p.name, kField, t->name + ": " + std::string(runtime::value_type_name(p.type)),
+               p.doc);
         }
       }
       return items;
@@ -291,18 +307,23 @@ struct Server::Impl {
         for (const std::string& p : chain_primitives()) item(p, kEnum, "VKC chain primitive");
         return items;
       }
-      if (const auto dot = s.find('.'); dot != std::string::npos && (c.key == "o1" || c.key == "o2")) {
+      if (const auto dot = s.find('.');
+          dot != std::string::npos && (c.key == "o1" || c.key == "o2")) {
         const model::Model* m = model_for(path);
         const kinematics::Model* k = m ? urdf_of(*m, s.substr(0, dot)) : nullptr;
         if (k != nullptr) {
-          for (const std::string& f : k->frame_names()) item(s.substr(0, dot + 1) + f, kReference, "frame of " + s.substr(0, dot));
+          for (const std::string& f : k->frame_names())
+            item(s.substr(0, dot + 1) + f, kReference, "frame of " + s.substr(0, dot));
         }
         return items;
       }
       // References by name: the kinds each field may name.
       static const std::map<std::string, std::vector<std::string>> refs = {
-          {"task", {"Task"}}, {"robot", {"Robot"}}, {"object", {"Object"}},
-          {"o1", {"Robot", "Object"}}, {"o2", {"Robot", "Object"}}};
+          {"task", {"Task"}},
+          {"robot", {"Robot"}},
+          {"object", {"Object"}},
+          {"o1", {"Robot", "Object"}},
+          {"o2", {"Robot", "Object"}}};
       if (auto it = refs.find(c.key); it != refs.end()) {
         for (const auto& [e, file] : definitions(path)) {
           if (std::find(it->second.begin(), it->second.end(), e.ctor) == it->second.end()) continue;
@@ -315,12 +336,14 @@ struct Server::Impl {
       const auto& all = constructors();
       if (auto it = all.find(ctor); it != all.end()) {
         for (const FieldInfo& f : it->second.fields) {
-          item(f.name, kField, f.expected + (f.optional ? " (optional)" : " (required)"), f.meaning);
+          item(f.name, kField, f.expected + (f.optional ? " (optional)" : " (required)"),
+               f.meaning);
         }
       }
       return items;
     }
-    for (const auto& [name, info] : constructors()) item(name, kValue, "constructor " + name + "{...}");
+    for (const auto& [name, info] : constructors())
+      item(name, kValue, "constructor " + name + "{...}");
     return items;
   }
 
@@ -385,8 +408,9 @@ struct Server::Impl {
       return json{{"uri", uri_of_path(file)}, {"range", range_json(r)}};
     };
     if (tok.text.rfind("file://", 0) == 0) {
-      const FileRef ref = resolve_model_file(tok.text, fs::path(path).parent_path().string(),
-                                             FileScope::for_model(fs::path(path).parent_path().string()));
+      const FileRef ref =
+          resolve_model_file(tok.text, fs::path(path).parent_path().string(),
+                             FileScope::for_model(fs::path(path).parent_path().string()));
       if (!ref.ok()) return nullptr;
       return location(normal(ref.path), {});
     }
@@ -394,7 +418,8 @@ struct Server::Impl {
     const Context c = context_at(text, tok.begin);
     if (c.key == "tgt" || c.key == "src") {
       std::string state = tok.text;
-      if (const auto dot = state.rfind('.'); dot != std::string::npos) state = state.substr(dot + 1);
+      if (const auto dot = state.rfind('.'); dot != std::string::npos)
+        state = state.substr(dot + 1);
       const std::regex re("(^|[\\s,{])" + state + "\\s*=\\s*rfsm\\.");
       std::smatch mt;
       if (std::regex_search(text, mt, re)) {
@@ -416,9 +441,15 @@ struct Server::Impl {
   json symbols(const std::string& path) {
     const std::string text = text_of(path);
     json out = json::array();
-    static const std::map<std::string, int> kinds = {
-        {"Application", 2}, {"iTASC", 2}, {"iTaSC", 2}, {"Robot", 5}, {"Object", 19},
-        {"Task", 12}, {"SetpointGenerator", 12}, {"Driver", 11}, {"Solver", 5}};
+    static const std::map<std::string, int> kinds = {{"Application", 2},
+                                                     {"iTASC", 2},
+                                                     {"iTaSC", 2},
+                                                     {"Robot", 5},
+                                                     {"Object", 19},
+                                                     {"Task", 12},
+                                                     {"SetpointGenerator", 12},
+                                                     {"Driver", 11},
+                                                     {"Solver", 5}};
     // Nest by containment of the entities' tables.
     std::vector<std::pair<NamedEntity, json>> stack;
     auto close_until = [&](std::size_t offset) {
@@ -434,8 +465,11 @@ struct Server::Impl {
       close_until(e.begin);
       const Range full{position_of(text, e.begin), position_of(text, e.end)};
       const Range sel{position_of(text, e.offset), position_of(text, e.offset + e.name.size())};
-      stack.emplace_back(e, json{{"name", e.name}, {"detail", e.ctor}, {"kind", k->second},
-                                 {"range", range_json(full)}, {"selectionRange", range_json(sel)},
+      stack.emplace_back(e, json{{"name", e.name},
+                                 {"detail", e.ctor},
+                                 {"kind", k->second},
+                                 {"range", range_json(full)},
+                                 {"selectionRange", range_json(sel)},
                                  {"children", json::array()}});
     }
     close_until(std::string::npos);
@@ -477,9 +511,12 @@ struct Server::Impl {
       reply(id, nullptr);
       return;
     }
-    auto doc_path = [&]() { return normal(path_of_uri(params.at("textDocument").at("uri").get<std::string>())); };
+    auto doc_path = [&]() {
+      return normal(path_of_uri(params.at("textDocument").at("uri").get<std::string>()));
+    };
     auto position = [&]() {
-      return Position{params.at("position").at("line").get<int>(), params.at("position").at("character").get<int>()};
+      return Position{params.at("position").at("line").get<int>(),
+                      params.at("position").at("character").get<int>()};
     };
     if (method == "textDocument/didOpen") {
       const std::string p = doc_path();
@@ -511,7 +548,9 @@ struct Server::Impl {
   }
 };
 
-Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>()) { impl_->options = options; }
+Server::Server(ServerOptions options) : impl_(std::make_unique<Impl>()) {
+  impl_->options = options;
+}
 Server::~Server() = default;
 bool Server::exited() const { return impl_->exited; }
 int Server::exit_code() const { return impl_->shutdown ? 0 : 1; }
@@ -528,8 +567,10 @@ std::vector<std::string> Server::handle(const std::string& message) {
       impl_->handle(msg);
     } catch (const std::exception& e) {
       // A request with missing or ill-typed parameters: answered, and the server goes on.
-      if (msg.contains("id")) impl_->error(msg["id"], kInternalError, std::string("bad request: ") + e.what());
-      else impl_->log(std::string("ignored a notification: ") + e.what(), 2);
+      if (msg.contains("id"))
+        impl_->error(msg["id"], kInternalError, std::string("bad request: ") + e.what());
+      else
+        impl_->log(std::string("ignored a notification: ") + e.what(), 2);
     }
   }
   return std::move(impl_->out);
@@ -552,8 +593,9 @@ int Server::run(std::istream& in, std::ostream& out, std::ostream& log) {
       }
       any_header = true;
       constexpr std::string_view kLength = "Content-Length:";
-      if (line.size() > kLength.size() && std::equal(kLength.begin(), kLength.end(), line.begin(),
-                                                     [](char a, char b) { return std::tolower(a) == std::tolower(b); })) {
+      if (line.size() > kLength.size() &&
+          std::equal(kLength.begin(), kLength.end(), line.begin(),
+                     [](char a, char b) { return std::tolower(a) == std::tolower(b); })) {
         try {
           length = std::stoull(line.substr(kLength.size()));
           have_length = true;

@@ -7,9 +7,7 @@ namespace itasc::lsp {
 
 namespace {
 
-bool ident_char(char c) {
-  return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_';
-}
+bool ident_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; }
 
 // Length of a long bracket opening at `i` ("[[", "[=[", ...), 0 when there is none.
 std::size_t long_open(std::string_view t, std::size_t i, std::size_t& level) {
@@ -39,7 +37,8 @@ std::string key_before(std::string_view t, std::size_t i) {
   while (i > 0 && std::isspace(static_cast<unsigned char>(t[i - 1])) != 0) --i;
   if (i == 0 || t[i - 1] != '=') return "";
   --i;
-  if (i > 0 && (t[i - 1] == '=' || t[i - 1] == '~' || t[i - 1] == '<' || t[i - 1] == '>')) return "";
+  if (i > 0 && (t[i - 1] == '=' || t[i - 1] == '~' || t[i - 1] == '<' || t[i - 1] == '>'))
+    return "";
   while (i > 0 && (t[i - 1] == ' ' || t[i - 1] == '\t')) --i;
   std::size_t b = i;
   while (b > 0 && ident_char(t[b - 1])) --b;
@@ -64,7 +63,8 @@ struct Scanner {
       if (c == '-' && i + 1 < t.size() && t[i + 1] == '-') {
         std::size_t level = 0;
         const std::size_t lo = long_open(t, i + 2, level);
-        const std::size_t end = lo > 0 ? long_close(t, i + 2 + lo, level) : std::min(t.find('\n', i), t.size());
+        const std::size_t end =
+            lo > 0 ? long_close(t, i + 2 + lo, level) : std::min(t.find('\n', i), t.size());
         if (end > stop) {
           in_comment = true;
           return;

@@ -24,7 +24,7 @@ Position position_of(std::string_view text, std::size_t offset);
 // A table being written: `Task{` (ctor "Task"), `config = {` (key "config"), `{` (neither).
 struct OpenTable {
   std::string ctor;
-  std::string key;       // the field this table is the value of, "" for array entries
+  std::string key;         // the field this table is the value of, "" for array entries
   std::size_t offset = 0;  // of the '{'
 };
 
@@ -32,10 +32,10 @@ struct Context {
   std::vector<OpenTable> tables;  // outermost first
   bool in_string = false;
   bool in_comment = false;
-  std::size_t string_start = 0;   // offset just after the opening quote
-  std::string string_prefix;      // the string's text up to the cursor
-  std::string key;                // the field whose value is being written (`type = "...`)
-  std::string word;               // the identifier being typed, up to the cursor
+  std::size_t string_start = 0;  // offset just after the opening quote
+  std::string string_prefix;     // the string's text up to the cursor
+  std::string key;               // the field whose value is being written (`type = "...`)
+  std::string word;              // the identifier being typed, up to the cursor
 
   // The innermost constructor the cursor is in ("" when none).
   std::string ctor() const;

@@ -13,7 +13,8 @@ using dsl::ValueKind;
 
 // "a Task", "an Object".
 std::string a(std::string_view word) {
-  const bool vowel = !word.empty() && std::string_view("AEIOUaeiou").find(word[0]) != std::string_view::npos;
+  const bool vowel =
+      !word.empty() && std::string_view("AEIOUaeiou").find(word[0]) != std::string_view::npos;
   return std::string(vowel ? "an " : "a ") + std::string(word);
 }
 
@@ -32,7 +33,11 @@ class StringSpec final : public Spec {
   }
   bool accepts(const Value& v) const override { return v.is_string(); }
   std::string expected() const override { return "a string"; }
-  SpecInfo info() const override { return {.kind = SpecInfo::Kind::String}; }
+  SpecInfo info() const override {
+    SpecInfo i;
+    i.kind = SpecInfo::Kind::String;
+    return i;
+  }
 };
 
 class NumberSpec final : public Spec {
@@ -60,7 +65,12 @@ class NumberSpec final : public Spec {
   }
   bool accepts(const Value& v) const override { return v.is_number(); }
   std::string expected() const override { return "a number"; }
-  SpecInfo info() const override { return {.kind = SpecInfo::Kind::Number, .number = &o_}; }
+  SpecInfo info() const override {
+    SpecInfo i;
+    i.kind = SpecInfo::Kind::Number;
+    i.number = &o_;
+    return i;
+  }
 
  private:
   NumberOptions o_;
@@ -75,7 +85,11 @@ class BoolSpec final : public Spec {
   }
   bool accepts(const Value& v) const override { return v.kind == ValueKind::Boolean; }
   std::string expected() const override { return "a boolean"; }
-  SpecInfo info() const override { return {.kind = SpecInfo::Kind::Bool}; }
+  SpecInfo info() const override {
+    SpecInfo i;
+    i.kind = SpecInfo::Kind::Bool;
+    return i;
+  }
 };
 
 class EnumSpec final : public Spec {
@@ -95,7 +109,12 @@ class EnumSpec final : public Spec {
   }
   bool accepts(const Value& v) const override { return v.is_string(); }
   std::string expected() const override { return "one of the enum values"; }
-  SpecInfo info() const override { return {.kind = SpecInfo::Kind::Enum, .values = &values_}; }
+  SpecInfo info() const override {
+    SpecInfo i;
+    i.kind = SpecInfo::Kind::Enum;
+    i.values = &values_;
+    return i;
+  }
 
  private:
   std::vector<std::string> values_;
@@ -110,7 +129,11 @@ class AnySpec final : public Spec {
   }
   bool accepts(const Value& v) const override { return !v.is_nil(); }
   std::string expected() const override { return "a value"; }
-  SpecInfo info() const override { return {.kind = SpecInfo::Kind::Any}; }
+  SpecInfo info() const override {
+    SpecInfo i;
+    i.kind = SpecInfo::Kind::Any;
+    return i;
+  }
 };
 
 class TableSpec : public Spec {
@@ -128,7 +151,12 @@ class TableSpec : public Spec {
   }
   bool accepts(const Value& v) const override { return v.is_table() && v.cls.empty(); }
   std::string expected() const override { return "a table {...}"; }
-  SpecInfo info() const override { return {.kind = SpecInfo::Kind::Table, .table = &o_}; }
+  SpecInfo info() const override {
+    SpecInfo i;
+    i.kind = SpecInfo::Kind::Table;
+    i.table = &o_;
+    return i;
+  }
 
  protected:
   bool check_table(const Value& v, const std::string& path, Diagnostics& d) const {
@@ -179,7 +207,9 @@ class TableSpec : public Spec {
         if (!o_.array.empty()) {
           help = "expected ";
           for (std::size_t j = 0; j < o_.array.size(); ++j) {
-            help += (j == 0 ? "" : j + 1 == o_.array.size() ? " or " : ", ") +
+            help += (j == 0                     ? ""
+                     : j + 1 == o_.array.size() ? " or "
+                                                : ", ") +
                     o_.array[j]->expected();
           }
           help += ", got " + (e.is_table() ? e.describe() : "a " + std::string(e.type_name()));
@@ -207,8 +237,10 @@ class ObjectSpec final : public TableSpec {
       return false;
     }
     if (v.cls != cls_) {
-      d.error(path, "not " + a(cls_) + " but " + (v.cls.empty() ? std::string("a plain table") : a(v.cls)),
-              v.where, "write " + cls_ + "{...}");
+      d.error(
+          path,
+          "not " + a(cls_) + " but " + (v.cls.empty() ? std::string("a plain table") : a(v.cls)),
+          v.where, "write " + cls_ + "{...}");
       return false;
     }
     return check_table(v, path, d);
@@ -216,7 +248,11 @@ class ObjectSpec final : public TableSpec {
   bool accepts(const Value& v) const override { return v.is_table() && v.cls == cls_; }
   std::string expected() const override { return cls_ + "{...}"; }
   SpecInfo info() const override {
-    return {.kind = SpecInfo::Kind::Object, .cls = cls_, .table = &o_};
+    SpecInfo i;
+    i.kind = SpecInfo::Kind::Object;
+    i.cls = cls_;
+    i.table = &o_;
+    return i;
   }
 
  private:

@@ -32,7 +32,11 @@ class FileUriSpec final : public meta::Spec {
   }
   bool accepts(const dsl::Value& v) const override { return v.is_string(); }
   std::string expected() const override { return "a file URI \"file://...\""; }
-  meta::SpecInfo info() const override { return {.kind = meta::SpecInfo::Kind::String}; }
+  meta::SpecInfo info() const override {
+    meta::SpecInfo i;
+    i.kind = meta::SpecInfo::Kind::String;
+    return i;
+  }
 };
 
 // The first of several specs that accepts the value checks it (tasks = tasks{...} or {...}).

@@ -31,13 +31,17 @@ std::string read(const fs::path& p) {
 class Lsp : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("itasc_lsp_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("itasc_lsp_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::copy(fs::path(itasc::testing::source_dir()) / "examples/02_open_drawer", dir_,
              fs::copy_options::recursive);
     dir_ = fs::canonical(dir_);
-    send({{"jsonrpc", "2.0"}, {"id", 1}, {"method", "initialize"}, {"params", {{"capabilities", json::object()}}}});
+    send({{"jsonrpc", "2.0"},
+          {"id", 1},
+          {"method", "initialize"},
+          {"params", {{"capabilities", json::object()}}}});
     send({{"jsonrpc", "2.0"}, {"method", "initialized"}, {"params", json::object()}});
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -49,18 +53,27 @@ class Lsp : public ::testing::Test {
   }
   std::string uri(const std::string& file) const { return "file://" + (dir_ / file).string(); }
   std::vector<json> open(const std::string& file, const std::string& text) {
-    return send({{"jsonrpc", "2.0"}, {"method", "textDocument/didOpen"},
-                 {"params", {{"textDocument", {{"uri", uri(file)}, {"languageId", "lua"}, {"version", 1}, {"text", text}}}}}});
+    return send(
+        {{"jsonrpc", "2.0"},
+         {"method", "textDocument/didOpen"},
+         {"params",
+          {{"textDocument",
+            {{"uri", uri(file)}, {"languageId", "lua"}, {"version", 1}, {"text", text}}}}}});
   }
   std::vector<json> change(const std::string& file, const std::string& text, int version = 2) {
-    return send({{"jsonrpc", "2.0"}, {"method", "textDocument/didChange"},
-                 {"params", {{"textDocument", {{"uri", uri(file)}, {"version", version}}},
-                             {"contentChanges", {{{"text", text}}}}}}});
+    return send({{"jsonrpc", "2.0"},
+                 {"method", "textDocument/didChange"},
+                 {"params",
+                  {{"textDocument", {{"uri", uri(file)}, {"version", version}}},
+                   {"contentChanges", {{{"text", text}}}}}}});
   }
   json request(const std::string& method, const std::string& file, int line, int character) {
-    const auto out = send({{"jsonrpc", "2.0"}, {"id", ++id_}, {"method", method},
-                           {"params", {{"textDocument", {{"uri", uri(file)}}},
-                                       {"position", {{"line", line}, {"character", character}}}}}});
+    const auto out = send({{"jsonrpc", "2.0"},
+                           {"id", ++id_},
+                           {"method", method},
+                           {"params",
+                            {{"textDocument", {{"uri", uri(file)}}},
+                             {"position", {{"line", line}, {"character", character}}}}}});
     for (const json& m : out) {
       if (m.contains("id") && m["id"] == id_) return m;
     }
@@ -71,7 +84,8 @@ class Lsp : public ::testing::Test {
   json diagnostics_for(const std::vector<json>& out, const std::string& file) {
     json found;
     for (const json& m : out) {
-      if (m.value("method", "") == "textDocument/publishDiagnostics" && m["params"]["uri"] == uri(file)) {
+      if (m.value("method", "") == "textDocument/publishDiagnostics" &&
+          m["params"]["uri"] == uri(file)) {
         found = m["params"]["diagnostics"];
       }
     }
@@ -157,7 +171,8 @@ TEST_F(Lsp, CompletionOffersATasksFieldsAndTheFramesOfARobot) {
     }
   }
   // The frames come from the last model that checked clean (before this edit broke it).
-  const auto frames = labels(request("textDocument/completion", "itasc.lua", static_cast<int>(line), static_cast<int>(col)));
+  const auto frames = labels(request("textDocument/completion", "itasc.lua", static_cast<int>(line),
+                                     static_cast<int>(col)));
   EXPECT_NE(std::find(frames.begin(), frames.end(), "pr2.r_gripper_tool_frame"), frames.end());
   EXPECT_NE(std::find(frames.begin(), frames.end(), "pr2.l_gripper_tool_frame"), frames.end());
 }
@@ -170,7 +185,8 @@ TEST_F(Lsp, HoverExplainsAFieldAndDefinitionFindsFilesAndTasks) {
   std::string l;
   int prio_line = -1, prio_col = 0, task_line = -1, task_col = 0;
   for (int n = 0; std::getline(s, l); ++n) {
-    if (prio_line < 0 && l.find("priority") != std::string::npos && l.find("--") == std::string::npos) {
+    if (prio_line < 0 && l.find("priority") != std::string::npos &&
+        l.find("--") == std::string::npos) {
       prio_line = n;
       prio_col = static_cast<int>(l.find("priority")) + 2;
     }
@@ -207,7 +223,8 @@ TEST_F(Lsp, DocumentSymbolsAreTheApplicationsEntities) {
   const json r = request("textDocument/documentSymbol", "tasks.lua", 0, 0);
   std::vector<std::string> names;
   for (const json& s : r["result"]) names.push_back(s["name"]);
-  EXPECT_EQ(names, (std::vector<std::string>{"pull_drawer_handle", "open_drawer", "avoid_joint_limits", "keep_joint_config"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"pull_drawer_handle", "open_drawer",
+                                             "avoid_joint_limits", "keep_joint_config"}));
 }
 
 TEST_F(Lsp, BadInputIsAnsweredAndTheServerStaysUp) {
@@ -229,8 +246,13 @@ TEST_F(Lsp, BadInputIsAnsweredAndTheServerStaysUp) {
   EXPECT_EQ(json::parse(server_.handle("{not json")[0])["error"]["code"], -32700);
   EXPECT_EQ(json::parse(server_.handle("[1,2]")[0])["error"]["code"], -32600);
   EXPECT_EQ(send({{"jsonrpc", "2.0"}, {"id", 7}})[0]["error"]["code"], -32600);
-  EXPECT_EQ(send({{"jsonrpc", "2.0"}, {"id", 8}, {"method", "no/such"}})[0]["error"]["code"], -32601);
-  EXPECT_EQ(send({{"jsonrpc", "2.0"}, {"id", 9}, {"method", "textDocument/hover"}, {"params", 3}})[0]["error"]["code"], -32603);
+  EXPECT_EQ(send({{"jsonrpc", "2.0"}, {"id", 8}, {"method", "no/such"}})[0]["error"]["code"],
+            -32601);
+  EXPECT_EQ(send({{"jsonrpc", "2.0"},
+                  {"id", 9},
+                  {"method", "textDocument/hover"},
+                  {"params", 3}})[0]["error"]["code"],
+            -32603);
   // Still answering.
   const json s = request("textDocument/documentSymbol", "app.lua", 0, 0);
   EXPECT_TRUE(s["result"].is_array());
@@ -254,9 +276,7 @@ TEST(LspBinary, FramingAndShutdownOverStdio) {
     f << "Content-Length: 999999999999\r\n\r\n";  // larger than the limit: skipped (input ends)
     f.close();
   }
-  {
-    std::ofstream f(in, std::ios::binary | std::ios::app);
-  }
+  { std::ofstream f(in, std::ios::binary | std::ios::app); }
   // A second script: initialize, shutdown, exit.
   const fs::path in2 = dir / "in2";
   {
@@ -266,12 +286,14 @@ TEST(LspBinary, FramingAndShutdownOverStdio) {
     f << frame(R"({"jsonrpc":"2.0","method":"exit"})");
   }
   const std::string bin = itasc::testing::itasc_binary();
-  const int rc1 = std::system((bin + " lsp < " + in.string() + " > " + out.string() + " 2>/dev/null").c_str());
+  const int rc1 =
+      std::system((bin + " lsp < " + in.string() + " > " + out.string() + " 2>/dev/null").c_str());
   const std::string o1 = read(out);
   EXPECT_NE(o1.find("\"capabilities\""), std::string::npos) << o1;
   EXPECT_NE(o1.find("-32700"), std::string::npos) << o1;
   EXPECT_EQ(WEXITSTATUS(rc1), 1);  // the input ended without shutdown
-  const int rc2 = std::system((bin + " lsp < " + in2.string() + " > " + out.string() + " 2>/dev/null").c_str());
+  const int rc2 =
+      std::system((bin + " lsp < " + in2.string() + " > " + out.string() + " 2>/dev/null").c_str());
   EXPECT_EQ(WEXITSTATUS(rc2), 0);
   EXPECT_NE(read(out).find("\"id\":2"), std::string::npos);
   fs::remove_all(dir);

@@ -8,6 +8,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -85,6 +86,21 @@ FileText read_text_file(const std::string& path, std::size_t max_bytes = kMaxFil
 std::optional<std::string> read_model_file(const std::string& path, const std::string& what,
                                            const SourceRegion& where, Diagnostics& diags,
                                            std::size_t max_bytes = kMaxFileBytes);
+
+// An editor's unsaved buffers stand in for their files while one check runs (`itasc lsp`): while
+// an OpenBuffers is alive on this thread, read_text_file of a file that has a buffer (keyed by
+// its canonical path) returns the buffer's text. The file must still exist and pass every rule
+// above: a buffer never opens a path a model could not.
+class OpenBuffers {
+ public:
+  explicit OpenBuffers(const std::map<std::string, std::string>* by_canonical_path);
+  ~OpenBuffers();
+  OpenBuffers(const OpenBuffers&) = delete;
+  OpenBuffers& operator=(const OpenBuffers&) = delete;
+
+ private:
+  const std::map<std::string, std::string>* previous_;
+};
 
 // The remembered text of a file read by read_text_file (the last read of that path), or null.
 // Diagnostics quote only these: never a file a model merely named in a message. The most recent
