@@ -17,14 +17,16 @@
 #include "itasc/core/source.hpp"
 #include "itasc/load.hpp"
 #include "itasc/model/model.hpp"
+#include "itasc/report/report.hpp"
 #include "itasc/runtime/engine.hpp"
+#include "itasc/solver/solver.hpp"
 
 namespace itasc::cli {
 namespace {
 
 constexpr std::string_view kUsageText =
     "usage: itasc run <app.lua> [--duration S] [--period S] [--realtime] [--log FILE]\n"
-    "                 [--quiet]\n"
+    "                 [--report FILE.html] [--quiet]\n"
     "\n"
     "Verifies the model (and refuses to run it when there are errors, printing them), deploys\n"
     "every component from the registry, and executes it with the driver the model's Driver\n"
@@ -40,6 +42,8 @@ constexpr std::string_view kUsageText =
     "  --log FILE     write every cycle to FILE: .csv (a header row, then one row per cycle) or\n"
     "                 .jsonl (one JSON object per cycle): time, q, qdot, object joints, each\n"
     "                 task's outputs, desired values and errors, active states, events\n"
+    "  --report FILE  write the browser report of the run to FILE (.html): 3D replay, plots,\n"
+    "                 statecharts over time (see `itasc report`); with --log, of a .jsonl log\n"
     "  --quiet        print only the final summary line (and errors of statechart actions)\n"
     "\n"
     "exit status: 0 completed (or --duration elapsed without a failure), 1 model errors,\n"
@@ -67,6 +71,7 @@ class Logger {
     std::string h = "time";
     for (const std::string& n : e.joint_names()) h += ",q[" + n + "]";
     for (const std::string& n : e.joint_names()) h += ",qdot[" + n + "]";
+    for (const std::string& n : e.joint_names()) h += ",qdot_measured[" + n + "]";
     for (const std::string& n : e.object_joint_names()) h += ",object[" + n + "]";
     for (std::size_t i = 0; i < e.task_count(); ++i) {
       const runtime::TaskView t = e.task(i);
@@ -85,19 +90,27 @@ class Logger {
     out_ << h;
   }
 
-  void write(const runtime::Engine& e, std::size_t clamps, std::size_t& event_cursor) {
+  // `measured`: the joint velocities the driver reported (qdot is the command).
+  void write(const runtime::Engine& e, std::span<const double> measured, std::size_t clamps,
+             std::size_t& event_cursor) {
     line_.clear();
     const auto& events = e.events();
     std::string evs;
-    while (event_cursor < events.size()) {
+    // Events dropped from the bounded log before this row are counted, not lost silently.
+    if (event_cursor < events.dropped()) {
+      evs = "(" + std::to_string(events.dropped() - event_cursor) + " events dropped)";
+      event_cursor = events.dropped();
+    }
+    while (event_cursor < events.total()) {
       if (!evs.empty()) evs += ' ';
-      evs += events[event_cursor++].name;
+      evs += events.at_number(event_cursor++).name;
     }
     if (json_) {
       line_ += "{\"time\":";
       num(e.time());
       array("q", e.q());
       array("qdot", e.qdot());
+      array("qdot_measured", measured);
       array("objects", e.object_q());
       line_ += ",\"tasks\":{";
       for (std::size_t i = 0; i < e.task_count(); ++i) {
@@ -127,13 +140,44 @@ class Logger {
         if (i) line_ += ',';
         line_ += '"' + json_escape(states[i]) + '"';
       }
-      line_ += "],\"events\":\"" + json_escape(evs) + "\",\"clamps\":";
+      line_ += ']';
+      // The transitions taken since the last record, with where each is written (the report
+      // shows it on hover).
+      const auto& trs = e.transitions();
+      if (transition_cursor_ < trs.dropped()) transition_cursor_ = trs.dropped();
+      if (transition_cursor_ < trs.total()) {
+        line_ += ",\"entered\":[";
+        for (bool first = true; transition_cursor_ < trs.total(); first = false) {
+          const runtime::TransitionRecord& tr = trs.at_number(transition_cursor_++);
+          if (!first) line_ += ',';
+          line_ += "{\"chart\":\"" + json_escape(tr.chart) + "\",\"from\":\"" +
+                   json_escape(tr.from) + "\",\"to\":\"" + json_escape(tr.to) +
+                   "\",\"where\":\"" + json_escape(tr.where) + "\"}";
+        }
+        line_ += ']';
+      }
+      line_ += ",\"events\":\"" + json_escape(evs) + "\",\"clamps\":";
       line_ += std::to_string(clamps);
-      line_ += "}\n";
+      // The solver's residual per priority level, for the report's plot.
+      line_ += ",\"solver\":{\"residual\":[";
+      const auto& levels = e.solver().report().levels;
+      for (std::size_t l = 0; l < levels.size(); ++l) {
+        if (l) line_ += ',';
+        num(levels[l].residual_norm);
+      }
+      line_ += "],\"status\":[";
+      for (std::size_t l = 0; l < levels.size(); ++l) {
+        if (l) line_ += ',';
+        line_ += '"';
+        line_ += solver::to_string(levels[l].code);
+        line_ += '"';
+      }
+      line_ += "]}}\n";
     } else {
       num(e.time());
       list(e.q());
       list(e.qdot());
+      list(measured);
       list(e.object_q());
       for (std::size_t i = 0; i < e.task_count(); ++i) {
         const runtime::TaskView t = e.task(i);
@@ -187,6 +231,7 @@ class Logger {
   std::ostream& out_;
   bool json_;
   std::string line_;
+  std::size_t transition_cursor_ = 0;
 };
 
 std::string fixed(double v, int digits) {
@@ -195,8 +240,45 @@ std::string fixed(double v, int digits) {
   return buf;
 }
 
+// What the log's header records of this run (the report's scene, limits and tasks).
+report::RunDescription describe_run(const model::Model& m, const runtime::Engine& e) {
+  report::RunDescription d;
+  d.name = m.application.name;
+  d.file = m.file;
+  d.period = e.period();
+  const runtime::DriverContext& ctx = e.driver_context();
+  d.joint_names.assign(e.joint_names().begin(), e.joint_names().end());
+  d.lower.assign(e.lower_limits().begin(), e.lower_limits().end());
+  d.upper.assign(e.upper_limits().begin(), e.upper_limits().end());
+  d.velocity.assign(d.joint_names.size(), 0.0);
+  for (const runtime::SceneEntity& s : ctx.entities) {
+    if (!s.robot) continue;
+    for (std::size_t j = 0; j < s.joints.size(); ++j) {
+      const std::size_t k = static_cast<std::size_t>(s.offset) + j;
+      if (k < d.velocity.size()) d.velocity[k] = s.joints[j].velocity_limit;
+    }
+  }
+  d.object_joint_names.assign(e.object_joint_names().begin(), e.object_joint_names().end());
+  d.scene = ctx.entities;
+  for (const model::Task& t : m.tasks) {
+    report::RunDescription::Task rt;
+    rt.name = t.name;
+    rt.feature = t.vkc.has_value();
+    const model::TaskSetting& ts = m.task_settings[t.setting];
+    rt.priority = ts.priority;
+    if (ts.o1 && ts.o2) {
+      rt.o1_entity = ts.o1->entity.name;
+      rt.o1_frame = ts.o1->frame;
+      rt.o2_entity = ts.o2->entity.name;
+      rt.o2_frame = ts.o2->frame;
+    }
+    d.tasks.push_back(rt);
+  }
+  return d;
+}
+
 int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
-  std::string file, log_file;
+  std::string file, log_file, report_file;
   double duration = 0.0, period = 0.0;
   bool realtime = false, quiet = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
@@ -229,6 +311,12 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
         err << "itasc run: --log " << log_file << ": the name must end in .csv or .jsonl\n";
         return kUsage;
       }
+    } else if (a == "--report") {
+      if (i + 1 >= args.size() || !args[i + 1].ends_with(".html")) {
+        err << "itasc run: --report takes a file name ending in .html\n" << kUsageText;
+        return kUsage;
+      }
+      report_file = args[++i];
     } else if (!a.empty() && a[0] == '-') {
       err << "itasc run: unknown option '" << a << "'\n" << kUsageText;
       return kUsage;
@@ -242,6 +330,19 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   if (file.empty()) {
     err << kUsageText;
     return kUsage;
+  }
+  // The report is made from a JSON-lines log: the one asked for, or one beside the report.
+  bool remove_log = false;
+  if (!report_file.empty()) {
+    if (log_file.ends_with(".csv")) {
+      err << "itasc run: --report is made from a .jsonl log; --log " << log_file
+          << " is CSV (give a .jsonl name, or no --log)\n";
+      return kUsage;
+    }
+    if (log_file.empty()) {
+      log_file = report_file + ".jsonl";
+      remove_log = true;
+    }
   }
   if (duration > kMaxDuration) {
     err << "itasc run: --duration " << duration << " is too long: at most " << kMaxDuration
@@ -308,6 +409,7 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       return kUsage;
     }
     logger = std::make_unique<Logger>(log, log_file.ends_with(".jsonl"), *engine);
+    if (log_file.ends_with(".jsonl")) log << report::log_header(describe_run(*m, *engine), diags) << '\n';
   }
 
   if (!quiet) {
@@ -327,11 +429,15 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   runtime::Status r = engine->start(measured);
   std::size_t event_cursor = 0;
   const long long cycles_max = std::llround(limit / engine->period());
+  struct Tracking {
+    double sumsq = 0.0, max = 0.0;
+  };
+  std::vector<Tracking> tracking(command.qdot.size());
   long long cycles = 0;
   std::string log_error;
   auto log_row = [&] {
     if (!logger || !log_error.empty()) return;
-    logger->write(*engine, driver->limit_clamps(), event_cursor);
+    logger->write(*engine, measured.qdot, driver->limit_clamps(), event_cursor);
     if (!log) log_error = std::strerror(errno);
   };
   log_row();
@@ -340,6 +446,12 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       std::chrono::duration<double>(engine->period()));
   while (r.code == runtime::StatusCode::Working && cycles < cycles_max && log_error.empty()) {
     r = driver->read(measured);
+    // Velocity tracking: what the robot did against what the last command asked.
+    for (std::size_t i = 0; i < tracking.size(); ++i) {
+      const double e = std::abs(measured.qdot[i] - command.qdot[i]);
+      tracking[i].sumsq += e * e;
+      tracking[i].max = std::max(tracking[i].max, e);
+    }
     if (!r.ok()) break;
     r = engine->update(measured, command);
     ++cycles;
@@ -386,6 +498,19 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       out << "  " << engine->object_joint_names()[i] << " = " << fixed(engine->object_q()[i], 4)
           << '\n';
     }
+    // A driver that measures the robot (physics, hardware) shows how far it followed the
+    // commands; the kinematic simulation follows them exactly and prints nothing here.
+    double worst = 0.0;
+    for (const Tracking& t : tracking) worst = std::max(worst, t.max);
+    if (worst > 0.0 && cycles > 0) {
+      out << "velocity tracking (measured - commanded), rms / largest:\n";
+      for (std::size_t i = 0; i < tracking.size(); ++i) {
+        std::string line = "  " + engine->joint_names()[i];
+        line.resize(std::max<std::size_t>(line.size() + 1, 30), ' ');
+        out << line << fixed(std::sqrt(tracking[i].sumsq / static_cast<double>(cycles)), 5)
+            << " / " << fixed(tracking[i].max, 5) << '\n';
+      }
+    }
     if (driver->limit_clamps() > 0) {
       out << "  the driver clamped a joint at its limits " << driver->limit_clamps() << " times\n";
     }
@@ -398,31 +523,57 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
         << ")\n";
     return kRunFailed;
   }
+  // The last line, and the exit status.
+  std::string summary;
+  int rc = kRunFailed;
+  bool duration_elapsed = false;
   if (r.failed() && r.code != runtime::StatusCode::Emergency) {
-    out << "failed at t = " << fixed(engine->time(), 3) << " s: " << runtime::status_name(r.code)
-        << ": " << r.reason << " (" << timing << ")\n";
-    return kRunFailed;
+    summary = "failed at t = " + fixed(engine->time(), 3) + " s: " +
+              std::string(runtime::status_name(r.code)) + ": " + r.reason + " (" + timing + ")";
+  } else if (engine->completed()) {
+    summary = "completed: " + m->application.name + " reached its final state " +
+              std::string(engine->final_state()) + " at t = " + fixed(engine->time(), 3) + " s (" +
+              timing + ")";
+    rc = kOk;
+  } else if (engine->finished()) {
+    summary = "not completed: " + m->application.name + " ended in " +
+              std::string(engine->final_state()) + " at t = " + fixed(engine->time(), 3) + " s (" +
+              timing + ")";
+  } else if (duration > 0.0) {
+    summary = "stopped after --duration " + fixed(duration, 3) + " s; final state not reached" +
+              (engine->final_state().empty() ? std::string()
+                                             : " (in " + std::string(engine->final_state()) + ")") +
+              " (" + timing + ")";
+    rc = kOk;
+    duration_elapsed = true;
+  } else {
+    summary = "not completed: no final state within " + fixed(limit, 0) + " s (" + timing + ")";
   }
-  if (engine->completed()) {
-    out << "completed: " << m->application.name << " reached its final state "
-        << engine->final_state() << " at t = " << fixed(engine->time(), 3) << " s (" << timing
-        << ")\n";
-    return kOk;
+  out << summary << '\n';
+  if (logger && log_file.ends_with(".jsonl")) {
+    report::Outcome o;
+    o.completed = engine->completed();
+    o.duration_elapsed = duration_elapsed;
+    o.final_state = std::string(engine->final_state());
+    o.time = engine->time();
+    o.cycles = static_cast<std::size_t>(cycles);
+    o.summary = summary;
+    log << report::log_outcome(o) << '\n';
+    log.close();
+    if (!log) {
+      err << "itasc run: writing log file " << log_file << " failed: " << std::strerror(errno) << '\n';
+      return kRunFailed;
+    }
   }
-  if (engine->finished()) {
-    out << "not completed: " << m->application.name << " ended in " << engine->final_state()
-        << " at t = " << fixed(engine->time(), 3) << " s (" << timing << ")\n";
-    return kRunFailed;
+  if (!report_file.empty()) {
+    Diagnostics rd;
+    const bool written = report::write_report(log_file, report_file, {}, rd);
+    render_text(err, rd);
+    if (remove_log) std::remove(log_file.c_str());
+    if (!written) return kRunFailed;
+    if (!quiet) out << "report: " << report_file << '\n';
   }
-  if (duration > 0.0) {
-    out << "stopped after --duration " << fixed(duration, 3) << " s; final state not reached"
-        << (engine->final_state().empty() ? std::string()
-                                          : " (in " + std::string(engine->final_state()) + ")")
-        << " (" << timing << ")\n";
-    return kOk;
-  }
-  out << "not completed: no final state within " << fixed(limit, 0) << " s (" << timing << ")\n";
-  return kRunFailed;
+  return rc;
 }
 
 const CommandRegistrar reg{

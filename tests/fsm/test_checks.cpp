@@ -182,8 +182,9 @@ TEST_F(FsmTest, FileMistakesThatAreNotAboutStates) {
   EXPECT_EQ(c, nullptr);
   ASSERT_EQ(diags.size(), 1u);
   EXPECT_EQ(format_line(diags.items()[0]),
-            dir_ + "/noroot.lua:1: err@ : an FSM file must return its root state, got a plain table "
-                   "(not made by rfsm.state)");
+            dir_ +
+                "/noroot.lua:1: err@ : an FSM file must return its root state, got a plain table "
+                "(not made by rfsm.state)");
 
   diags = Diagnostics();
   c = load("fields.lua", R"(return rfsm.state {
@@ -244,7 +245,7 @@ return lifecycle.itasc{
   bus.install(*host_);
   Strings enabled;
   host_->register_function("itasc.enable_task", [&](const HostCall& call) {
-    enabled.push_back(std::get<std::string>(call.args[0]));
+    enabled.emplace_back(std::get<std::string_view>(call.args[0]));
     return HostReply::ok();
   });
   Strings delivered;

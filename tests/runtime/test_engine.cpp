@@ -10,7 +10,6 @@
 #include <sstream>
 
 #include "alloc_counter.hpp"
-#include "support.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/model/catalog.hpp"
 #include "itasc/model/model.hpp"
@@ -18,6 +17,7 @@
 #include "itasc/runtime/engine.hpp"
 #include "itasc/runtime/registry.hpp"
 #include "itasc/solver/solver.hpp"
+#include "support.hpp"
 
 namespace itasc::runtime {
 namespace {
@@ -543,6 +543,55 @@ TEST(SolverConfig, JointLimitMarginReachesTheBounds) {
   const double vmax = 3.3;  // r_elbow_flex_joint velocity limit in robots/pr2.urdf
   EXPECT_LT(qdot_of_joint[0], 0.5 * vmax) << "default margin";
   EXPECT_GT(qdot_of_joint[1], 0.5 * vmax) << "margin 0.1";
+}
+
+}  // namespace
+}  // namespace itasc::runtime
+
+namespace itasc::runtime {
+namespace {
+
+// The whole drawer application, statecharts running and events flowing (reaching, the grasp,
+// pulling, the release, the lifecycle to its end): after start() no cycle allocates, neither
+// the cycles without events nor those in which events reach the statecharts, their actions run
+// and call itasc.* functions (every event name is known to every chart from deploy on; a host
+// call copies no argument).
+TEST(DrawerWithStatecharts, NoCycleAllocatesFromStartToTheFinalState) {
+  Diagnostics d;
+  auto m = load(kExample, d);
+  ASSERT_TRUE(m) << itasc::testing::rendered(d);
+  auto e = Engine::deploy(*m, {}, d);
+  ASSERT_TRUE(e) << itasc::testing::rendered(d);
+  Loop loop(*e);
+  ASSERT_EQ(loop.start().code, StatusCode::Working);
+  Status r;
+  long long cycles = 0, quiet_cycles = 0, event_cycles = 0;
+  std::size_t quiet_allocations = 0, event_allocations = 0;
+  do {
+    const std::size_t events_before = e->events().total();
+    std::size_t n = 0;
+    {
+      itasc::testing::AllocationCounter counter;
+      r = loop.cycle();
+      n = counter.count();
+    }
+    ++cycles;
+    if (e->events().total() == events_before) {
+      ++quiet_cycles;
+      quiet_allocations += n;
+    } else {
+      ++event_cycles;
+      event_allocations += n;
+    }
+  } while (r.code == StatusCode::Working && cycles < 20000);
+  ASSERT_EQ(r.code, StatusCode::Finished) << r.reason;
+  EXPECT_EQ(cycles, 12184);
+  EXPECT_GT(e->events().total(), 5u);  // the grasp, its answer, convergences, the release, ...
+  EXPECT_GT(e->transitions().total(), 5u);
+  EXPECT_GT(quiet_cycles, 12000);
+  EXPECT_GE(event_cycles, 4);  // the grasp, the pull, the release, the stop
+  EXPECT_EQ(quiet_allocations, 0u) << "over " << quiet_cycles << " cycles without events";
+  EXPECT_EQ(event_allocations, 0u) << "over " << event_cycles << " cycles with events";
 }
 
 }  // namespace

@@ -39,6 +39,12 @@ enum class OutputSpace : std::uint8_t {
   Joint,    // y = q of the TaskSetting's robot (C_q = I): no VKC, needs `robot`
 };
 
+// How the q̇ bounds follow from the joint position limits (solver::JointLimits).
+struct JointBoundOptions {
+  double margin = 0.01;  // keep this far inside the limits (rad or m)
+  double gain = 0.5;     // fraction of the distance to a limit a joint may cover per cycle
+};
+
 struct ComponentType {
   ComponentType() = default;
   ComponentType(std::string n, model::ComponentKind k, std::string d,
@@ -63,10 +69,15 @@ struct ComponentType {
   // Drivers: the checks of its properties against the scene (joint names, ...) that deploy()
   // makes, so that `itasc check` reports them without opening the driver. Optional.
   std::function<void(const Config&, const DriverContext&, Diagnostics&)> check_driver;
-  // Solvers: the solver takes the joint position and velocity limits as hard bounds each
-  // cycle (the engine fills Problem::qdot_min/qdot_max), configured by the properties
-  // `joint_limit_margin` and `joint_limit_gain` of its entry.
-  bool hard_joint_bounds = false;
+  // Drivers: the events it handles and raises (e_grasp, e_grasped, ...), known to every
+  // statechart from deploy on.
+  std::vector<std::string> driver_events;
+  // Constraint controllers: when the task counts as converged (e_<task>_converged), from its
+  // properties. Unset: the defaults of ConvergenceTolerance.
+  std::function<ConvergenceTolerance(const Config&)> tolerance;
+  // Solvers that take the joint position and velocity limits as hard bounds each cycle (the
+  // engine fills Problem::qdot_min/qdot_max): how, from the solver's properties. Unset: none.
+  std::function<JointBoundOptions(const Config&)> joint_bounds;
 };
 
 class Registry {
@@ -96,7 +107,17 @@ inline constexpr std::string_view kDriverRobotProperty = "robot";
 inline constexpr std::string_view kDriverPeriodProperty = "period";
 std::vector<PropertySpec> driver_properties(std::vector<PropertySpec> own = {});
 
-// The built-in types: the paper's and ours.
+// The built-in types: the paper's and ours, and those of the libraries above the runtime that
+// registered with RegisterBuiltin.
 const Registry& builtin_registry();
+
+// Types defined in libraries above the runtime (drivers such as itasc::MujocoDriver, which need
+// the engine's contract but which the runtime cannot depend on) join the built-in ones: such a
+// library holds one static RegisterBuiltin, which adds its type before main() runs, and is
+// linked whole (CMake: $<LINK_LIBRARY:WHOLE_ARCHIVE,lib>) into the programs that offer it.
+class RegisterBuiltin {
+ public:
+  explicit RegisterBuiltin(ComponentType (*make)());
+};
 
 }  // namespace itasc::runtime
