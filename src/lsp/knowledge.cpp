@@ -122,7 +122,7 @@ const Tables& tables() {
   static const Tables t = [] {
     Tables t;
     std::set<const meta::Spec*> seen;
-    walk(*model::application_spec(), t.ctors, t.field_ctor, seen);
+    walk(model::application_spec(), t.ctors, t.field_ctor, seen);
     // iTaSC is the paper's other spelling of iTASC.
     if (t.ctors.contains("iTASC")) {
       ConstructorInfo alias = t.ctors.at("iTASC");

@@ -230,8 +230,8 @@ struct Server::Impl {
     Diagnostics ignore;
     for (const model::ConfigSource& s : c->config) {
       if (s.kind == model::ConfigSource::Kind::Inline) {
-        if (const dsl::Value* u = s.properties.field("urdf"); u != nullptr && u->is_string())
-          uri = u->string;
+        if (const dsl::Field* u = s.properties.field("urdf"); u != nullptr && u->value.is_string())
+          uri = u->value.string;
       } else if (auto src = runtime::read_cpf(s.file, "", ignore)) {
         for (const runtime::PropertyNode& p : src->properties) {
           if (p.name == "urdf" && p.kind == runtime::PropertyNode::Kind::Text) uri = p.text;

@@ -173,7 +173,8 @@ std::string Context::ctor() const {
 }
 
 Context context_at(std::string_view text, std::size_t offset) {
-  Scanner s{text};
+  Scanner s;
+  s.t = text;
   s.run(offset);
   Context c;
   c.tables = std::move(s.tables);
@@ -194,7 +195,8 @@ Context context_at(std::string_view text, std::size_t offset) {
 
 std::vector<NamedEntity> named_entities(std::string_view text) {
   std::vector<NamedEntity> out;
-  Scanner s{text};
+  Scanner s;
+  s.t = text;
   s.named = &out;
   s.run(text.size());
   return out;

@@ -1,24 +1,29 @@
-// A scripted LSP client against `itasc lsp`: in process (Server::handle) for the features, and
-// through the real binary over pipes for the framing and the hostile inputs.
+// A scripted LSP client against the real `itasc lsp` over its stdin and stdout (lsp_client.hpp):
+// initialize, diagnostics from unsaved buffers with the exact texts and ranges of `itasc check`,
+// completion, hover, definition, symbols, and hostile input that must not end or hang the server.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "itasc/lsp/server.hpp"
+#include "lsp_client.hpp"
 #include "support.hpp"
 
 namespace itasc::lsp {
 namespace {
 
 using nlohmann::json;
+using std::chrono::milliseconds;
 namespace fs = std::filesystem;
+
+// Generous for a loaded machine and a sanitizer build: a check of the drawer takes well under a
+// second; what a timeout catches is a server that hangs.
+constexpr milliseconds kReply{30'000};
 
 std::string read(const fs::path& p) {
   std::ifstream in(p);
@@ -27,7 +32,17 @@ std::string read(const fs::path& p) {
   return s.str();
 }
 
-// The drawer example copied to a fresh folder, so edits and paths are the test's own.
+// The 0-based line and column of the first `needle` in `text`.
+std::pair<int, int> find_position(const std::string& text, const std::string& needle) {
+  const std::size_t at = text.find(needle);
+  if (at == std::string::npos) return {-1, -1};
+  const int line = static_cast<int>(std::count(text.begin(), text.begin() + at, '\n'));
+  const std::size_t bol = text.rfind('\n', at);
+  return {line, static_cast<int>(bol == std::string::npos ? at : at - bol - 1)};
+}
+
+// The drawer example copied to a fresh folder (the test's own files), and `itasc lsp` started
+// and initialized on it.
 class Lsp : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -38,50 +53,54 @@ class Lsp : public ::testing::Test {
     fs::copy(fs::path(itasc::testing::source_dir()) / "examples/02_open_drawer", dir_,
              fs::copy_options::recursive);
     dir_ = fs::canonical(dir_);
-    send({{"jsonrpc", "2.0"},
-          {"id", 1},
-          {"method", "initialize"},
-          {"params", {{"capabilities", json::object()}}}});
-    send({{"jsonrpc", "2.0"}, {"method", "initialized"}, {"params", json::object()}});
+    client_ = std::make_unique<testing::LspClient>(itasc::testing::itasc_binary(),
+                                                   (dir_ / "lsp.stderr").string());
+    const auto init = client_->request("initialize",
+                                       {{"processId", ::getpid()},
+                                        {"rootUri", "file://" + dir_.string()},
+                                        {"capabilities", json::object()}},
+                                       kReply);
+    ASSERT_FALSE(init.empty()) << "no reply to initialize";
+    const json& caps = init.back()["result"]["capabilities"];
+    EXPECT_EQ(caps["hoverProvider"], true);
+    EXPECT_EQ(caps["definitionProvider"], true);
+    EXPECT_TRUE(caps.contains("completionProvider"));
+    client_->notify("initialized", json::object(), kReply);
   }
-  void TearDown() override { fs::remove_all(dir_); }
+  void TearDown() override {
+    client_.reset();
+    fs::remove_all(dir_);
+  }
 
-  std::vector<json> send(const json& msg) {
-    std::vector<json> out;
-    for (const std::string& s : server_.handle(msg.dump())) out.push_back(json::parse(s));
-    return out;
-  }
   std::string uri(const std::string& file) const { return "file://" + (dir_ / file).string(); }
   std::vector<json> open(const std::string& file, const std::string& text) {
-    return send(
-        {{"jsonrpc", "2.0"},
-         {"method", "textDocument/didOpen"},
-         {"params",
-          {{"textDocument",
-            {{"uri", uri(file)}, {"languageId", "lua"}, {"version", 1}, {"text", text}}}}}});
+    return client_->notify(
+        "textDocument/didOpen",
+        {{"textDocument",
+          {{"uri", uri(file)}, {"languageId", "lua"}, {"version", 1}, {"text", text}}}},
+        kReply);
   }
-  std::vector<json> change(const std::string& file, const std::string& text, int version = 2) {
-    return send({{"jsonrpc", "2.0"},
-                 {"method", "textDocument/didChange"},
-                 {"params",
-                  {{"textDocument", {{"uri", uri(file)}, {"version", version}}},
-                   {"contentChanges", {{{"text", text}}}}}}});
+  std::vector<json> change(const std::string& file, const std::string& text, int version) {
+    return client_->notify("textDocument/didChange",
+                           {{"textDocument", {{"uri", uri(file)}, {"version", version}}},
+                            {"contentChanges", {{{"text", text}}}}},
+                           kReply);
   }
-  json request(const std::string& method, const std::string& file, int line, int character) {
-    const auto out = send({{"jsonrpc", "2.0"},
-                           {"id", ++id_},
-                           {"method", method},
-                           {"params",
-                            {{"textDocument", {{"uri", uri(file)}}},
-                             {"position", {{"line", line}, {"character", character}}}}}});
-    for (const json& m : out) {
-      if (m.contains("id") && m["id"] == id_) return m;
+  // The reply's result to a request at a position of `file`.
+  json at(const std::string& method, const std::string& file, std::pair<int, int> pos) {
+    const auto out =
+        client_->request(method,
+                         {{"textDocument", {{"uri", uri(file)}}},
+                          {"position", {{"line", pos.first}, {"character", pos.second}}}},
+                         kReply);
+    if (out.empty()) {
+      ADD_FAILURE() << "no reply to " << method;
+      return {};
     }
-    ADD_FAILURE() << "no reply to " << method;
-    return {};
+    return out.back()["result"];
   }
-  // The diagnostics published for `file` among `out`; null when none were published for it.
-  json diagnostics_for(const std::vector<json>& out, const std::string& file) {
+  // The last diagnostics published for `file` among `out`; null when none were.
+  json diagnostics_for(const std::vector<json>& out, const std::string& file) const {
     json found;
     for (const json& m : out) {
       if (m.value("method", "") == "textDocument/publishDiagnostics" &&
@@ -91,211 +110,299 @@ class Lsp : public ::testing::Test {
     }
     return found;
   }
-  static std::vector<std::string> labels(const json& reply) {
+  static std::vector<std::string> labels(const json& result) {
     std::vector<std::string> v;
-    for (const json& i : reply["result"]) v.push_back(i["label"]);
+    for (const json& i : result) v.push_back(i["label"]);
     return v;
   }
+  static bool has(const std::vector<std::string>& v, const std::string& x) {
+    return std::find(v.begin(), v.end(), x) != v.end();
+  }
+  // The server still answers (after something hostile).
+  void expect_alive() {
+    const auto out = client_->request("textDocument/documentSymbol",
+                                      {{"textDocument", {{"uri", uri("tasks.lua")}}}}, kReply);
+    ASSERT_FALSE(out.empty()) << "the server stopped answering";
+    EXPECT_TRUE(out.back()["result"].is_array()) << out.back().dump();
+  }
 
-  Server server_;
   fs::path dir_;
-  int id_ = 100;
+  std::unique_ptr<testing::LspClient> client_;
 };
 
-TEST_F(Lsp, OpeningTheDrawerModelPublishesNoDiagnostics) {
+TEST_F(Lsp, OpeningTheDrawerModelPublishesEmptyDiagnostics) {
   const auto out = open("app.lua", read(dir_ / "app.lua"));
   const json d = diagnostics_for(out, "app.lua");
   ASSERT_TRUE(d.is_array()) << "no publishDiagnostics for the opened file";
   EXPECT_TRUE(d.empty()) << d.dump(2);
 }
 
-TEST_F(Lsp, AMisspelledFieldInTheUnsavedBufferIsUnderlinedWithItsHelp) {
+// The issue's case: a field misspelt in the unsaved buffer of an included file gets `itasc
+// check`'s message, help and the whole key underlined; fixing the buffer clears it.
+TEST_F(Lsp, AMisspelledFieldInTheUnsavedBufferIsUnderlinedAndFixingItClearsIt) {
   open("app.lua", read(dir_ / "app.lua"));
-  std::string tasks = read(dir_ / "tasks.lua");
-  open("tasks.lua", tasks);
+  const std::string saved = read(dir_ / "tasks.lua");
+  open("tasks.lua", saved);
+  std::string tasks = saved;
   const std::string from = "    name = \"pull_drawer_handle\"";
   const std::size_t at = tasks.find(from);
   ASSERT_NE(at, std::string::npos);
   tasks.replace(at, from.size(), "    ame = \"pull_drawer_handle\"");
-  const auto out = change("tasks.lua", tasks);
-  const json d = diagnostics_for(out, "tasks.lua");
+  const json d = diagnostics_for(change("tasks.lua", tasks, 2), "tasks.lua");
   ASSERT_TRUE(d.is_array());
-  const json* illegal = nullptr;
-  for (const json& x : d) {
-    if (x["message"].get<std::string>().find("illegal field") != std::string::npos) illegal = &x;
-  }
-  ASSERT_NE(illegal, nullptr) << d.dump(2);
-  EXPECT_EQ((*illegal)["message"],
+  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  EXPECT_EQ(d[0]["message"],
             "err@ app.itasc.tasks[1].ame: illegal field 'ame' in sealed dict (value: "
             "pull_drawer_handle)\nhelp: did you mean 'name'?");
-  EXPECT_EQ((*illegal)["severity"], 1);
-  // Line 7 of tasks.lua, the whole key `ame` underlined.
-  EXPECT_EQ((*illegal)["range"]["start"], json({{"line", 6}, {"character", 4}}));
-  EXPECT_EQ((*illegal)["range"]["end"], json({{"line", 6}, {"character", 7}}));
-  // The disk file was not touched, and fixing the buffer clears the file's diagnostics.
-  EXPECT_NE(read(dir_ / "tasks.lua").find(from), std::string::npos);
-  const auto fixed = change("tasks.lua", read(dir_ / "tasks.lua"), 3);
-  const json cleared = diagnostics_for(fixed, "tasks.lua");
-  ASSERT_TRUE(cleared.is_array());
+  EXPECT_EQ(d[0]["severity"], 1);
+  EXPECT_EQ(d[0]["source"], "itasc");
+  // Line 7 of tasks.lua, the whole key `ame` (columns 4 to 7).
+  EXPECT_EQ(d[0]["range"], json({{"start", {{"line", 6}, {"character", 4}}},
+                                 {"end", {{"line", 6}, {"character", 7}}}}));
+  // The message is `itasc check`'s on the same edit saved to disk.
+  {
+    const fs::path copy = dir_.string() + "_saved";
+    fs::remove_all(copy);
+    fs::copy(dir_, copy, fs::copy_options::recursive);
+    std::ofstream(copy / "tasks.lua") << tasks;
+    const std::string out = (copy / "check.out").string();
+    std::system((itasc::testing::itasc_binary() + " check " + (copy / "app.lua").string() + " > " +
+                 out + " 2>&1")
+                    .c_str());
+    const std::string printed = read(out);
+    EXPECT_NE(printed.find("err@ app.itasc.tasks[1].ame: illegal field 'ame' in sealed dict "
+                           "(value: pull_drawer_handle)"),
+              std::string::npos)
+        << printed;
+    EXPECT_NE(printed.find("help: did you mean 'name'?"), std::string::npos) << printed;
+    fs::remove_all(copy);
+  }
+  // The disk file was not touched.
+  EXPECT_EQ(read(dir_ / "tasks.lua"), saved);
+  const json cleared = diagnostics_for(change("tasks.lua", saved, 3), "tasks.lua");
+  ASSERT_TRUE(cleared.is_array()) << "no publishDiagnostics after the fix";
   EXPECT_TRUE(cleared.empty()) << cleared.dump(2);
 }
 
-TEST_F(Lsp, CompletionOffersATasksFieldsAndTheFramesOfARobot) {
-  open("app.lua", read(dir_ / "app.lua"));
-  std::string tasks = read(dir_ / "tasks.lua");
-  open("tasks.lua", tasks);
-  // Inside `Task{` at line 7 (0-based 6), column 4.
-  const auto fields = labels(request("textDocument/completion", "tasks.lua", 6, 4));
-  for (const char* f : {"name", "vkc", "cc", "fsm", "uri", "dsl_version"}) {
-    EXPECT_NE(std::find(fields.begin(), fields.end(), f), fields.end()) << f;
-  }
-  EXPECT_EQ(std::find(fields.begin(), fields.end(), "priority"), fields.end());
-
+TEST_F(Lsp, AnErrorInTheOpenedFileIsPublishedOnOpen) {
+  std::string app = read(dir_ / "app.lua");
+  // A priority that is no whole number, straight from didOpen.
   std::string itasc = read(dir_ / "itasc.lua");
-  const std::string gripper = "\"pr2.r_gripper_tool_frame\"";
-  const std::size_t at = itasc.find(gripper);
-  ASSERT_NE(at, std::string::npos);
-  itasc.replace(at, gripper.size(), "\"pr2.");
-  open("itasc.lua", itasc);
-  // The cursor right after `"pr2.` (o2 = ... is written through a local here: find the line).
-  std::size_t line = 0, col = 0;
-  {
-    std::istringstream s(itasc);
-    std::string l;
-    for (std::size_t n = 0; std::getline(s, l); ++n) {
-      if (const auto p = l.find("\"pr2."); p != std::string::npos) {
-        line = n;
-        col = p + 5;
-        break;
-      }
-    }
-  }
-  // The frames come from the last model that checked clean (before this edit broke it).
-  const auto frames = labels(request("textDocument/completion", "itasc.lua", static_cast<int>(line),
-                                     static_cast<int>(col)));
-  EXPECT_NE(std::find(frames.begin(), frames.end(), "pr2.r_gripper_tool_frame"), frames.end());
-  EXPECT_NE(std::find(frames.begin(), frames.end(), "pr2.l_gripper_tool_frame"), frames.end());
+  const auto [line, col] = find_position(itasc, "priority = 2");
+  ASSERT_GE(line, 0);
+  itasc.replace(itasc.find("priority = 2"), 12, "priority = 2.5");
+  open("app.lua", app);
+  const json d = diagnostics_for(open("itasc.lua", itasc), "itasc.lua");
+  ASSERT_TRUE(d.is_array());
+  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  const std::string message = d[0]["message"];
+  EXPECT_EQ(message.rfind("err@ app.itasc.task_settings[", 0), 0u) << message;
+  EXPECT_NE(message.find("priority"), std::string::npos) << message;
+  EXPECT_EQ(d[0]["range"]["start"]["line"], line) << d.dump(2);
 }
 
-TEST_F(Lsp, HoverExplainsAFieldAndDefinitionFindsFilesAndTasks) {
+TEST_F(Lsp, CompletionOffersATasksFieldsTypesChainPrimitivesAndTheFramesOfARobot) {
+  open("app.lua", read(dir_ / "app.lua"));
+  const std::string tasks = read(dir_ / "tasks.lua");
+  open("tasks.lua", tasks);
+  // Inside `Task{`, at the start of line 7.
+  const auto fields = labels(at("textDocument/completion", "tasks.lua", {6, 4}));
+  for (const char* f : {"name", "vkc", "cc", "fsm", "uri", "dsl_version"}) {
+    EXPECT_TRUE(has(fields, f)) << f;
+  }
+  EXPECT_FALSE(has(fields, "priority"));  // a TaskSetting's, not a Task's
+  // After `type= "` of the VKC: VKC types, no CC types.
+  auto [tl, tc] = find_position(tasks, "type= \"iTaSC::VKC_sixDof\"");
+  const auto types = labels(at("textDocument/completion", "tasks.lua", {tl, tc + 7}));
+  EXPECT_TRUE(has(types, "iTaSC::VKC_sixDof"));
+  EXPECT_FALSE(has(types, "iTaSC::CC_sixDof_pff"));
+  // Inside `chain={"`: the primitives.
+  auto [cl, cc] = find_position(tasks, "{chain={\"TransZ\"");
+  const auto prims = labels(at("textDocument/completion", "tasks.lua", {cl, cc + 9}));
+  EXPECT_EQ(prims,
+            (std::vector<std::string>{"TransX", "TransY", "TransZ", "RotX", "RotY", "RotZ"}));
+
+  // After `"pr2.` in o2: the links of the PR2's URDF, from the last model that checked clean
+  // (this very edit breaks it).
+  std::string itasc = read(dir_ / "itasc.lua");
+  const std::string gripper = "\"pr2.r_gripper_tool_frame\"";
+  const std::size_t g = itasc.find(gripper);
+  ASSERT_NE(g, std::string::npos);
+  itasc.replace(g, gripper.size(), "\"pr2.");
+  open("itasc.lua", itasc);
+  auto [fl, fc] = find_position(itasc, "\"pr2.");
+  const auto frames = labels(at("textDocument/completion", "itasc.lua", {fl, fc + 5}));
+  EXPECT_TRUE(has(frames, "pr2.r_gripper_tool_frame"));
+  EXPECT_TRUE(has(frames, "pr2.l_gripper_tool_frame"));
+  EXPECT_TRUE(has(frames, "pr2.base_link"));
+}
+
+TEST_F(Lsp, HoverExplainsAFieldAComponentTypeAndAFrame) {
   open("app.lua", read(dir_ / "app.lua"));
   const std::string itasc = read(dir_ / "itasc.lua");
   open("itasc.lua", itasc);
-  std::istringstream s(itasc);
-  std::string l;
-  int prio_line = -1, prio_col = 0, task_line = -1, task_col = 0;
-  for (int n = 0; std::getline(s, l); ++n) {
-    if (prio_line < 0 && l.find("priority") != std::string::npos &&
-        l.find("--") == std::string::npos) {
-      prio_line = n;
-      prio_col = static_cast<int>(l.find("priority")) + 2;
-    }
-    if (task_line < 0 && l.find("task = \"pull_drawer_handle\"") != std::string::npos) {
-      task_line = n;
-      task_col = static_cast<int>(l.find("pull_drawer_handle")) + 3;
-    }
-  }
-  ASSERT_GE(prio_line, 0);
-  const json h = request("textDocument/hover", "itasc.lua", prio_line, prio_col);
-  const std::string md = h["result"]["contents"]["value"];
+  auto [pl, pc] = find_position(itasc, "priority");
+  ASSERT_GE(pl, 0);
+  const json h = at("textDocument/hover", "itasc.lua", {pl, pc + 2});
+  const std::string md = h["contents"]["value"];
   EXPECT_NE(md.find("**TaskSetting.priority**"), std::string::npos) << md;
   EXPECT_NE(md.find("1 the most important"), std::string::npos) << md;
+  EXPECT_EQ(h["range"], json({{"start", {{"line", pl}, {"character", pc}}},
+                              {"end", {{"line", pl}, {"character", pc + 8}}}}));
 
-  ASSERT_GE(task_line, 0);
-  const json d = request("textDocument/definition", "itasc.lua", task_line, task_col);
-  EXPECT_EQ(d["result"]["uri"], uri("tasks.lua"));
-  EXPECT_EQ(d["result"]["range"]["start"], json({{"line", 6}, {"character", 12}}));
+  auto [fl, fc] = find_position(itasc, "pr2.r_gripper_tool_frame");
+  ASSERT_GE(fl, 0);
+  const std::string frame =
+      at("textDocument/hover", "itasc.lua", {fl, fc + 6})["contents"]["value"];
+  EXPECT_NE(frame.find("**pr2.r_gripper_tool_frame**"), std::string::npos) << frame;
+  EXPECT_NE(frame.find("parent link `r_gripper_palm_link`"), std::string::npos) << frame;
 
-  const std::string app = read(dir_ / "app.lua");
-  std::istringstream a(app);
-  for (int n = 0; std::getline(a, l); ++n) {
-    if (const auto p = l.find("file://app_supervisor.lua"); p != std::string::npos) {
-      const json f = request("textDocument/definition", "app.lua", n, static_cast<int>(p) + 9);
-      EXPECT_EQ(f["result"]["uri"], uri("app_supervisor.lua"));
-      break;
-    }
-  }
-}
-
-TEST_F(Lsp, DocumentSymbolsAreTheApplicationsEntities) {
   const std::string tasks = read(dir_ / "tasks.lua");
   open("tasks.lua", tasks);
-  const json r = request("textDocument/documentSymbol", "tasks.lua", 0, 0);
+  auto [tl, tc] = find_position(tasks, "iTaSC::CC_sixDof_pff");
+  const std::string type = at("textDocument/hover", "tasks.lua", {tl, tc + 3})["contents"]["value"];
+  EXPECT_NE(type.find("**iTaSC::CC_sixDof_pff**"), std::string::npos) << type;
+  EXPECT_NE(type.find("| `Kp` |"), std::string::npos) << type;
+}
+
+TEST_F(Lsp, DefinitionFindsATaskAFileAndAStatechartState) {
+  open("app.lua", read(dir_ / "app.lua"));
+  const std::string itasc = read(dir_ / "itasc.lua");
+  open("itasc.lua", itasc);
+  auto [tl, tc] = find_position(itasc, "task = \"pull_drawer_handle\"");
+  ASSERT_GE(tl, 0);
+  const json d = at("textDocument/definition", "itasc.lua", {tl, tc + 11});
+  EXPECT_EQ(d["uri"], uri("tasks.lua"));
+  // `name = "pull_drawer_handle"` on line 7 of tasks.lua: the name itself.
+  EXPECT_EQ(d["range"], json({{"start", {{"line", 6}, {"character", 12}}},
+                              {"end", {{"line", 6}, {"character", 30}}}}));
+
+  const std::string app = read(dir_ / "app.lua");
+  auto [al, ac] = find_position(app, "file://app_supervisor.lua");
+  ASSERT_GE(al, 0);
+  EXPECT_EQ(at("textDocument/definition", "app.lua", {al, ac + 9})["uri"],
+            uri("app_supervisor.lua"));
+
+  // A transition's target: the state of that name in the statechart.
+  const std::string chart = read(dir_ / "itasc_supervisor.lua");
+  open("itasc_supervisor.lua", chart);
+  auto [gl, gc] = find_position(chart, "tgt = 'grasping'");
+  ASSERT_GE(gl, 0);
+  const json s = at("textDocument/definition", "itasc_supervisor.lua", {gl, gc + 9});
+  ASSERT_TRUE(s.is_object()) << s.dump();
+  EXPECT_EQ(s["uri"], uri("itasc_supervisor.lua"));
+  auto [dl, dc] = find_position(chart, "grasping = rfsm.state");
+  EXPECT_EQ(s["range"], json({{"start", {{"line", dl}, {"character", dc}}},
+                              {"end", {{"line", dl}, {"character", dc + 8}}}}));
+}
+
+TEST_F(Lsp, DocumentSymbolsAreTheFilesEntities) {
+  open("tasks.lua", read(dir_ / "tasks.lua"));
+  const auto out = client_->request("textDocument/documentSymbol",
+                                    {{"textDocument", {{"uri", uri("tasks.lua")}}}}, kReply);
+  ASSERT_FALSE(out.empty());
   std::vector<std::string> names;
-  for (const json& s : r["result"]) names.push_back(s["name"]);
+  for (const json& s : out.back()["result"]) names.push_back(s["name"]);
   EXPECT_EQ(names, (std::vector<std::string>{"pull_drawer_handle", "open_drawer",
                                              "avoid_joint_limits", "keep_joint_config"}));
 }
 
-TEST_F(Lsp, BadInputIsAnsweredAndTheServerStaysUp) {
+// Hostile buffers: a half-typed file, a loop, a memory bomb, a huge buffer. Each is answered with
+// a diagnostic in bounded time, and the server goes on answering.
+TEST_F(Lsp, HostileBuffersEndInADiagnosticAndTheServerStaysUp) {
   open("app.lua", read(dir_ / "app.lua"));
-  // A half-typed file: a syntax error at its line, nothing else happens.
-  auto out = change("app.lua", "return Application {\n  name = \"x\",\n  itasc = \n");
-  json d = diagnostics_for(out, "app.lua");
-  ASSERT_TRUE(d.is_array());
-  ASSERT_FALSE(d.empty());
-  EXPECT_NE(d[0]["message"].get<std::string>().find("err@"), std::string::npos);
-  // A model that never ends: the sandbox's budget ends it, with a diagnostic.
-  const auto t0 = std::chrono::steady_clock::now();
-  out = change("app.lua", "while true do end\nreturn Application{}\n", 3);
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
-  d = diagnostics_for(out, "app.lua");
-  ASSERT_TRUE(d.is_array());
-  ASSERT_FALSE(d.empty());
-  // Not JSON, not an object, a request without a method, an unknown method, missing params.
-  EXPECT_EQ(json::parse(server_.handle("{not json")[0])["error"]["code"], -32700);
-  EXPECT_EQ(json::parse(server_.handle("[1,2]")[0])["error"]["code"], -32600);
-  EXPECT_EQ(send({{"jsonrpc", "2.0"}, {"id", 7}})[0]["error"]["code"], -32600);
-  EXPECT_EQ(send({{"jsonrpc", "2.0"}, {"id", 8}, {"method", "no/such"}})[0]["error"]["code"],
-            -32601);
-  EXPECT_EQ(send({{"jsonrpc", "2.0"},
-                  {"id", 9},
-                  {"method", "textDocument/hover"},
-                  {"params", 3}})[0]["error"]["code"],
-            -32603);
-  // Still answering.
-  const json s = request("textDocument/documentSymbol", "app.lua", 0, 0);
-  EXPECT_TRUE(s["result"].is_array());
-  send({{"jsonrpc", "2.0"}, {"id", 10}, {"method", "shutdown"}});
-  send({{"jsonrpc", "2.0"}, {"method", "exit"}});
-  EXPECT_TRUE(server_.exited());
-  EXPECT_EQ(server_.exit_code(), 0);
+  const json syntax = diagnostics_for(
+      change("app.lua", "return Application {\n  name = \"x\",\n  itasc = \n", 2), "app.lua");
+  ASSERT_TRUE(syntax.is_array());
+  ASSERT_EQ(syntax.size(), 1u) << syntax.dump(2);
+  EXPECT_EQ(syntax[0]["message"].get<std::string>().rfind("err@ app: syntax error: ", 0), 0u)
+      << syntax.dump(2);
+
+  auto timed = [&](const std::string& text, int version) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const json d = diagnostics_for(change("app.lua", text, version), "app.lua");
+    const auto spent = std::chrono::steady_clock::now() - t0;
+    // The sandbox's limits (instructions, 2 s of CPU, memory), not the test's timeout, end it.
+    EXPECT_LT(spent, std::chrono::seconds(15));
+    return d;
+  };
+  json d = timed("while true do end\nreturn Application{}\n", 3);
+  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  EXPECT_EQ(d[0]["message"].get<std::string>().rfind(
+                "err@ app: instruction limit of 10000000 exceeded (an endless loop?)", 0),
+            0u)
+      << d.dump(2);
+  EXPECT_EQ(d[0]["range"]["start"]["line"], 0);
+
+  d = timed("local s = 'x'\nwhile true do s = s .. s end\n", 4);
+  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  EXPECT_NE(d[0]["message"].get<std::string>().find("memory limit"), std::string::npos)
+      << d.dump(2);
+  EXPECT_EQ(d[0]["range"]["start"]["line"], 1);
+
+  d = timed("local t = {}\nsetmetatable(t, {__gc = function() while true do end end})\n", 5);
+  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  EXPECT_NE(d[0]["message"].get<std::string>().find("finalizers (__gc) are not available"),
+            std::string::npos)
+      << d.dump(2);
+
+  // A buffer larger than any model file may be (the file-size cap applies to buffers too).
+  d = timed("-- " + std::string(std::size_t{17} << 20, 'x') + "\n", 6);
+  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  EXPECT_NE(d[0]["message"].get<std::string>().find("is larger than"), std::string::npos)
+      << d.dump(2);
+  expect_alive();
 }
 
-// The real binary over pipes: framing, a garbage header, an oversized message, then a clean
-// shutdown with exit status 0.
-TEST(LspBinary, FramingAndShutdownOverStdio) {
+TEST_F(Lsp, MalformedJsonRpcIsAnsweredAndTheServerStaysUp) {
+  // Not JSON.
+  client_->send_raw("Content-Length: 9\r\n\r\n{not json");
+  auto m = client_->next(kReply);
+  ASSERT_TRUE(m);
+  EXPECT_EQ((*m)["error"]["code"], -32700);
+  // Not an object; a request without a method; an unknown method; parameters of the wrong type.
+  client_->send(json::array({1, 2}));
+  m = client_->next(kReply);
+  ASSERT_TRUE(m);
+  EXPECT_EQ((*m)["error"]["code"], -32600);
+  client_->send({{"jsonrpc", "2.0"}, {"id", 7}});
+  m = client_->next(kReply);
+  ASSERT_TRUE(m);
+  EXPECT_EQ((*m)["id"], 7);
+  EXPECT_EQ((*m)["error"]["code"], -32600);
+  auto r = client_->request("no/such", json::object(), kReply);
+  ASSERT_FALSE(r.empty());
+  EXPECT_EQ(r.back()["error"]["code"], -32601);
+  r = client_->request("textDocument/hover", 3, kReply);
+  ASSERT_FALSE(r.empty());
+  EXPECT_EQ(r.back()["error"]["code"], -32603);
+  // A garbage header, then a message that claims more than the limit of 64 MiB: both skipped.
+  client_->send_raw("Content-Length: nonsense\r\n\r\n");
+  client_->send_raw("Content-Length: 99999999999\r\n\r\n");
+  // The oversized message's bytes are skipped: send them, then a normal request.
+  expect_alive();
+}
+
+TEST(LspBinary, ShutdownThenExitEndsWithStatusZeroAndEndOfInputWithOne) {
   const fs::path dir = fs::temp_directory_path() / ("itasc_lsp_bin_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const fs::path in = dir / "in", out = dir / "out";
   {
-    std::ofstream f(in, std::ios::binary);
-    f << "Content-Length: nonsense\r\n\r\n";
-    f << frame(R"({"jsonrpc":"2.0","id":1,"method":"initialize","params":{}})");
-    f << frame("{broken");
-    f << "Content-Length: 999999999999\r\n\r\n";  // larger than the limit: skipped (input ends)
-    f.close();
+    testing::LspClient c(itasc::testing::itasc_binary(), (dir / "stderr").string());
+    ASSERT_FALSE(c.request("initialize", {{"capabilities", json::object()}}, kReply).empty());
+    const auto s = c.request("shutdown", nullptr, kReply);
+    ASSERT_FALSE(s.empty());
+    EXPECT_TRUE(s.back()["result"].is_null());
+    c.send({{"jsonrpc", "2.0"}, {"method", "exit"}});
+    EXPECT_EQ(c.finish(kReply), 0);
   }
-  { std::ofstream f(in, std::ios::binary | std::ios::app); }
-  // A second script: initialize, shutdown, exit.
-  const fs::path in2 = dir / "in2";
   {
-    std::ofstream f(in2, std::ios::binary);
-    f << frame(R"({"jsonrpc":"2.0","id":1,"method":"initialize","params":{}})");
-    f << frame(R"({"jsonrpc":"2.0","id":2,"method":"shutdown"})");
-    f << frame(R"({"jsonrpc":"2.0","method":"exit"})");
+    testing::LspClient c(itasc::testing::itasc_binary(), (dir / "stderr").string());
+    // Before initialize, a request is refused (and the server stays up).
+    const auto early = c.request("textDocument/hover", json::object(), kReply);
+    ASSERT_FALSE(early.empty());
+    EXPECT_EQ(early.back()["error"]["code"], -32002);
+    EXPECT_EQ(c.finish(kReply), 1);  // the input ended without shutdown
   }
-  const std::string bin = itasc::testing::itasc_binary();
-  const int rc1 =
-      std::system((bin + " lsp < " + in.string() + " > " + out.string() + " 2>/dev/null").c_str());
-  const std::string o1 = read(out);
-  EXPECT_NE(o1.find("\"capabilities\""), std::string::npos) << o1;
-  EXPECT_NE(o1.find("-32700"), std::string::npos) << o1;
-  EXPECT_EQ(WEXITSTATUS(rc1), 1);  // the input ended without shutdown
-  const int rc2 =
-      std::system((bin + " lsp < " + in2.string() + " > " + out.string() + " 2>/dev/null").c_str());
-  EXPECT_EQ(WEXITSTATUS(rc2), 0);
-  EXPECT_NE(read(out).find("\"id\":2"), std::string::npos);
   fs::remove_all(dir);
 }
 
