@@ -8,8 +8,8 @@
 //   DrawerCycle/baseline  KDL ChainFkSolverPos_recursive + ChainJntToJacSolver for the robot,
 //                         KDL chains for the cupboard and both VKCs (ChainIkSolverPos_LMA from
 //                         the previous chi_f, ChainJntToJacSolver for J_f), dynamic Eigen
-//                         matrices, pseudo-inverses and the WDLS formulas of DESIGN.md
-//                         section 6 with KDL's svd_eigen_HH (as the original solver); the same
+//                         matrices, pseudo-inverses and the WDLS formulas of docs/design.md
+//                         (Solvers, WDLS) with KDL's svd_eigen_HH (as the original solver); the same
 //                         generator, controller and integration.
 // Each also reports the median and 99th percentile of single cycles and cycles per second.
 #include <benchmark/benchmark.h>
@@ -28,8 +28,8 @@
 
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/source.hpp"
-#include "itasc/kinematics/catalog.hpp"
 #include "itasc/kinematics/model.hpp"
+#include "itasc/kinematics/urdf_files.hpp"
 #include "itasc/model/model.hpp"
 #include "itasc/runtime/components.hpp"
 #include "itasc/runtime/driver.hpp"
@@ -207,8 +207,8 @@ struct Baseline {
     Deployed& d = Deployed::get();
     Baseline b;
     itasc::Diagnostics diags;
-    const std::string pr2 = *kin::shipped_urdf_for_type("iTaSC::pr2Robot");
-    const std::string cup = *kin::shipped_urdf_for_type("itasc::Cupboard");
+    const std::string pr2 = itasc::data_dir() + "/robots/pr2.urdf";
+    const std::string cup = itasc::data_dir() + "/robots/cupboard.urdf";
     KDL::Tree tree, cup_tree;
     kdl_parser::treeFromFile(pr2, tree);
     kdl_parser::treeFromFile(cup, cup_tree);
@@ -339,7 +339,7 @@ struct Baseline {
     std::vector<L> levels{{A1 * s.asDiagonal(), ydot1, Eigen::VectorXd::Ones(6)},
                           {A2 * s.asDiagonal(), y2, w2},
                           {A3 * s.asDiagonal(), y3, Eigen::VectorXd::Ones(n)}};
-    // WDLS (DESIGN.md section 6), dynamic: Wq = I in the scaled variables.
+    // WDLS (docs/design.md, Solvers), dynamic: Wq = I in the scaled variables.
     Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
     Eigen::MatrixXd P = Eigen::MatrixXd::Identity(n, n);
     const double d = 1.0 / 5.75;

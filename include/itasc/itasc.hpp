@@ -7,7 +7,6 @@
 //
 // With CMake: find_package(itasc) and target_link_libraries(my_program PRIVATE itasc::itasc).
 // With pkg-config: `pkg-config --cflags --libs itasc`.
-// (runtime/io.hpp, the engine's new robot boundary, joins this list once the engine uses it.)
 #pragma once
 
 #include "itasc/core/diagnostic.hpp"
@@ -15,4 +14,5 @@
 #include "itasc/load.hpp"
 #include "itasc/model/model.hpp"
 #include "itasc/runtime/engine.hpp"
+#include "itasc/runtime/io.hpp"
 #include "itasc/runtime/registry.hpp"

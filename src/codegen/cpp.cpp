@@ -11,7 +11,7 @@
 
 #include "common.hpp"
 #include "itasc/core/source.hpp"
-#include "itasc/kinematics/catalog.hpp"
+#include "itasc/kinematics/urdf_files.hpp"
 
 namespace itasc::codegen::detail {
 

@@ -19,6 +19,11 @@ const ComponentType* Registry::find(std::string_view name) const {
   for (const ComponentType& t : types_) {
     if (t.name == name) return &t;
   }
+  for (const ComponentType& t : types_) {
+    for (const std::string& a : t.aliases) {
+      if (a == name) return &t;
+    }
+  }
   return nullptr;
 }
 
@@ -32,7 +37,7 @@ std::vector<std::string> Registry::names(model::ComponentKind kind) const {
 
 model::Catalog Registry::catalog() const {
   model::Catalog c;
-  for (const ComponentType& t : types_) c.add({t.name, t.kind, t.description});
+  for (const ComponentType& t : types_) c.add({t.name, t.kind, t.description, t.aliases, t.urdf});
   return c;
 }
 
@@ -144,6 +149,13 @@ std::vector<PropertySpec> driver_properties(std::vector<PropertySpec> own) {
 
 namespace {
 
+// A robot or object type with the URDF it ships and its other names.
+ComponentType shipped(ComponentType t, std::string urdf, std::vector<std::string> aliases) {
+  t.urdf = std::move(urdf);
+  t.aliases = std::move(aliases);
+  return t;
+}
+
 // Filled by RegisterBuiltin objects during static initialisation (a function-local static, so
 // that it exists whichever translation unit's initialiser runs first).
 std::vector<ComponentType (*)()>& registered() {
@@ -151,22 +163,39 @@ std::vector<ComponentType (*)()>& registered() {
   return v;
 }
 
+// The built-in registry once builtin_registry() has made it, else nullptr. Another static
+// initialiser may ask for the registry (a command's usage text lists the shipped robots) before a
+// driver library's RegisterBuiltin has run; that registration must still join it.
+Registry*& built() {
+  static Registry* r = nullptr;
+  return r;
+}
+
 Registry make_builtin() {
   Registry r;
 
-  // Robots and objects: kinematics from URDF (the kinematics layer ships the files).
-  r.add({"iTaSC::pr2Robot", K::Robot, "Willow Garage PR2, kinematics from robots/pr2.urdf",
-         entity_properties(true)});
-  r.add({"itasc::youBot", K::Robot, "KUKA youBot, kinematics from robots/youbot.urdf",
-         entity_properties(true)});
-  r.add({"itasc::panda", K::Robot, "Franka Emika Panda arm, kinematics from robots/panda.urdf",
-         entity_properties(true)});
-  r.add({"iTaSC::FixedObject", K::Object,
-         "an object without degrees of freedom at a fixed place (robots/fixed_object.urdf)",
-         entity_properties(false)});
-  r.add({"itasc::Cupboard", K::Object,
-         "a cupboard whose upper drawer slides on a prismatic joint (robots/cupboard.urdf)",
-         entity_properties(false)});
+  // Robots and objects: kinematics from the URDF they ship (robots/, installed to
+  // share/itasc/robots). The paper spells the namespace iTaSC:: and itasc:: both; the short name
+  // is the one `itasc robot NAME` is used with.
+  r.add(shipped({"iTaSC::pr2Robot", K::Robot,
+                 "Willow Garage PR2: fixed base, torso lift, two 7-DOF arms, head pan/tilt",
+                 entity_properties(true)},
+                "robots/pr2.urdf", {"itasc::pr2Robot", "pr2"}));
+  r.add(shipped({"itasc::youBot", K::Robot,
+                 "KUKA youBot: planar base (x, y, yaw) and the 5-DOF arm", entity_properties(true)},
+                "robots/youbot.urdf", {"iTaSC::youBot", "youbot"}));
+  r.add(shipped(
+      {"itasc::panda", K::Robot, "Franka Emika Panda: 7-DOF arm and hand", entity_properties(true)},
+      "robots/panda.urdf", {"iTaSC::panda", "panda"}));
+  r.add(shipped({"iTaSC::FixedObject", K::Object,
+                 "an object without degrees of freedom at a fixed place, one frame: handle",
+                 entity_properties(false)},
+                "robots/fixed_object.urdf", {"itasc::FixedObject", "fixed_object"}));
+  r.add(shipped({"itasc::Cupboard", K::Object,
+                 "a cupboard: its upper drawer slides (0..0.45 m; handle, rim), its door swings "
+                 "(0..1.75 rad; door_handle)",
+                 entity_properties(false)},
+                "robots/cupboard.urdf", {"iTaSC::Cupboard", "cupboard"}));
 
   // Virtual kinematic chains.
   r.add({"iTaSC::VKC_sixDof",
@@ -395,10 +424,14 @@ Registry make_builtin() {
 
 }  // namespace
 
-RegisterBuiltin::RegisterBuiltin(ComponentType (*make)()) { registered().push_back(make); }
+RegisterBuiltin::RegisterBuiltin(ComponentType (*make)()) {
+  registered().push_back(make);
+  if (built() != nullptr) built()->add(make());
+}
 
 const Registry& builtin_registry() {
-  static const Registry r = make_builtin();
+  static Registry r = make_builtin();
+  built() = &r;
   return r;
 }
 

@@ -65,8 +65,9 @@ int task_index(const Engine& e, std::string_view name) {
 }
 
 TEST(Registry, AgreesWithTheVerifiersCatalog) {
-  // Every type `itasc check` accepts can be deployed, with the same kind, and the other way.
-  const model::Catalog& check = model::builtin_catalog();
+  // Every type `itasc check` accepts can be deployed, with the same kind, and the other way
+  // (the catalog is made from the registry; this holds the factories to it).
+  const model::Catalog check = builtin_registry().catalog();
   const Registry& reg = builtin_registry();
   for (const model::ComponentType& t : check.types) {
     const ComponentType* r = reg.find(t.name);
@@ -115,7 +116,7 @@ TEST_F(Drawer, DeploysEveryEntity) {
   ASSERT_TRUE(e);
   EXPECT_EQ(e->joint_names().size(), 17u);  // torso, two 7-DOF arms, head
   EXPECT_EQ(e->joint_names()[0], "pr2.torso_lift_joint");
-  ASSERT_EQ(e->object_joint_names().size(), 1u);
+  ASSERT_EQ(e->object_joint_names().size(), 2u);  // the drawer and the door
   EXPECT_EQ(e->object_joint_names()[0], "upper_drawer.upper_drawer_joint");
   ASSERT_EQ(e->task_count(), 4u);
   EXPECT_TRUE(e->task(0).feature_space);
@@ -336,7 +337,7 @@ void reach(Engine& e) {
   for (int i = 0; i < 20; ++i) ASSERT_TRUE(loop.cycle().ok());
 }
 
-// DESIGN.md section 6: lambda from sigma_min and d = 1 / bound_max.
+// docs/design.md (Solvers, WDLS): lambda from sigma_min and d = 1 / bound_max.
 double wdls_lambda(double sigma_min, double bound_max) {
   const double d = 1.0 / bound_max;
   if (sigma_min <= d / 2) return d / 2;
