@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <istream>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -19,8 +20,8 @@
 
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/files.hpp"
-#include "itasc/kinematics/catalog.hpp"
 #include "itasc/kinematics/model.hpp"
+#include "itasc/kinematics/urdf_files.hpp"
 #include "itasc/load.hpp"
 #include "itasc/runtime/properties.hpp"
 #include "itasc/runtime/registry.hpp"
@@ -152,7 +153,9 @@ struct Server::Impl {
     return std::nullopt;
   }
 
-  void check(const std::string& root) {
+  // `edited`: the file that changed; it gets a (maybe empty) list whatever the check says, so
+  // the editor knows it was checked.
+  void check(const std::string& root, const std::string& edited) {
     Diagnostics diags;
     std::optional<model::Model> m;
     {
@@ -173,6 +176,8 @@ struct Server::Impl {
 
     std::map<std::string, json> by_file;
     for (const std::string& f : published[root]) by_file[f] = json::array();
+    by_file[edited] = json::array();
+    by_file[root] = json::array();
     for (const Diagnostic& d : diags.items()) {
       const std::string file = d.where.known() ? normal(d.where.file) : root;
       const std::string text = text_of(file);
@@ -199,7 +204,7 @@ struct Server::Impl {
 
   void changed(const std::string& path) {
     if (auto root = root_for(path)) {
-      check(*root);
+      check(*root, path);
     } else {
       // No application to check it in (a lone statechart or property file): nothing to say yet.
       notify("textDocument/publishDiagnostics",
@@ -238,7 +243,7 @@ struct Server::Impl {
         }
       }
     }
-    const auto urdf = kinematics::urdf_for_entity(c->type, uri, m.base_dir);
+    const auto urdf = kinematics::urdf_for_entity(c->shipped_urdf, uri, m.base_dir);
     return urdf ? kinematics::cached_model(*urdf, ignore) : nullptr;
   }
 
@@ -307,15 +312,16 @@ struct Server::Impl {
         for (const std::string& p : chain_primitives()) item(p, kEnum, "VKC chain primitive");
         return items;
       }
-      if (const auto dot = s.find('.');
-          dot != std::string::npos && (c.key == "o1" || c.key == "o2")) {
+      // `entity.` in any string (an o1/o2, or a local the model names a frame with, as the drawer
+      // example's `local gripper = "pr2.r_gripper_tool_frame"`): the links of its URDF.
+      if (const auto dot = s.find('.'); dot != std::string::npos) {
         const model::Model* m = model_for(path);
         const kinematics::Model* k = m ? urdf_of(*m, s.substr(0, dot)) : nullptr;
         if (k != nullptr) {
           for (const std::string& f : k->frame_names())
             item(s.substr(0, dot + 1) + f, kReference, "frame of " + s.substr(0, dot));
+          return items;
         }
-        return items;
       }
       // References by name: the kinds each field may name.
       static const std::map<std::string, std::vector<std::string>> refs = {
@@ -428,12 +434,14 @@ struct Server::Impl {
       }
       return nullptr;
     }
-    std::string name = tok.text;
-    if (c.key == "o1" || c.key == "o2") name = name.substr(0, name.find('.'));
-    for (const auto& [e, file] : definitions(path)) {
-      if (e.name != name) continue;
-      const std::string t = file == path ? text : text_of(file);
-      return location(file, {position_of(t, e.offset), position_of(t, e.offset + e.name.size())});
+    // A name, or a frame `entity.link`: the entity.
+    const auto defs = definitions(path);
+    for (const std::string& name : {tok.text, tok.text.substr(0, tok.text.find('.'))}) {
+      for (const auto& [e, file] : defs) {
+        if (e.name != name) continue;
+        const std::string t = file == path ? text : text_of(file);
+        return location(file, {position_of(t, e.offset), position_of(t, e.offset + e.name.size())});
+      }
     }
     return nullptr;
   }
@@ -581,10 +589,20 @@ std::string frame(const std::string& body) {
 }
 
 int Server::run(std::istream& in, std::ostream& out, std::ostream& log) {
+  // A framing problem has no request id to answer: it goes to the log and to the client's.
+  auto report = [&](const std::string& what) {
+    log << "itasc lsp: " << what << '\n';
+    impl_->out.clear();
+    impl_->log(what, 2);
+    for (const std::string& m : impl_->out) out << frame(m);
+    impl_->out.clear();
+    out.flush();
+  };
   std::string line;
   while (!exited()) {
     std::size_t length = 0;
     bool have_length = false, any_header = false;
+    std::string bad_header;
     while (std::getline(in, line)) {
       if (!line.empty() && line.back() == '\r') line.pop_back();
       if (line.empty()) {
@@ -600,19 +618,23 @@ int Server::run(std::istream& in, std::ostream& out, std::ostream& log) {
           length = std::stoull(line.substr(kLength.size()));
           have_length = true;
         } catch (const std::exception&) {
-          log << "itasc lsp: bad Content-Length header: " << line << '\n';
+          bad_header = line.substr(0, 200);
         }
       }
     }
     if (!in) return exit_code();
     if (!have_length) {
-      log << "itasc lsp: a message without Content-Length is skipped\n";
+      report(bad_header.empty() ? "a message without Content-Length is skipped"
+                                : "bad Content-Length header: " + bad_header);
       continue;
     }
     if (length > impl_->options.max_message_bytes) {
-      log << "itasc lsp: a message of " << length << " bytes is larger than the limit of "
-          << impl_->options.max_message_bytes << " and is skipped\n";
-      in.ignore(static_cast<std::streamsize>(length));
+      // Read and dropped without being held, so the next message is found again.
+      report("a message of " + std::to_string(length) + " bytes is larger than the limit of " +
+             std::to_string(impl_->options.max_message_bytes) + " and is skipped");
+      in.ignore(static_cast<std::streamsize>(
+          std::min<std::size_t>(length, std::numeric_limits<std::streamsize>::max() - 1)));
+      if (!in) return exit_code();
       continue;
     }
     std::string body(length, '\0');

@@ -150,7 +150,8 @@ TEST_F(Lsp, AMisspelledFieldInTheUnsavedBufferIsUnderlinedAndFixingItClearsIt) {
   tasks.replace(at, from.size(), "    ame = \"pull_drawer_handle\"");
   const json d = diagnostics_for(change("tasks.lua", tasks, 2), "tasks.lua");
   ASSERT_TRUE(d.is_array());
-  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  // `itasc check`'s two errors, in its order: the misspelt key, then the name it lacks.
+  ASSERT_EQ(d.size(), 2u) << d.dump(2);
   EXPECT_EQ(d[0]["message"],
             "err@ app.itasc.tasks[1].ame: illegal field 'ame' in sealed dict (value: "
             "pull_drawer_handle)\nhelp: did you mean 'name'?");
@@ -159,6 +160,10 @@ TEST_F(Lsp, AMisspelledFieldInTheUnsavedBufferIsUnderlinedAndFixingItClearsIt) {
   // Line 7 of tasks.lua, the whole key `ame` (columns 4 to 7).
   EXPECT_EQ(d[0]["range"], json({{"start", {{"line", 6}, {"character", 4}}},
                                  {"end", {{"line", 6}, {"character", 7}}}}));
+  EXPECT_EQ(d[1]["message"], "err@ app.itasc.tasks[1]: non-optional field 'name' missing");
+  // Line 6, the constructor `Task` whose table lacks it.
+  EXPECT_EQ(d[1]["range"], json({{"start", {{"line", 5}, {"character", 2}}},
+                                 {"end", {{"line", 5}, {"character", 6}}}}));
   // The message is `itasc check`'s on the same edit saved to disk.
   {
     const fs::path copy = dir_.string() + "_saved";
@@ -175,6 +180,10 @@ TEST_F(Lsp, AMisspelledFieldInTheUnsavedBufferIsUnderlinedAndFixingItClearsIt) {
               std::string::npos)
         << printed;
     EXPECT_NE(printed.find("help: did you mean 'name'?"), std::string::npos) << printed;
+    EXPECT_NE(printed.find("tasks.lua:6: err@ app.itasc.tasks[1]: non-optional field 'name' "
+                           "missing"),
+              std::string::npos)
+        << printed;
     fs::remove_all(copy);
   }
   // The disk file was not touched.
@@ -354,6 +363,35 @@ TEST_F(Lsp, HostileBuffersEndInADiagnosticAndTheServerStaysUp) {
   expect_alive();
 }
 
+// A buffer is read under the rules of a file: it reaches no file outside the model's folder,
+// however it names it (an include, a file:// of a statechart).
+TEST_F(Lsp, ABufferReachesNoFileOutsideTheModelsFolder) {
+  const fs::path canary = dir_.string() + "_canary.lua";
+  std::ofstream(canary) << "secret = 1\n";
+  const std::string outside = "../" + canary.filename().string();
+  std::string app = read(dir_ / "app.lua");
+  const std::string include = "include \"itasc.lua\"";
+  app.replace(app.find(include), include.size(), include + "\ninclude \"" + outside + "\"");
+  const json d = diagnostics_for(open("app.lua", app), "app.lua");
+  ASSERT_TRUE(d.is_array());
+  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  EXPECT_EQ(d[0]["message"],
+            "err@ app: include of '" + outside + "' outside the model's folder is not allowed");
+  EXPECT_EQ(d[0]["range"]["start"]["line"], 7);
+
+  app = read(dir_ / "app.lua");
+  app.replace(app.find("file://app_supervisor.lua"), 25, "file://" + outside);
+  const json f = diagnostics_for(change("app.lua", app, 2), "app.lua");
+  ASSERT_TRUE(f.is_array());
+  ASSERT_EQ(f.size(), 1u) << f.dump(2);
+  EXPECT_EQ(f[0]["message"],
+            "err@ app.fsm.fsm: file 'file://" + outside +
+                "' is outside the model's folder\nhelp: a model reads files only inside its own "
+                "folder (and the shipped robots/ and fsm/ folders); copy the file next to the "
+                "model");
+  fs::remove(canary);
+}
+
 TEST_F(Lsp, MalformedJsonRpcIsAnsweredAndTheServerStaysUp) {
   // Not JSON.
   client_->send_raw("Content-Length: 9\r\n\r\n{not json");
@@ -376,10 +414,22 @@ TEST_F(Lsp, MalformedJsonRpcIsAnsweredAndTheServerStaysUp) {
   r = client_->request("textDocument/hover", 3, kReply);
   ASSERT_FALSE(r.empty());
   EXPECT_EQ(r.back()["error"]["code"], -32603);
-  // A garbage header, then a message that claims more than the limit of 64 MiB: both skipped.
+  // A garbage header: reported to the client's log, and skipped.
   client_->send_raw("Content-Length: nonsense\r\n\r\n");
-  client_->send_raw("Content-Length: 99999999999\r\n\r\n");
-  // The oversized message's bytes are skipped: send them, then a normal request.
+  m = client_->next(kReply);
+  ASSERT_TRUE(m);
+  EXPECT_EQ((*m)["method"], "window/logMessage");
+  EXPECT_EQ((*m)["params"]["message"], "bad Content-Length header: Content-Length: nonsense");
+  // A message over the limit of 64 MiB: reported, its bytes read and dropped (never held), and
+  // the message after it is read as usual.
+  const std::size_t big = (std::size_t{64} << 20) + 1;
+  client_->send_raw("Content-Length: " + std::to_string(big) + "\r\n\r\n");
+  m = client_->next(kReply);
+  ASSERT_TRUE(m);
+  EXPECT_EQ((*m)["params"]["message"], "a message of " + std::to_string(big) +
+                                           " bytes is larger than the limit of 67108864 and is "
+                                           "skipped");
+  client_->send_raw(std::string(big, 'x'));
   expect_alive();
 }
 
