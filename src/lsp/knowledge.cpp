@@ -162,32 +162,71 @@ const runtime::ComponentType* component_type(const std::string& name) {
   return runtime::builtin_registry().find(name);
 }
 
+std::string default_text(const runtime::PropertySpec& p) {
+  if (p.required) return "required";
+  if (!p.has_default) return "none";
+  if (!p.default_text.empty()) return p.default_text;
+  if (p.type == runtime::ValueType::Boolean) return p.default_bool ? "true" : "false";
+  return number(p.default_real);
+}
+
+std::string range_text(const runtime::PropertySpec& p) {
+  std::string range;
+  if (std::isfinite(p.min) || std::isfinite(p.max)) {
+    range = (std::isfinite(p.min) ? number(p.min) : "-inf") + " .. " +
+            (std::isfinite(p.max) ? number(p.max) : "inf");
+  }
+  for (const std::string& c : p.choices) range += (range.empty() ? "" : ", ") + c;
+  return range;
+}
+
 std::string describe_type(const runtime::ComponentType& t) {
   std::string md = "**" + t.name + "** (" + std::string(model::constructor_of(t.kind)) + ")\n\n" +
                    t.description + "\n";
   if (!t.properties.empty()) md += "\n| property | type | default | range |\n|---|---|---|---|\n";
   for (const runtime::PropertySpec& p : t.properties) {
-    std::string def = p.required ? "required" : !p.has_default ? "none" : "";
-    if (def.empty()) {
-      if (!p.default_text.empty())
-        def = p.default_text;
-      else if (p.type == runtime::ValueType::Boolean)
-        def = p.default_bool ? "true" : "false";
-      else
-        def = number(p.default_real);
-    }
-    std::string range;
-    if (std::isfinite(p.min) || std::isfinite(p.max)) {
-      range = (std::isfinite(p.min) ? number(p.min) : "-inf") + " .. " +
-              (std::isfinite(p.max) ? number(p.max) : "inf");
-    }
-    if (!p.choices.empty()) {
-      for (const std::string& c : p.choices) range += (range.empty() ? "" : ", ") + c;
-    }
-    md += "| `" + p.name + "` | " + std::string(runtime::value_type_name(p.type)) + " | " + def +
-          " | " + range + " |\n";
+    md += "| `" + p.name + "` | " + std::string(runtime::value_type_name(p.type)) + " | " +
+          default_text(p) + " | " + range_text(p) + " |\n";
   }
   return md;
+}
+
+std::string property_summary(const runtime::PropertySpec& p) {
+  std::string s(runtime::value_type_name(p.type));
+  const std::string def = default_text(p);
+  s += def == "required" ? ", required" : def == "none" ? ", optional" : ", default " + def;
+  if (const std::string r = range_text(p); !r.empty()) s += ", " + r;
+  return s;
+}
+
+std::string describe_property(const runtime::ComponentType& t, const runtime::PropertySpec& p) {
+  std::string md = "**" + p.name + "** of `" + t.name + "`: " + property_summary(p);
+  if (!p.doc.empty()) md += "\n\n" + p.doc;
+  return md;
+}
+
+std::string cpf_element(const runtime::PropertySpec& p) {
+  const std::string def = default_text(p);
+  const std::string value = def == "required" || def == "none" ? "" : def;
+  auto simple = [](const std::string& name, std::string_view type, const std::string& v) {
+    return "<simple name=\"" + name + "\" type=\"" + std::string(type) + "\"><value>" + v +
+           "</value></simple>";
+  };
+  switch (p.type) {
+    case runtime::ValueType::RealArray:
+      return "<struct name=\"" + p.name + "\" type=\"array\">" +
+             simple("Element0", "double", value) + "</struct>";
+    case runtime::ValueType::IntegerArray:
+      return "<struct name=\"" + p.name + "\" type=\"array\">" + simple("Element0", "int", value) +
+             "</struct>";
+    case runtime::ValueType::TextArray:
+      return "<struct name=\"" + p.name + "\" type=\"array\">" +
+             simple("Element0", "string", value) + "</struct>";
+    case runtime::ValueType::RealMap:
+      return "<struct name=\"" + p.name + "\" type=\"PropertyBag\"></struct>";
+    default:
+      return simple(p.name, runtime::value_type_name(p.type), value);
+  }
 }
 
 const std::vector<std::string>& chain_primitives() {

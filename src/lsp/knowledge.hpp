@@ -9,7 +9,8 @@
 
 namespace itasc::runtime {
 struct ComponentType;
-}
+struct PropertySpec;
+}  // namespace itasc::runtime
 
 namespace itasc::lsp {
 
@@ -37,6 +38,14 @@ const runtime::ComponentType* component_type(const std::string& name);
 
 // Markdown for hover: a component type with its properties, defaults and ranges.
 std::string describe_type(const runtime::ComponentType& t);
+// One property of a type: its value type, default ("required", "none" when it has neither), its
+// range or choices, and what it means.
+std::string describe_property(const runtime::ComponentType& t, const runtime::PropertySpec& p);
+std::string default_text(const runtime::PropertySpec& p);
+// "double, default 0.001, 0 .. inf": the value type, default and range in one line.
+std::string property_summary(const runtime::PropertySpec& p);
+// The .cpf element that writes `p` with its default (Orocos XML), for completion.
+std::string cpf_element(const runtime::PropertySpec& p);
 
 const std::vector<std::string>& chain_primitives();
 

@@ -6,6 +6,7 @@
 #include "itasc/lsp/server.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <istream>
@@ -14,12 +15,12 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <ostream>
-#include <regex>
 #include <set>
 #include <sstream>
 
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/core/files.hpp"
+#include "itasc/fsm/host.hpp"
 #include "itasc/kinematics/model.hpp"
 #include "itasc/kinematics/urdf_files.hpp"
 #include "itasc/load.hpp"
@@ -84,9 +85,102 @@ json range_json(Range r) {
   return {{"start", position_json(r.start)}, {"end", position_json(r.end)}};
 }
 
+// Small scanners instead of std::regex: libstdc++'s regex takes seconds on a buffer of megabytes
+// and recurses once per character (a stack overflow on a huge buffer).
+bool ident_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_'; }
+std::size_t skip_space(std::string_view t, std::size_t i) {
+  while (i < t.size() && std::isspace(static_cast<unsigned char>(t[i])) != 0) ++i;
+  return i;
+}
+// Offsets of `word` in `text` as a whole identifier.
+template <class F>
+void for_each_word(std::string_view text, std::string_view word, F&& f) {
+  if (word.empty()) return;
+  for (std::size_t at = text.find(word); at != text.npos; at = text.find(word, at + 1)) {
+    const std::size_t end = at + word.size();
+    if ((at == 0 || !ident_char(text[at - 1])) && (end == text.size() || !ident_char(text[end]))) {
+      if (f(at, end)) return;
+    }
+  }
+}
+
+// A model file that builds the application: `Application{` or `Application(`.
 bool looks_like_application(std::string_view text) {
-  static const std::regex re(R"(\bApplication\s*[\{\(])");
-  return std::regex_search(text.begin(), text.end(), re);
+  bool found = false;
+  for_each_word(text, "Application", [&](std::size_t, std::size_t end) {
+    const std::size_t i = skip_space(text, end);
+    found = i < text.size() && (text[i] == '{' || text[i] == '(');
+    return found;
+  });
+  return found;
+}
+
+// The identifier starting at `i` (after spaces), or "".
+std::string_view ident_at(std::string_view t, std::size_t i, std::size_t* end = nullptr) {
+  i = skip_space(t, i);
+  std::size_t e = i;
+  while (e < t.size() && ident_char(t[e])) ++e;
+  if (end != nullptr) *end = e;
+  return t.substr(i, e - i);
+}
+
+// An rFSM statechart: it calls the rfsm library (`rfsm.state{`, `rfsm.library(...)`, ...).
+bool looks_like_statechart(std::string_view text) {
+  bool found = false;
+  for_each_word(text, "rfsm", [&](std::size_t, std::size_t end) {
+    const std::size_t i = skip_space(text, end);
+    found = i < text.size() && text[i] == '.' && !ident_at(text, i + 1).empty();
+    return found;
+  });
+  return found;
+}
+
+// Where `name = rfsm.` defines the state `name` (after the start, a space, ',' or '{'), or npos.
+std::size_t state_definition(std::string_view text, std::string_view name) {
+  std::size_t found = text.npos;
+  for_each_word(text, name, [&](std::size_t at, std::size_t end) {
+    if (at > 0 && std::isspace(static_cast<unsigned char>(text[at - 1])) == 0 &&
+        text[at - 1] != ',' && text[at - 1] != '{')
+      return false;
+    std::size_t i = skip_space(text, end);
+    if (i >= text.size() || text[i] != '=' || (i + 1 < text.size() && text[i + 1] == '='))
+      return false;
+    std::size_t e = 0;
+    if (ident_at(text, i + 1, &e) != "rfsm") return false;
+    i = skip_space(text, e);
+    if (i >= text.size() || text[i] != '.') return false;
+    found = at;
+    return true;
+  });
+  return found;
+}
+
+// Every file a model names (statecharts, property files, driver files), with the component whose
+// config it is (null for the others).
+template <class F>
+void for_each_file(const model::Model& m, F&& f) {
+  auto level = [&](const model::Level& l) {
+    if (l.fsm && !l.fsm->file.empty()) f(l.fsm->file, nullptr);
+  };
+  auto component = [&](const model::Component& c) {
+    for (const model::ConfigSource& s : c.config) {
+      if (s.kind == model::ConfigSource::Kind::File && !s.file.empty()) f(s.file, &c);
+    }
+  };
+  level(m.application);
+  level(m.itasc);
+  for (const model::Robot& r : m.robots) component(r);
+  for (const model::Object& o : m.objects) component(o);
+  component(m.solver);
+  for (const model::SetpointGenerator& g : m.setpoint_generators) component(g);
+  for (const model::Task& t : m.tasks) {
+    level(t);
+    if (t.vkc) component(*t.vkc);
+    component(t.cc);
+  }
+  for (const model::Driver& d : m.drivers) {
+    if (!d.file.empty()) f(d.file, nullptr);
+  }
 }
 
 std::string read_disk(const std::string& path) {
@@ -153,33 +247,17 @@ struct Server::Impl {
     return std::nullopt;
   }
 
-  // `edited`: the file that changed; it gets a (maybe empty) list whatever the check says, so
-  // the editor knows it was checked.
-  void check(const std::string& root, const std::string& edited) {
-    Diagnostics diags;
-    std::optional<model::Model> m;
-    {
-      const OpenBuffers stand_in(&buffers);
-      m = itasc::load(root, {}, diags);
-    }
-    std::vector<std::string> files;
-    if (m) {
-      files = m->source_files;
-      for (std::string& f : files) f = normal(f);
-      last_good.erase(root);
-      last_good.emplace(root, *m);
-    } else if (auto it = root_files.find(root); it != root_files.end()) {
-      files = it->second;
-    }
-    if (std::find(files.begin(), files.end(), root) == files.end()) files.push_back(root);
-    root_files[root] = files;
-
+  // Publishes `diags` by file: `always` get a (maybe empty) list whatever the check says, so the
+  // editor knows they were checked; files `key`'s last check gave diagnostics get an empty list
+  // when they have none now, so stale squiggles disappear. `fallback`: the file of a diagnostic
+  // that names none. Returns whether `always[0]` got any.
+  bool publish(const std::string& key, const Diagnostics& diags,
+               const std::vector<std::string>& always, const std::string& fallback) {
     std::map<std::string, json> by_file;
-    for (const std::string& f : published[root]) by_file[f] = json::array();
-    by_file[edited] = json::array();
-    by_file[root] = json::array();
+    for (const std::string& f : published[key]) by_file[f] = json::array();
+    for (const std::string& f : always) by_file[f] = json::array();
     for (const Diagnostic& d : diags.items()) {
-      const std::string file = d.where.known() ? normal(d.where.file) : root;
+      const std::string file = d.where.known() ? normal(d.where.file) : fallback;
       const std::string text = text_of(file);
       const Range r = d.where.line > 0 ? token_range(text, d.where.line, d.where.column) : Range{};
       std::string message =
@@ -199,17 +277,73 @@ struct Server::Impl {
       notify("textDocument/publishDiagnostics",
              {{"uri", uri_of_path(file)}, {"diagnostics", list}});
     }
-    published[root] = now;
+    published[key] = now;
+    return !always.empty() && now.contains(always.front());
+  }
+
+  // Checks the application `root` as `itasc check` does, the open buffers standing in for their
+  // files. Returns whether `edited` got diagnostics.
+  bool check(const std::string& root, const std::string& edited) {
+    Diagnostics diags;
+    std::optional<model::Model> m;
+    {
+      const OpenBuffers stand_in(&buffers);
+      m = itasc::load(root, {}, diags);
+    }
+    std::vector<std::string> files;
+    if (m) {
+      files = m->source_files;
+      for (std::string& f : files) f = normal(f);
+      last_good.insert_or_assign(root, std::move(*m));
+    } else if (auto it = root_files.find(root); it != root_files.end()) {
+      files = it->second;
+    }
+    if (std::find(files.begin(), files.end(), root) == files.end()) files.push_back(root);
+    root_files[root] = files;
+    return publish(root, diags, {edited, root}, root);
+  }
+
+  // A property or statechart file on its own (no application uses it, or none is there): the
+  // checks it allows without one. A .cpf: its XML and values; a statechart: its states,
+  // transitions and connectors, loaded in the sandbox as `itasc check` loads it (events raised
+  // by other levels are unknown here, so no "never raised" warnings).
+  void check_alone(const std::string& path) {
+    Diagnostics diags;
+    {
+      const OpenBuffers stand_in(&buffers);
+      const std::string name = fs::path(path).filename().string();
+      if (path.ends_with(".cpf")) {
+        (void)runtime::read_cpf(path, name, diags);
+      } else if (path.ends_with(".lua") && looks_like_statechart(text_of(path))) {
+        fsm::ChartLoadOptions o;
+        o.warn_unraised_events = false;
+        (void)fsm::check_file(path, diags, o);
+      }
+    }
+    publish(path, diags, {path}, path);
+  }
+
+  // Whether the last good model of `root` uses `path` (includes, statecharts, property files,
+  // driver files).
+  bool uses(const std::string& root, const std::string& path) {
+    if (auto it = root_files.find(root); it != root_files.end()) {
+      if (std::find(it->second.begin(), it->second.end(), path) != it->second.end()) return true;
+    }
+    auto it = last_good.find(root);
+    if (it == last_good.end()) return false;
+    bool found = false;
+    for_each_file(it->second, [&](const std::string& f, const model::Component*) {
+      found = found || normal(f) == path;
+    });
+    return found;
   }
 
   void changed(const std::string& path) {
     if (auto root = root_for(path)) {
-      check(*root, path);
-    } else {
-      // No application to check it in (a lone statechart or property file): nothing to say yet.
-      notify("textDocument/publishDiagnostics",
-             {{"uri", uri_of_path(path)}, {"diagnostics", json::array()}});
+      // A file the application reports on, or uses, is checked as part of it.
+      if (check(*root, path) || *root == path || uses(*root, path)) return;
     }
+    check_alone(path);
   }
 
   // ---- knowledge of the model being edited ----
@@ -219,6 +353,20 @@ struct Server::Impl {
     if (!root) return nullptr;
     auto it = last_good.find(*root);
     return it == last_good.end() ? nullptr : &it->second;
+  }
+
+  // The component types whose config names the property file `path` in the last good models:
+  // which type a .cpf configures only the model that uses it says.
+  std::vector<const runtime::ComponentType*> types_configured_by(const std::string& path) {
+    std::vector<const runtime::ComponentType*> out;
+    for (const auto& [root, m] : last_good) {
+      for_each_file(m, [&](const std::string& f, const model::Component* c) {
+        if (c == nullptr || normal(f) != path) return;
+        const runtime::ComponentType* t = component_type(c->type);
+        if (t != nullptr && std::find(out.begin(), out.end(), t) == out.end()) out.push_back(t);
+      });
+    }
+    return out;
   }
 
   // The URDF of a robot or object of the last good model.
@@ -274,17 +422,25 @@ struct Server::Impl {
       items.push_back(i);
     };
     constexpr int kField = 5, kClass = 7, kValue = 12, kFile = 17, kReference = 18, kEnum = 20;
-    if (c.in_comment) return items;
     if (path.ends_with(".cpf")) {
-      // Property names of the component type this file configures (any that names it).
-      for (const runtime::ComponentType* t : component_types_for("")) {
+      // The properties of the type(s) the model configures with this file; of every type while
+      // no model that loads uses it. Inside `name="` the name; elsewhere a whole element.
+      std::vector<const runtime::ComponentType*> types = types_configured_by(path);
+      if (types.empty()) types = component_types_for("");
+      std::size_t bol = off;
+      while (bol > 0 && text[bol - 1] != '\n') --bol;
+      const std::string_view line(text.data() + bol, off - bol);
+      const std::size_t q = line.rfind("name=\"");
+      const bool in_name = q != std::string_view::npos && line.find('"', q + 6) == line.npos;
+      for (const runtime::ComponentType* t : types) {
         for (const runtime::PropertySpec& p : t->properties) {
-          item(p.name, kField, t->name + ": " + std::string(runtime::value_type_name(p.type)),
-               p.doc);
+          item(p.name, kField, t->name + ": " + property_summary(p), p.doc);
+          if (!in_name) items.back()["insertText"] = cpf_element(p);
         }
       }
       return items;
     }
+    if (c.in_comment) return items;
     const std::string ctor = c.ctor();
     if (c.in_string) {
       const std::string& s = c.string_prefix;
@@ -359,7 +515,16 @@ struct Server::Impl {
     const Token tok = token_at(text, off);
     const Context c = context_at(text, tok.begin);
     std::string md;
-    if (tok.quoted) {
+    if (path.ends_with(".cpf")) {
+      // A property's name: what the type(s) this file configures say of it.
+      if (tok.quoted) {
+        for (const runtime::ComponentType* t : types_configured_by(path)) {
+          for (const runtime::PropertySpec& p : t->properties) {
+            if (p.name == tok.text) md += (md.empty() ? "" : "\n\n") + describe_property(*t, p);
+          }
+        }
+      }
+    } else if (tok.quoted) {
       if (const runtime::ComponentType* t = component_type(tok.text)) {
         md = describe_type(*t);
       } else if (const auto dot = tok.text.find('.'); dot != std::string::npos) {
@@ -426,10 +591,7 @@ struct Server::Impl {
       std::string state = tok.text;
       if (const auto dot = state.rfind('.'); dot != std::string::npos)
         state = state.substr(dot + 1);
-      const std::regex re("(^|[\\s,{])" + state + "\\s*=\\s*rfsm\\.");
-      std::smatch mt;
-      if (std::regex_search(text, mt, re)) {
-        const std::size_t b = static_cast<std::size_t>(mt.position(0)) + mt[1].length();
+      if (const std::size_t b = state_definition(text, state); b != std::string::npos) {
         return location(path, {position_of(text, b), position_of(text, b + state.size())});
       }
       return nullptr;

@@ -316,6 +316,86 @@ TEST_F(Lsp, DocumentSymbolsAreTheFilesEntities) {
                                              "avoid_joint_limits", "keep_joint_config"}));
 }
 
+// In a .cpf the properties of the type the model configures with it: CC_sixDof_pff.cpf is the
+// config of the two iTaSC::CC_sixDof_pff controllers, so no JointLimitAvoidance `margin`, no
+// CC_PDFJoints `Kd`. Inside `name="` the name alone; on a fresh line the whole element.
+TEST_F(Lsp, CompletionAndHoverInAPropertyFileAreThoseOfTheTypeItConfigures) {
+  open("app.lua", read(dir_ / "app.lua"));
+  std::string cpf = read(dir_ / "CC_sixDof_pff.cpf");
+  const std::string end = "</properties>";
+  cpf.replace(cpf.find(end), end.size(), "  <simple name=\"\n" + end);
+  open("CC_sixDof_pff.cpf", cpf);
+  auto [nl, nc] = find_position(cpf, "<simple name=\"\n");
+  const json in_name = at("textDocument/completion", "CC_sixDof_pff.cpf", {nl, nc + 14});
+  const auto names = labels(in_name);
+  for (const char* p : {"Kp", "W", "position_tolerance", "orientation_tolerance"}) {
+    EXPECT_TRUE(has(names, p)) << p;
+  }
+  EXPECT_FALSE(has(names, "margin"));
+  EXPECT_FALSE(has(names, "Kd"));
+  EXPECT_FALSE(has(names, "chain"));
+  for (const json& i : in_name) EXPECT_FALSE(i.contains("insertText")) << i.dump();
+
+  const json fresh = at("textDocument/completion", "CC_sixDof_pff.cpf", {nl + 1, 0});
+  json tolerance;
+  for (const json& i : fresh) {
+    if (i["label"] == "position_tolerance") tolerance = i;
+  }
+  ASSERT_TRUE(tolerance.is_object()) << fresh.dump();
+  EXPECT_EQ(tolerance["detail"], "iTaSC::CC_sixDof_pff: double, default 0.001, 0 .. inf");
+  EXPECT_EQ(tolerance["insertText"],
+            "<simple name=\"position_tolerance\" type=\"double\"><value>0.001</value></simple>");
+
+  auto [hl, hc] = find_position(cpf, "\"position_tolerance\"");
+  const std::string md =
+      at("textDocument/hover", "CC_sixDof_pff.cpf", {hl, hc + 3})["contents"]["value"];
+  EXPECT_EQ(md.rfind("**position_tolerance** of `iTaSC::CC_sixDof_pff`: double, default 0.001", 0),
+            0u)
+      << md;
+}
+
+// A statechart or property file no application uses gets the checks it allows on its own, from
+// the unsaved buffer; fixing it clears them.
+TEST_F(Lsp, ALoneStatechartAndPropertyFileGetTheirOwnDiagnostics) {
+  fs::create_directories(dir_ / "lone");
+  const std::string chart =
+      "return rfsm.state{\n"
+      "  a = rfsm.state{},\n"
+      "  rfsm.transition{src = 'initial', tgt = 'a'},\n"
+      "  rfsm.transition{src = 'a', tgt = 'b', events = {'e_x'}},\n"
+      "}\n";
+  std::ofstream(dir_ / "lone/chart.lua") << chart;
+  json d = diagnostics_for(open("lone/chart.lua", chart), "lone/chart.lua");
+  ASSERT_TRUE(d.is_array());
+  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  EXPECT_EQ(d[0]["message"],
+            "err@ root[2].tgt: unknown target state 'b': no state 'b' in root\nhelp: did you mean "
+            "'a'?");
+  EXPECT_EQ(d[0]["range"]["start"]["line"], 3);
+  std::string fixed = chart;
+  fixed.replace(fixed.find("tgt = 'b'"), 9, "tgt = 'a'");
+  d = diagnostics_for(change("lone/chart.lua", fixed, 2), "lone/chart.lua");
+  ASSERT_TRUE(d.is_array());
+  EXPECT_TRUE(d.empty()) << d.dump(2);
+
+  const std::string cpf =
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<properties>\n"
+      "  <simple name=\"Kp\" type=\"double\"><value>abc</value></simple>\n</properties>\n";
+  std::ofstream(dir_ / "lone/gains.cpf") << cpf;
+  d = diagnostics_for(open("lone/gains.cpf", cpf), "lone/gains.cpf");
+  ASSERT_TRUE(d.is_array());
+  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  EXPECT_EQ(d[0]["message"], "err@ gains.cpf.Kp: value 'abc' of property 'Kp' is not a double");
+  EXPECT_EQ(d[0]["range"]["start"]["line"], 2);
+  // Half-typed XML: the parser's line.
+  d = diagnostics_for(change("lone/gains.cpf", cpf.substr(0, cpf.size() - 14), 2),
+                      "lone/gains.cpf");
+  ASSERT_EQ(d.size(), 1u) << d.dump(2);
+  EXPECT_EQ(d[0]["message"].get<std::string>().rfind("err@ gains.cpf: malformed property file", 0),
+            0u)
+      << d.dump(2);
+}
+
 // Hostile buffers: a half-typed file, a loop, a memory bomb, a huge buffer. Each is answered with
 // a diagnostic in bounded time, and the server goes on answering.
 TEST_F(Lsp, HostileBuffersEndInADiagnosticAndTheServerStaysUp) {
