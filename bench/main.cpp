@@ -29,7 +29,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::ReportRuns(runs);
     for (const Run& r : runs) {
       const double ns = r.GetAdjustedRealTime() * to_ns(r.time_unit);
-      const std::string name = r.run_name.str();
+      const std::string name = case_name(r.run_name);
       if (r.run_type == Run::RT_Aggregate) {
         if (r.aggregate_name == "median") medians_[name] = ns;
       } else if (!medians_.count(name) || r.repetitions <= 1) {
@@ -69,9 +69,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
         std::printf("%-44s %11.3f us %14s %9s  ", kase.c_str(), ns / 1e3, "-", "-");
       }
       if (tgt != targets().end() && tgt->second.max_median_ns > 0) {
-        std::snprintf(buf, sizeof buf, "%s< %.0f us: %s", verdict == "-" ? "" : (verdict + "; ").c_str(),
-                      tgt->second.max_median_ns / 1e3,
-                      ns <= tgt->second.max_median_ns ? "met" : "NOT MET");
+        std::snprintf(
+            buf, sizeof buf, "%s< %.0f us: %s", verdict == "-" ? "" : (verdict + "; ").c_str(),
+            tgt->second.max_median_ns / 1e3, ns <= tgt->second.max_median_ns ? "met" : "NOT MET");
         verdict = buf;
       }
       std::printf("%s\n", verdict.c_str());
@@ -79,12 +79,24 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
 
  private:
+  // The name without the suffixes Google Benchmark adds for ->Iterations(n) and
+  // ->UseManualTime(), so "Case/itasc" pairs and targets match whatever options a case uses.
+  static std::string case_name(const benchmark::BenchmarkName& n) {
+    benchmark::BenchmarkName copy = n;
+    copy.iterations.clear();
+    copy.time_type.clear();
+    return copy.str();
+  }
   static double to_ns(benchmark::TimeUnit u) {
     switch (u) {
-      case benchmark::kNanosecond: return 1.0;
-      case benchmark::kMicrosecond: return 1e3;
-      case benchmark::kMillisecond: return 1e6;
-      case benchmark::kSecond: return 1e9;
+      case benchmark::kNanosecond:
+        return 1.0;
+      case benchmark::kMicrosecond:
+        return 1e3;
+      case benchmark::kMillisecond:
+        return 1e6;
+      case benchmark::kSecond:
+        return 1e9;
     }
     return 1.0;
   }
