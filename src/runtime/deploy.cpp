@@ -605,6 +605,10 @@ void Deployer::intern_events() {
   for (Deployment::Generator& g : D.generators) {
     g.finished_event = intern("e_" + g.name + "_finished");
   }
+  D.emergency_event = intern("e_emergency");  // raised when a fault latches
+  D.stalled_event = intern("e_stalled");
+  for (Deployment::Task& t : D.tasks) t.stalled_event = intern("e_" + t.name + "_stalled");
+  D.stall_time = options.stall_time;
   D.event_queue_capacity = 4 * (D.tasks.size() + D.generators.size()) + 64;
   if (D.driver_type) {
     for (const std::string& ev : D.driver_type->driver_events) (void)intern(ev);
@@ -678,6 +682,9 @@ std::unique_ptr<Engine> Engine::deploy(const model::Model& m, const DeployOption
   for (std::size_t gi = 0; gi < D.generators.size(); ++gi) {
     data.generators[gi].g = std::move(d.generators[gi]);
   }
+  data.stall.tasks.resize(D.tasks.size());
+  for (StallWatch::Task& w : data.stall.tasks) w.by_joint.assign(static_cast<std::size_t>(D.n), 0);
+  data.stall.joint_limit.assign(static_cast<std::size_t>(D.n), StallLimit::None);
   for (std::size_t ti = 0; ti < D.tasks.size(); ++ti) {
     const Deployment::Task& t = D.tasks[ti];
     for (std::size_t l = 0; l < D.priorities.size(); ++l) {
