@@ -388,22 +388,44 @@ const char* kMain = R"cpp(
     const double limit = duration > 0.0 ? duration : 600.0;
     const long long cycles_max = std::llround(limit / engine->period());
     long long cycles = 0;
+    // The safe stop: a zero command goes to the robot (it must not keep the last one), and the
+    // row is logged.
+    auto stop_robot = [&] {
+      std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+      const runtime::Status w = driver->write(command, engine->driver_view());
+      if (!w.ok())
+        std::cerr << APP_NAME << ": the zero command could not be sent: " << w.reason << '\n';
+      if (log.file.is_open()) log.row(*engine);
+    };
     runtime::Status r = engine->start(measured);
-    if (log.file.is_open()) log.row(*engine);
+    if (r.failed()) {
+      stop_robot();
+    } else if (log.file.is_open()) {
+      log.row(*engine);
+    }
     auto next = std::chrono::steady_clock::now();
     const auto dt = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
         std::chrono::duration<double>(engine->period()));
     while (r.code == runtime::StatusCode::Working && cycles < cycles_max) {
       r = driver->read(measured);
-      if (!r.ok()) break;
+      if (!r.ok()) {
+        r = engine->halt("the driver could not read the robot", r);
+        stop_robot();
+        break;
+      }
       r = engine->update(measured, command);
       ++cycles;
-      if (!r.failed()) {
-        const runtime::Status w = driver->write(command, engine->driver_view());
-        if (!w.ok()) r = w;
+      if (r.failed()) {  // a fault (latched: the command is zero) or the emergency state
+        stop_robot();
+        break;
+      }
+      const runtime::Status w = driver->write(command, engine->driver_view());
+      if (!w.ok()) {
+        r = engine->halt("the driver could not send the command", w);
+        stop_robot();
+        break;
       }
       if (log.file.is_open()) log.row(*engine);
-      if (r.failed()) break;
       if (realtime) {
         next += dt;
         std::this_thread::sleep_until(next);
@@ -474,7 +496,8 @@ Output generate_cpp(const model::Model& m, const Deployment& d, const Options& o
   o << "// " << header << "\n"
     << "// The model is compiled in: make_model() builds it as the Lua loader and the checks of\n"
     << "// `itasc generate` left it, each component with the properties the model gives it.\n"
-    << "#include <chrono>\n#include <cmath>\n#include <cstdio>\n#include <cstdlib>\n"
+    << "#include <algorithm>\n#include <chrono>\n#include <cmath>\n#include <cstdio>\n#include "
+       "<cstdlib>\n"
     << "#include <fstream>\n#include <iostream>\n#include <memory>\n#include <string>\n"
     << "#include <thread>\n#include <utility>\n#include <vector>\n\n"
     << "#include \"itasc/core/diagnostic.hpp\"\n#include \"itasc/dsl/value.hpp\"\n"
