@@ -1,5 +1,6 @@
 // `itasc run app.lua`: verify, deploy, and drive the engine with the Driver the model names
 // (one caller of the engine's library API: it owns the loop read -> update -> write), report.
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -26,7 +27,7 @@ namespace {
 
 constexpr std::string_view kUsageText =
     "usage: itasc run <app.lua> [--duration S] [--period S] [--realtime] [--log FILE]\n"
-    "                 [--report FILE.html] [--quiet]\n"
+    "                 [--report FILE.html] [--stall-time S] [--quiet]\n"
     "\n"
     "Verifies the model (and refuses to run it when there are errors, printing them), deploys\n"
     "every component from the registry, and executes it with the driver the model's Driver\n"
@@ -44,11 +45,18 @@ constexpr std::string_view kUsageText =
     "                 task's outputs, desired values and errors, active states, events\n"
     "  --report FILE  write the browser report of the run to FILE (.html): 3D replay, plots,\n"
     "                 statecharts over time (see `itasc report`); with --log, of a .jsonl log\n"
-    "  --quiet        print only the final summary line (and errors of statechart actions)\n"
+    "  --stall-time S a task whose error has not decreased for S seconds while the command was\n"
+    "                 limited (a joint at a position, velocity or acceleration limit) is stalled:\n"
+    "                 e_stalled and e_<task>_stalled are raised, the summary names the task and\n"
+    "                 the joint (default 2; 0: off)\n"
+    "  --quiet        print only the final summary (stalls, errors of statechart actions, the\n"
+    "                 last line)\n"
     "\n"
     "exit status: 0 completed (or --duration elapsed without a failure), 1 model errors,\n"
     "             2 usage or unreadable file, 3 the run failed or did not complete, or the\n"
-    "             log could not be written\n";
+    "             log could not be written. A fault (NaN or inf measured or computed, a\n"
+    "             solver or statechart action failing) stops the robot: the zero command\n"
+    "             is sent and logged, e_emergency raised, the fault printed (status 3)\n";
 
 constexpr int kRunFailed = 3;
 constexpr double kDefaultLimit = 600.0;
@@ -279,7 +287,7 @@ report::RunDescription describe_run(const model::Model& m, const runtime::Engine
 
 int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& err) {
   std::string file, log_file, report_file;
-  double duration = 0.0, period = 0.0;
+  double duration = 0.0, period = 0.0, stall_time = runtime::kDefaultStallTime;
   bool realtime = false, quiet = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -295,6 +303,13 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       if (!seconds(duration, "--duration")) return kUsage;
     } else if (a == "--period") {
       if (!seconds(period, "--period")) return kUsage;
+    } else if (a == "--stall-time") {
+      if (i + 1 < args.size() && args[i + 1] == "0") {
+        stall_time = 0.0;
+        ++i;
+      } else if (!seconds(stall_time, "--stall-time")) {
+        return kUsage;
+      }
     } else if (a == "--realtime") {
       realtime = true;
     } else if (a == "--quiet") {
@@ -368,6 +383,7 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   if (m && !diags.has_errors()) {
     runtime::DeployOptions dopt;
     dopt.period = period;
+    dopt.stall_time = stall_time;
     engine = runtime::Engine::deploy(*m, dopt, diags);
   }
   if (!engine || diags.has_errors()) {
@@ -440,7 +456,23 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
     logger->write(*engine, measured.qdot, driver->limit_clamps(), event_cursor);
     if (!log) log_error = std::strerror(errno);
   };
-  log_row();
+  // The safe stop: the zero command update() left (or make_command()'s) goes to the robot, so
+  // that it does not keep moving with the last one; the row is logged.
+  const std::string driver_source = "driver '" + engine->driver_context().name + "'";
+  auto stop_robot = [&] {
+    std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+    const runtime::Status w = driver->write(command, engine->driver_view());
+    if (!w.ok()) {
+      err << "itasc run: the zero command could not be sent to " << driver_source << ": "
+          << w.reason << '\n';
+    }
+    log_row();
+  };
+  if (r.failed()) {
+    stop_robot();
+  } else {
+    log_row();
+  }
   auto next = std::chrono::steady_clock::now();
   const auto dt = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
       std::chrono::duration<double>(engine->period()));
@@ -452,15 +484,23 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       tracking[i].sumsq += e * e;
       tracking[i].max = std::max(tracking[i].max, e);
     }
-    if (!r.ok()) break;
+    if (!r.ok()) {
+      r = engine->halt(driver_source + " could not read the robot", r);
+      stop_robot();
+      break;
+    }
     r = engine->update(measured, command);
     ++cycles;
-    if (r.failed()) {
-      log_row();
+    if (r.failed()) {  // a fault (latched: the command is zero) or the emergency state
+      stop_robot();
       break;
     }
     const runtime::Status w = driver->write(command, engine->driver_view());
-    if (!w.ok()) r = w;
+    if (!w.ok()) {
+      r = engine->halt(driver_source + " could not send the command", w);
+      stop_robot();
+      break;
+    }
     log_row();
     if (realtime) {
       next += dt;
@@ -515,6 +555,17 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
       out << "  the driver clamped a joint at its limits " << driver->limit_clamps() << " times\n";
     }
   }
+  // Stalls are part of the summary (also when quiet): which task, since when, which joint.
+  for (std::size_t i = 0; i < engine->task_count(); ++i) {
+    const runtime::TaskView t = engine->task(i);
+    if (!t.stall.happened()) continue;
+    out << "stalled: task '" << terminal_escape(t.name)
+        << "' made no progress from t = " << fixed(t.stall.since, 3) << " s to "
+        << fixed(t.stall.time, 3) << " s (error " << fixed(t.stall.error, 5) << ") while joint '"
+        << t.stall.joint << "' was " << runtime::stall_limit_name(t.stall.limit)
+        << "; e_stalled raised"
+        << (t.stalled ? ", still stalled at the end" : ", progressed again later") << '\n';
+  }
   const std::string timing = std::to_string(cycles) + " cycles, " +
                              fixed(engine->time(), 3) + " s simulated in " + fixed(wall, 3) +
                              " s";
@@ -527,7 +578,16 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   std::string summary;
   int rc = kRunFailed;
   bool duration_elapsed = false;
-  if (r.failed() && r.code != runtime::StatusCode::Emergency) {
+  const runtime::Fault& fault = engine->fault();
+  if (fault.active()) {
+    // One line naming the source, the time and the safe state the run ended in.
+    summary = "fault at t = " + fixed(fault.time, 3) + " s: " + std::string(fault.message) +
+              "; zero joint velocities sent, e_emergency raised" +
+              (engine->final_state().empty()
+                   ? std::string()
+                   : " (application in " + std::string(engine->final_state()) + ")") +
+              " (" + timing + ")";
+  } else if (r.failed() && r.code != runtime::StatusCode::Emergency) {
     summary = "failed at t = " + fixed(engine->time(), 3) + " s: " +
               std::string(runtime::status_name(r.code)) + ": " + r.reason + " (" + timing + ")";
   } else if (engine->completed()) {

@@ -173,9 +173,9 @@ void Data::process_events() {
   }
   pending.clear();
   if (!charts.empty()) {
-    // A failed action or an event limit: the charts' diagnostics, appended here, say which.
+    // A failed action or an event limit: the charts' diagnostics, collected here, say which.
     (void)bus.run_all();
-    for (ChartSlot& s : charts) runtime_diags.append(s.chart->take_diagnostics());
+    collect_chart_diagnostics();
   }
   in_step = false;
   if (!pending.empty()) process_events();  // raised by actions through the engine
@@ -366,7 +366,8 @@ Status task_rows(const Deployment& dep, Data& data, std::size_t ti) noexcept {
                    dt.feature ? std::span<const double>() : std::span<const double>(t.ydot)};
   const CcOutput out{t.ydot_d, t.error, t.w};
   const Status r = t.cc->compute(in, out);
-  if (!r.ok()) return r;
+  if (!r.ok()) return controller_fault(dep, data, ti, r);
+  if (const Status c = check_controller(dep, data, ti); !c.ok()) return c;
 
   if (dt.feature) {
     Eigen::Isometry3d Td;
@@ -491,9 +492,13 @@ void limit_command(const Deployment& dep, Data& data) noexcept {
   // Keep every joint within its (scaled) velocity limit by slowing the whole motion down
   // uniformly: the direction the tasks asked for is kept.
   double scale = 1.0;
+  int velocity_joint = -1;  // the joint that set the scale (stall detection names it)
   for (int i = 0; i < dep.n; ++i) {
     const double v = std::abs(qdot_cmd[i]);
-    if (v * scale > dep.vmax[i]) scale = dep.vmax[i] / v;
+    if (v * scale > dep.vmax[i]) {
+      scale = dep.vmax[i] / v;
+      velocity_joint = i;
+    }
   }
   scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
   if (scale < 1.0) qdot_cmd *= scale;
@@ -501,10 +506,14 @@ void limit_command(const Deployment& dep, Data& data) noexcept {
   // uniformly until every joint's change is within amax * period (the direction of the change
   // is kept; a convex combination of two commands within the velocity limits stays within them).
   double accel_scale = 1.0;
+  int acceleration_joint = -1;
   for (int i = 0; i < dep.n; ++i) {
     const double d = std::abs(qdot_cmd[i] - qdot_prev[i]);
     const double reach = dep.amax[i] * dep.period;
-    if (d * accel_scale > reach) accel_scale = reach / d;
+    if (d * accel_scale > reach) {
+      accel_scale = reach / d;
+      acceleration_joint = i;
+    }
   }
   accel_scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
   if (accel_scale < 1.0) {
@@ -512,6 +521,7 @@ void limit_command(const Deployment& dep, Data& data) noexcept {
       qdot_cmd[i] = qdot_prev[i] + accel_scale * (qdot_cmd[i] - qdot_prev[i]);
     }
   }
+  find_limit(dep, data, velocity_joint, acceleration_joint);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -521,7 +531,8 @@ Status start_generator_at(const Deployment& dep, Data& data, std::size_t gi) noe
   Data::Generator& g = data.generators[gi];
   Data::Task& t = data.tasks[static_cast<std::size_t>(dep.generators[gi].task)];
   const Status s = g.g->start(t.y);
-  if (!s.ok()) return s;
+  if (!s.ok()) return generator_fault(dep, data, gi, s);
+  if (const Status c = check_generator(dep, data, gi); !c.ok()) return c;
   g.started = true;
   g.was_finished = false;
   t.converged = false;
@@ -533,7 +544,8 @@ Status step_generators(const Deployment& dep, Data& data) noexcept {
     Data::Generator& g = data.generators[gi];
     if (!g.started) continue;
     const Status r = g.g->step(dep.period);
-    if (!r.ok()) return {r.code, r.reason, static_cast<int>(gi)};
+    if (!r.ok()) return generator_fault(dep, data, gi, r);
+    if (const Status c = check_generator(dep, data, gi); !c.ok()) return c;
     if (g.g->finished() && !g.was_finished) data.queue(dep.generators[gi].finished_event);
     g.was_finished = g.g->finished();
   }

@@ -104,6 +104,16 @@ std::string_view Engine::driver_type() const noexcept {
 
 namespace {
 
+// A failure of evaluate_tasks (index: the task): the fault the controller or generator check
+// latched, else one naming the task.
+Status task_fault(const Deployment& dep, Data& data, const Status& r) noexcept {
+  if (data.fault.active()) return data.fault.status();
+  const bool named = r.index >= 0 && static_cast<std::size_t>(r.index) < dep.tasks.size();
+  return engine_fault(dep, data, {r.code, r.reason, -1},
+                      named ? std::string_view(dep.tasks[static_cast<std::size_t>(r.index)].name)
+                            : std::string_view());
+}
+
 // "This Measured belongs to this engine": the sizes make_measured() gave it.
 Status check_measured(const Deployment& dep, const Measured& m) noexcept {
   const auto n = static_cast<std::size_t>(dep.n);
@@ -144,8 +154,9 @@ Status Engine::start(const Measured& measured) {
   const Deployment& dep = *impl_->dep;
   Data& data = impl_->data;
   Status r = belongs_to(dep, data);
-  if (r.ok()) r = check_measured(dep, measured);
   if (!r.ok()) return r;
+  r = check_measured(dep, measured);
+  if (!r.ok()) return measured_fault(dep, data, measured, r);
   std::copy(measured.q.begin(), measured.q.end(), data.q.begin());
   std::copy(measured.qdot.begin(), measured.qdot.end(), data.qdot.begin());
   for (int i = 0; i < dep.n; ++i) data.qdot_prev[i] = measured.qdot[i];
@@ -153,38 +164,33 @@ Status Engine::start(const Measured& measured) {
   // from where the tasks are.
   r = evaluate_kinematics(dep, data, &measured);
   if (r.ok()) r = evaluate_tasks(dep, data, /*enabled_only=*/false);
-  if (!r.ok()) return r;
+  if (!r.ok()) return task_fault(dep, data, r);
   data.started = true;
   data.in_step = true;
   if (!data.charts.empty()) {
-    // A failed action or an event limit: the charts' diagnostics, appended here, say which.
+    // A failed action or an event limit: the charts' diagnostics, collected here, say which.
     (void)data.bus.run_all();
-    for (Data::ChartSlot& s : data.charts) data.runtime_diags.append(s.chart->take_diagnostics());
+    data.collect_chart_diagnostics();
   }
   data.in_step = false;
   if (!data.pending.empty()) data.process_events();
+  if (data.fault.active()) return data.fault.status();
   return data.outcome();
 }
 
-Status Engine::update(const Measured& measured, Command& command) noexcept {
-  const Deployment& dep = *impl_->dep;
-  Data& data = impl_->data;
-  if (!data.started) return fail(StatusCode::NotConfigured, "Engine::update before Engine::start");
-  if (command.qdot.size() != data.q.size()) {
-    return fail(StatusCode::WrongSize,
-                "Command: qdot must have Engine::joint_names().size() entries (use "
-                "Engine::make_command())");
-  }
-  std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
-  Status r = belongs_to(dep, data);
-  if (r.ok()) r = check_measured(dep, measured);
-  if (!r.ok()) return r;
+namespace {
+
+// One control period (Engine::update without the fault latch around it).
+Status run_cycle(const Deployment& dep, Data& data, const Measured& measured,
+                 Command& command) noexcept {
+  Status r = check_measured(dep, measured);
+  if (!r.ok()) return measured_fault(dep, data, measured, r);
   std::copy(measured.q.begin(), measured.q.end(), data.q.begin());
   std::copy(measured.qdot.begin(), measured.qdot.end(), data.qdot.begin());
   r = evaluate_kinematics(dep, data, &measured);
   if (!r.ok()) return r;
   r = evaluate_tasks(dep, data, /*enabled_only=*/true);
-  if (!r.ok()) return r;
+  if (!r.ok()) return task_fault(dep, data, r);
   if (dep.uses_bounds) {
     r = set_bounds(dep, data);
     if (!r.ok()) return r;
@@ -193,7 +199,7 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
   data.qdot_cmd.array() *= dep.joint_scale.array();
   if (s.code == solver::StatusCode::InvalidInput || s.code == solver::StatusCode::NotSupported ||
       !data.qdot_cmd.allFinite()) {
-    return fail(StatusCode::SolverFailed, s.reason.data(), s.level);
+    return solver_fault(dep, data, s);
   }
   limit_command(dep, data);
   data.qdot_prev = data.qdot_cmd;
@@ -205,7 +211,7 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
   r = step_generators(dep, data);
   if (!r.ok()) return r;
   for (std::size_t i = 0; i < dep.tasks.size(); ++i) monitor(dep, data, i);
-  data.time += dep.period;
+  watch_progress(dep, data);
   if (data.driver != nullptr) {
     try {
       data.driver->poll_events(data.sink);  // events from outside, e.g. the ROS driver's topic
@@ -222,6 +228,69 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
     }
   }
   return data.outcome();
+}
+
+}  // namespace
+
+Status Engine::update(const Measured& measured, Command& command) noexcept {
+  const Deployment& dep = *impl_->dep;
+  Data& data = impl_->data;
+  if (!data.started) return fail(StatusCode::NotConfigured, "Engine::update before Engine::start");
+  if (command.qdot.size() != data.q.size()) {
+    return fail(StatusCode::WrongSize,
+                "Command: qdot must have Engine::joint_names().size() entries (use "
+                "Engine::make_command())");
+  }
+  std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+  // Latched: zero velocity and the fault, every cycle from the one it happened in on.
+  if (data.fault.active()) return data.fault.status();
+  if (const Status b = belongs_to(dep, data); !b.ok()) return b;
+  // The time of this cycle: its faults, events and transitions carry it.
+  data.time += dep.period;
+  Status r = run_cycle(dep, data, measured, command);
+  if (r.failed() && r.code != StatusCode::Emergency && !data.fault.active()) {
+    r = engine_fault(dep, data, r);
+  }
+  if (data.fault.active()) {
+    // The safe state, from this cycle on: zero velocity (also over what the cycle computed
+    // before it failed), e_emergency to the statecharts.
+    std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+    if (!data.pending.empty() && !data.in_step) {
+      try {
+        data.process_events();
+      } catch (...) {
+        // The emergency could not reach the statecharts; the zero command and the fault stand.
+      }
+    }
+    return data.fault.status();
+  }
+  if (r.code == StatusCode::Emergency) {
+    // In the emergency state the robot stands still, whatever the tasks ask.
+    std::fill(command.qdot.begin(), command.qdot.end(), 0.0);
+    std::fill(data.qdot.begin(), data.qdot.end(), 0.0);
+    data.qdot_prev.setZero();
+  }
+  return r;
+}
+
+const Fault& Engine::fault() const noexcept { return impl_->data.fault.fault; }
+
+Status Engine::halt(std::string_view source, const Status& cause) noexcept {
+  Data& data = impl_->data;
+  if (data.fault.active()) return data.fault.status();
+  data.time += impl_->dep->period;  // the period whose command is the zero command
+  if (data.fault.set(FaultSource::Driver, cause.code, source, cause.index, data.time, "%.*s: %s",
+                     static_cast<int>(source.size()), source.data(), cause.reason)) {
+    data.on_fault();
+    if (!data.in_step) {
+      try {
+        data.process_events();
+      } catch (...) {
+        // As in update(): the zero command and the fault stand.
+      }
+    }
+  }
+  return data.fault.status();
 }
 
 Status Engine::set_configuration(std::span<const double> q) {
@@ -302,6 +371,9 @@ TaskView Engine::task(std::size_t i) const noexcept {
   v.orientation_error = t.rot_err;
   v.distance = t.dist;
   v.angle = t.angle;
+  const StallWatch::Task& w = impl_->data.stall.tasks[i];
+  v.stall = w.last;
+  v.stalled = w.stalled;
   return v;
 }
 

@@ -16,8 +16,8 @@
 //   runtime::Status s = engine->start(measured);
 //   while (s.code == runtime::StatusCode::Working) {
 //     if (!driver->read(measured).ok()) break;
-//     s = engine->update(measured, command);
-//     if (s.failed() || !driver->write(command, engine->driver_view()).ok()) break;
+//     s = engine->update(measured, command);  // a fault: the zero command, sent all the same
+//     if (!driver->write(command, engine->driver_view()).ok() || s.failed()) break;
 //   }
 //   driver->close();
 #pragma once
@@ -40,6 +40,30 @@
 
 namespace itasc::runtime {
 
+// The default of DeployOptions::stall_time (s): well above the time a limited joint takes to
+// leave its limit in a task that progresses, well below the time a user waits for a frozen run.
+inline constexpr double kDefaultStallTime = 2.0;
+
+// What limited the command while a task stalled.
+enum class StallLimit : std::uint8_t {
+  None,
+  PositionLimit,        // a joint at its position limit (or the solver's margin) pushed outwards
+  VelocityScaled,       // the uniform velocity scaling: one joint at its velocity limit
+  AccelerationLimited,  // a joint at its acceleration limit
+};
+// "at its position limit", "at its velocity limit (every command scaled down)", ...
+std::string_view stall_limit_name(StallLimit l) noexcept;
+
+// A task that made no progress (DeployOptions::stall_time) while the command was limited.
+struct Stall {
+  double since = -1.0;                  // s: the task's error last decreased (-1: never stalled)
+  double time = -1.0;                   // s: detected, e_stalled raised
+  std::string_view joint;               // the joint that limited the command most often meanwhile
+  StallLimit limit = StallLimit::None;  // how it was limited (the last time)
+  double error = 0.0;                   // the task's position_error + orientation_error then
+  bool happened() const noexcept { return time >= 0.0; }
+};
+
 struct DeployOptions {
   const Registry* registry = nullptr;  // nullptr: builtin_registry()
   double period = 0.0;                 // s; 0: the driver's `period` property, else 0.001
@@ -48,6 +72,10 @@ struct DeployOptions {
   std::size_t transition_log_capacity = 1024;  // transitions kept by transitions()
   // The driver type make_driver() builds when the model has no Driver entity ("": none).
   std::string fallback_driver = "itasc::SimulationDriver";
+  // Stall detection: a task whose error has not decreased for this long (s) while the command
+  // was limited (a joint at its position, velocity or acceleration limit) raises e_stalled and
+  // e_<task>_stalled (TaskView::stall names the joint). 0: off.
+  double stall_time = kDefaultStallTime;
 };
 
 // One task as the log and the command line see it (views into the engine's buffers).
@@ -68,6 +96,10 @@ struct TaskView {
   // Feature-space tasks: distance and rotation angle between o1 and o2.
   double distance = 0.0;
   double angle = 0.0;
+  // Its latest stall (Stall::happened() false when none), and whether it is still stalled (no
+  // progress since).
+  Stall stall;
+  bool stalled = false;
 };
 
 // Log records view names the engine holds for its lifetime (nothing allocates when one is made).
@@ -114,6 +146,33 @@ class RingLog {
   std::size_t total_ = 0;
 };
 
+// Where a fault of the control cycle came from (Engine::fault()).
+enum class FaultSource : std::uint8_t {
+  None,        // no fault
+  Driver,      // the measurement (NaN/inf in q or qdot), or the caller's driver (Engine::halt)
+  Generator,   // a setpoint generator's position or velocity
+  Controller,  // a constraint controller's desired velocity, error or weights
+  Solver,      // the solver failed at a level, or returned a non-finite command
+  Statechart,  // an action raised an error or hit the sandbox's limits (a loop)
+  Engine,      // kinematics, a Jacobian, or an invariant of the engine
+};
+std::string_view fault_source_name(FaultSource s) noexcept;  // "driver", "setpoint generator", ...
+
+// The first fault of a run, latched: from the cycle it happened in on, every update() returns it
+// and a zero command, and e_emergency has been raised to every statechart (the application's
+// lifecycle enters its emergency state). Views into the engine (valid for its lifetime).
+struct Fault {
+  FaultSource source = FaultSource::None;
+  StatusCode code = StatusCode::Ok;
+  std::string_view name;  // the generator, task, joint or chart ("" when none applies)
+  int index = -1;         // the output, joint or (solvers) level concerned, else -1
+  double time = 0.0;      // s, the engine time of the cycle it happened in
+  // "<source> '<name>': <what>", e.g. "setpoint generator 'approach' of task 'reach':
+  // position[3] is NaN" (no time: see `time`).
+  std::string_view message;
+  bool active() const noexcept { return source != FaultSource::None; }
+};
+
 class Engine {
  public:
   static std::unique_ptr<Engine> deploy(const model::Model& model, const DeployOptions& options,
@@ -139,8 +198,19 @@ class Engine {
   Status start(const Measured& measured);
   // One control period: the measurement in, the command out. Working while the application
   // goes on, Finished when its application-level statechart reached its final state, Emergency
-  // in its emergency state, else the error (the command is then zero).
+  // in its emergency state, else the fault. Every failure (NaN or inf measured, from a
+  // generator, a controller or the solver; a solver failing at a level; a statechart action
+  // failing) latches a fault (see fault()): the command is zero from that cycle on, and so is
+  // it once the application is in its emergency state.
   Status update(const Measured& measured, Command& command) noexcept;
+
+  // The latched fault (Fault::active() false while there is none).
+  const Fault& fault() const noexcept;
+  // The caller's own I/O failed (a driver that could not read or write): in place of this
+  // period's update(), latch it as a fault of `source` (e.g. "driver 'pr2_driver' could not
+  // read the robot"), raise e_emergency and return the fault's status. The period counts (time()
+  // advances); its command is zero: the caller sends a zero command.
+  Status halt(std::string_view source, const Status& cause) noexcept;
 
   double time() const noexcept;
   double period() const noexcept;
