@@ -36,6 +36,11 @@ class FileUriSpec final : public meta::Spec {
   }
   bool accepts(const dsl::Value& v) const override { return v.is_string(); }
   std::string expected() const override { return "a file URI \"file://...\""; }
+  meta::SpecInfo info() const override {
+    meta::SpecInfo i;
+    i.kind = meta::SpecInfo::Kind::String;
+    return i;
+  }
 };
 
 // The first of several specs that accepts the value checks it (tasks = tasks{...} or {...}).
@@ -55,6 +60,7 @@ class EitherSpec final : public meta::Spec {
     return false;
   }
   std::string expected() const override { return specs_.front()->expected(); }
+  meta::SpecInfo info() const override { return specs_.front()->info(); }
 
  private:
   std::vector<SpecPtr> specs_;
