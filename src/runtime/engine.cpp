@@ -168,7 +168,8 @@ Status Engine::start(const Measured& measured) {
   data.started = true;
   data.in_step = true;
   if (!data.charts.empty()) {
-    data.bus.run_all();
+    // A failed action or an event limit: the charts' diagnostics, collected here, say which.
+    (void)data.bus.run_all();
     data.collect_chart_diagnostics();
   }
   data.in_step = false;
@@ -190,7 +191,10 @@ Status run_cycle(const Deployment& dep, Data& data, const Measured& measured,
   if (!r.ok()) return r;
   r = evaluate_tasks(dep, data, /*enabled_only=*/true);
   if (!r.ok()) return task_fault(dep, data, r);
-  if (dep.uses_bounds) set_bounds(dep, data);
+  if (dep.uses_bounds) {
+    r = set_bounds(dep, data);
+    if (!r.ok()) return r;
+  }
   const solver::Status s = data.solver->solve(*data.problem, data.qdot_cmd);
   data.qdot_cmd.array() *= dep.joint_scale.array();
   if (s.code == solver::StatusCode::InvalidInput || s.code == solver::StatusCode::NotSupported ||
