@@ -562,7 +562,7 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
     out << "stalled: task '" << terminal_escape(t.name)
         << "' made no progress from t = " << fixed(t.stall.since, 3) << " s to "
         << fixed(t.stall.time, 3) << " s (error " << fixed(t.stall.error, 5) << ") while joint '"
-        << t.stall.joint << "' was " << runtime::stall_limit_name(t.stall.limit)
+        << terminal_escape(t.stall.joint) << "' was " << runtime::stall_limit_name(t.stall.limit)
         << "; e_stalled raised"
         << (t.stalled ? ", still stalled at the end" : ", progressed again later") << '\n';
   }
@@ -581,7 +581,8 @@ int run_run(std::span<const std::string> args, std::ostream& out, std::ostream& 
   const runtime::Fault& fault = engine->fault();
   if (fault.active()) {
     // One line naming the source, the time and the safe state the run ended in.
-    summary = "fault at t = " + fixed(fault.time, 3) + " s: " + std::string(fault.message) +
+    // The message holds the model's names (tasks, charts, their diagnostics): escaped.
+    summary = "fault at t = " + fixed(fault.time, 3) + " s: " + terminal_escape(fault.message) +
               "; zero joint velocities sent, e_emergency raised" +
               (engine->final_state().empty()
                    ? std::string()
