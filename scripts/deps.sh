@@ -14,9 +14,9 @@ PACKAGES=(
   nlohmann-json3-dev
   chromium
   # ROS 1 (itasc::RosDriver, `itasc sim-node`, tests/ros): roscpp and the messages it speaks,
-  # rosmaster for the tests' masters, roscore/roslaunch and robot_state_publisher for the
-  # launch file.
-  libroscpp-dev libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev
+  # tf2 for SceneElements located from TF, rosmaster for the tests' masters, roscore/roslaunch
+  # and robot_state_publisher for the launch file.
+  libroscpp-dev libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev libtf2-msgs-dev libtf2-dev
   libdiagnostic-msgs-dev python3-rosmaster python3-roslaunch rosout ros-robot-state-publisher
 )
 # The report viewer is bundled with Node.js tools from npm; a machine that has Node.js from

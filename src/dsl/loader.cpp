@@ -46,6 +46,7 @@ constexpr ConstructorName kConstructors[] = {
     {"Solver", "Solver"},           {"VKC", "VKC"},
     {"CC", "CC"},                   {"FSM", "FSM"},
     {"SetpointGenerator", "SetpointGenerator"}, {"Driver", "Driver"},
+    {"External", "External"},
 };
 
 // The constructor: records class and call site and returns its table. Lua errors unwind with

@@ -455,8 +455,22 @@ class Compiler {
       const bool is_robot = e.get("robot") != nullptr;
       const char* key = is_robot ? "robot" : "object";
       sp.entity = entity(m, str(e, key), {where_of(e, key), join(p, key)});
-      const Value& frame = *e.get("location");
-      sp.location_origin = {frame.where, join(p, "location")};
+      const Value* location = e.get("location");
+      sp.location_origin = {location->where, join(p, "location")};
+      if (location->cls == "External") {
+        using Source = ScenePlacement::External::Source;
+        ScenePlacement::External x;
+        x.source = location->get("tf") != nullptr ? Source::Tf : Source::Topic;
+        x.name = str(*location, x.source == Source::Tf ? "tf" : "topic");
+        x.has_initial = location->get("initial") != nullptr;
+        sp.external = std::move(x);
+        if (!sp.external->has_initial) {
+          m.scene.push_back(std::move(sp));  // identity until measured
+          continue;
+        }
+        location = location->get("initial");
+      }
+      const Value& frame = *location;
       const Value& rot = *frame.get("M");
       static const char* const names[9] = {"X_x", "Y_x", "Z_x", "X_y", "Y_y",
                                            "Z_y", "X_z", "Y_z", "Z_z"};

@@ -169,9 +169,34 @@ SpecPtr build() {
                  .sealed = Sealed::Both});
   const SpecPtr frame = meta::Object(
       "Frame", {.dict = {{"M", rotation}, {"p", vector}}, .sealed = Sealed::Both});
+  // A location measured at run time (the paper's "external" scene, beside the fixed Frame): the
+  // driver reports it each period (itasc::RosDriver: from TF, or a geometry_msgs/PoseStamped
+  // topic); `initial` is where it is until the first measurement, and for drivers that measure
+  // none (the simulation).
+  const SpecPtr external = meta::Object(
+      "External",
+      {.dict = {{"tf", meta::String()}, {"topic", meta::String()}, {"initial", frame}},
+       .sealed = Sealed::Both,
+       .optional = {"tf", "topic", "initial"},
+       .postcheck = [](const dsl::Value& v, const std::string& p, Diagnostics& d) {
+         exactly_one_of(v, p, d, "External", "tf", "topic");
+         for (const char* key : {"tf", "topic"}) {
+           const dsl::Value* name = v.get(key);
+           if (name == nullptr || !name->is_string()) continue;
+           const std::string& n = name->string;
+           if (!n.empty() && n.find_first_of(" \t\n") == std::string::npos) continue;
+           const bool tf = std::string_view(key) == "tf";
+           d.error(meta::join(p, key),
+                   std::string(key) + " names " + (tf ? "a TF frame" : "a ROS topic") +
+                       ": it cannot be empty or contain white space, got \"" + n + "\"",
+                   name->where,
+                   tf ? "e.g. tf = \"tracker/cupboard\"" : "e.g. topic = \"/cupboard_pose\"");
+         }
+       }});
+  const SpecPtr location = std::make_shared<EitherSpec>(std::vector<SpecPtr>{frame, external});
   const SpecPtr scene_element = meta::Object(
       "SceneElement",
-      {.dict = {{"robot", meta::String()}, {"object", meta::String()}, {"location", frame}},
+      {.dict = {{"robot", meta::String()}, {"object", meta::String()}, {"location", location}},
        .sealed = Sealed::Both,
        .optional = {"robot", "object"},
        .postcheck = [](const dsl::Value& v, const std::string& p, Diagnostics& d) {

@@ -120,7 +120,11 @@ Command Engine::make_command() const {
 }
 
 const DriverContext& Engine::driver_context() const noexcept { return impl_->context; }
-DriverView Engine::driver_view() const noexcept { return impl_->view(); }
+DriverView Engine::driver_view() const noexcept {
+  DriverView v = impl_->view();
+  v.engine = this;
+  return v;
+}
 void Engine::connect(Driver* driver) noexcept { impl_->driver = driver; }
 std::string_view Engine::driver_type() const noexcept {
   return impl_->driver_type ? std::string_view(impl_->driver_type->name) : std::string_view();

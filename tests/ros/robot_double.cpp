@@ -12,6 +12,13 @@
 // of the driver under test does not matter).
 //        [--event e_start [--event-after S]] --record FILE
 //   transition <text>, state <text>    what itasc published on /itasc/transitions, /itasc/state
+//        [--pose x,y,z,qx,qy,qz,qw --pose-topic T | --pose-tf PARENT,CHILD [--pose-frame F]
+//         [--pose-for S]]  publishes that pose every 20 ms (geometry_msgs/PoseStamped on T in
+//         frame F, default world; or on /tf) until S seconds after itasc's first /tf message
+//         (default: until stopped)
+//   diag <level>\t<name>\t<message>\t<key>=<value>\t...   each status on /diagnostics
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
@@ -138,9 +145,12 @@ int main(int argc, char** argv) {
                       msg->angular.z});
         }));
   }
+  std::atomic<bool> itasc_tf{false};
   subs.push_back(
       nh.subscribe<tf2_msgs::TFMessage>("/tf", 100, [&](const tf2_msgs::TFMessage::ConstPtr& msg) {
         std::lock_guard<std::mutex> lock(m);
+        for (const auto& t : msg->transforms)
+          if (t.child_frame_id.rfind("itasc/", 0) == 0) itasc_tf = true;
         for (const auto& t : msg->transforms) {
           std::ostringstream line;
           line.precision(17);
@@ -156,6 +166,16 @@ int main(int argc, char** argv) {
                                                   std::lock_guard<std::mutex> lock(m);
                                                   record.push_back("event " + msg->data);
                                                 }));
+  subs.push_back(nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+      "/diagnostics", 100, [&](const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+        std::lock_guard<std::mutex> lock(m);
+        for (const auto& st : msg->status) {
+          std::ostringstream line;
+          line << "diag " << static_cast<int>(st.level) << '\t' << st.name << '\t' << st.message;
+          for (const auto& kv : st.values) line << '\t' << kv.key << '=' << kv.value;
+          record.push_back(line.str());
+        }
+      }));
   for (const char* kind : {"transition", "state"}) {
     subs.push_back(nh.subscribe<std_msgs::String>(
         std::string("/itasc/") + (kind[0] == 't' ? "transitions" : "state"), 100,
@@ -179,6 +199,59 @@ int main(int argc, char** argv) {
   ros::Publisher pub = nh.advertise<sensor_msgs::JointState>("/joint_states", 100);
   ros::AsyncSpinner spinner(1);
   spinner.start();
+
+  // A tracker: one pose, as PoseStamped or on /tf.
+  std::vector<double> pose;
+  for (const std::string& v : split(a["--pose"])) pose.push_back(std::stod(v));
+  const std::vector<std::string> pose_tf = split(a["--pose-tf"]);
+  const double pose_for = a["--pose-for"].empty() ? 1e9 : std::stod(a["--pose-for"]);
+  ros::Publisher pose_pub;
+  if (pose.size() == 7 && !a["--pose-topic"].empty())
+    pose_pub = nh.advertise<geometry_msgs::PoseStamped>(a["--pose-topic"], 10);
+  ros::Publisher tf_pub;
+  if (pose.size() == 7 && pose_tf.size() == 2)
+    tf_pub = nh.advertise<tf2_msgs::TFMessage>("/tf", 10);
+  std::thread tracker([&] {
+    if (!pose_pub && !tf_pub) return;
+    auto until = std::chrono::steady_clock::time_point::max();
+    while (!g_stop && std::chrono::steady_clock::now() < until) {
+      if (itasc_tf && until == std::chrono::steady_clock::time_point::max() && pose_for < 1e9) {
+        until = std::chrono::steady_clock::now() +
+                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                    std::chrono::duration<double>(pose_for));
+      }
+      if (pose_pub) {
+        geometry_msgs::PoseStamped p;
+        p.header.stamp = ros::Time::now();
+        p.header.frame_id = a["--pose-frame"].empty() ? "world" : a["--pose-frame"];
+        p.pose.position.x = pose[0];
+        p.pose.position.y = pose[1];
+        p.pose.position.z = pose[2];
+        p.pose.orientation.x = pose[3];
+        p.pose.orientation.y = pose[4];
+        p.pose.orientation.z = pose[5];
+        p.pose.orientation.w = pose[6];
+        pose_pub.publish(p);
+      }
+      if (tf_pub) {
+        tf2_msgs::TFMessage m;
+        geometry_msgs::TransformStamped t;
+        t.header.stamp = ros::Time::now();
+        t.header.frame_id = pose_tf[0];
+        t.child_frame_id = pose_tf[1];
+        t.transform.translation.x = pose[0];
+        t.transform.translation.y = pose[1];
+        t.transform.translation.z = pose[2];
+        t.transform.rotation.x = pose[3];
+        t.transform.rotation.y = pose[4];
+        t.transform.rotation.z = pose[5];
+        t.transform.rotation.w = pose[6];
+        m.transforms.push_back(t);
+        tf_pub.publish(m);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  });
 
   const std::size_t parts =
       std::max<std::size_t>(1, std::min<std::size_t>(std::stoul(a["--split"]), joints.size()));
@@ -220,6 +293,7 @@ int main(int argc, char** argv) {
     next += dt;
     std::this_thread::sleep_until(next);
   }
+  tracker.join();
   spinner.stop();
   std::ofstream out(a["--record"]);
   std::lock_guard<std::mutex> lock(m);

@@ -69,6 +69,23 @@ RobotRecord RobotDouble::stop() {
       std::string rest;
       std::getline(l, rest);
       (kind == "state" ? r.states : r.transitions).push_back(rest.empty() ? rest : rest.substr(1));
+    } else if (kind == "diag") {
+      std::string rest;
+      std::getline(l, rest);
+      std::vector<std::string> f;
+      std::istringstream fs(rest.empty() ? rest : rest.substr(1));
+      std::string field;
+      while (std::getline(fs, field, '\t')) f.push_back(field);
+      if (f.size() < 3) continue;
+      RobotRecord::Diag d;
+      d.level = std::stoi(f[0]);
+      d.name = f[1];
+      d.message = f[2];
+      for (std::size_t i = 3; i < f.size(); ++i) {
+        const auto eq = f[i].find('=');
+        if (eq != std::string::npos) d.values[f[i].substr(0, eq)] = f[i].substr(eq + 1);
+      }
+      r.diags.push_back(d);
     } else if (kind == "q") {
       double v;
       while (l >> v) r.q.push_back(v);

@@ -1,6 +1,7 @@
 // Runs tests/ros/robot_double.cpp as a second process and reads back what it received.
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,13 @@ struct RobotRecord {
   std::vector<Tf> tfs;
   std::vector<std::string> events;
   std::vector<std::string> transitions, states;
-  std::vector<double> q;  // final positions
+  struct Diag {
+    int level = 0;  // diagnostic_msgs/DiagnosticStatus: 0 OK, 1 WARN, 2 ERROR
+    std::string name, message;
+    std::map<std::string, std::string> values;
+  };
+  std::vector<Diag> diags;  // every status of every /diagnostics message, in order
+  std::vector<double> q;    // final positions
   std::vector<Cmd> on(const std::string& topic) const;
 };
 

@@ -139,7 +139,7 @@ TEST_F(RosDrawerTest, OpensTheDrawerWithTheSameAcceptanceAsTheSimulation) {
   ASSERT_TRUE(tf_listener.start({"--joints", ""}, master_.dir()));
   // Every cycle's frames on /tf, so the last one is the last cycle's.
   ASSERT_EQ(app_.replace("pr2driver.lua", "timeout_periods = 100,",
-                         "timeout_periods = 100, tf_period = 0,"),
+                         "timeout_periods = 100, tf_period = 0, diagnostics_period = 0,"),
             1);
   start_sim_node();
   ASSERT_EQ(run_itasc(), 0) << output_ << read_text(master_.dir() + "/sim.log");
@@ -231,6 +231,51 @@ TEST_F(RosDrawerTest, OpensTheDrawerWithTheSameAcceptanceAsTheSimulation) {
   const Eigen::Quaterniond got(tool->v[6], tool->v[3], tool->v[4], tool->v[5]);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(tool->v[k], std::stod(pm[1 + k].str()), 1e-9);
   EXPECT_LT((got.toRotationMatrix() - R).cwiseAbs().maxCoeff(), 1e-9);
+
+  // /diagnostics, every cycle here: each task's errors equal the log's at the same engine time,
+  // with its priority; one status per solver level (the model's priorities 1, 2, 3), all solved.
+  const std::map<std::string, int> priority{{"pull_drawer_handle", 1},
+                                            {"open_drawer", 1},
+                                            {"avoid_joint_limits", 2},
+                                            {"keep_joint_config", 3}};
+  std::map<long long, std::size_t> row_at;  // engine time in microseconds -> log row
+  for (std::size_t i = 0; i < log.rows.size(); ++i)
+    row_at[std::llround(log.num(i, "time") * 1e6)] = i;
+  std::map<std::string, std::size_t> compared, levels;
+  for (const RobotRecord::Diag& d : rec.diags) {
+    if (d.name.rfind("itasc: task ", 0) == 0) {
+      const std::string task = d.name.substr(12);
+      ASSERT_EQ(priority.count(task), 1u) << d.name;
+      EXPECT_EQ(d.values.at("priority"), std::to_string(priority.at(task)));
+      EXPECT_EQ(d.level, 0);
+      const auto row = row_at.find(std::llround(std::stod(d.values.at("time")) * 1e6));
+      if (row == row_at.end()) continue;  // %.6g: a time the log has with more digits
+      const double pe = log.num(row->second, task + ".position_error");
+      EXPECT_NEAR(std::stod(d.values.at("position_error")), pe, 1e-5 * std::abs(pe) + 1e-12);
+      std::istringstream errors(d.values.at("error"));
+      double e = 0.0;
+      int k = 0;
+      while (errors >> e) {
+        const double logged = log.num(row->second, task + ".error[" + std::to_string(++k) + "]");
+        EXPECT_NEAR(e, logged, 1e-5 * std::abs(logged) + 1e-12) << task << " error " << k;
+      }
+      EXPECT_EQ(k, task == "pull_drawer_handle" || task == "open_drawer" ? 6 : 17) << task;
+      ++compared[task];
+    } else {
+      ++levels[d.name];
+      EXPECT_EQ(d.level, 0) << d.name << ": " << d.message;
+      EXPECT_EQ(d.values.at("status"), "ok");
+      EXPECT_THAT(d.values.at("solver"), ::testing::HasSubstr("WDLS"));
+      // Nothing above the first level: it has every joint of the PR2.
+      if (d.name == "itasc: solver level 1 (priority 1)") {
+        EXPECT_EQ(d.values.at("dof_available"), "17");
+      }
+    }
+  }
+  for (const auto& [task, p] : priority) EXPECT_GT(compared[task], 100u) << task;
+  EXPECT_THAT(levels, ::testing::ElementsAre(::testing::Key("itasc: solver level 1 (priority 1)"),
+                                             ::testing::Key("itasc: solver level 2 (priority 2)"),
+                                             ::testing::Key("itasc: solver level 3 (priority 3)")));
 
   // The statecharts' transitions went out, and the latched state ends in the final state.
   EXPECT_THAT(rec.transitions,
@@ -342,6 +387,190 @@ TEST_F(RosDrawerFaultTest, AJointMissingFromTheMessagesEndsTheRunNamingIt) {
                                               "'r_wrist_flex_joint' on /joint_states for "
                                               "1\\.[0-9]+ s"));
   expect_zero_commands_after_the_fault(r.record);
+}
+
+}  // namespace
+}  // namespace itasc::drivers
+
+namespace itasc::drivers {
+namespace {
+
+// The cupboard located by a tracker instead of a fixed Frame: `location = External{topic = ...}`
+// (or `tf = ...`) in the scene, the model's Frame as its `initial`.
+class RosExternalTest : public RosDrawerTest {
+ protected:
+  void SetUp() override {
+    RosDrawerTest::SetUp();
+    ASSERT_EQ(app_.replace("pr2driver.lua", "timeout_periods = 100,",
+                           "timeout_periods = 100, connect_timeout = 3, tf_period = 0,"),
+              1);
+  }
+  // The cupboard's SceneElement takes its location from `source` (e.g. `topic = "/cupboard_pose"`).
+  void locate_cupboard(const std::string& source) {
+    ASSERT_EQ(app_.replace("itasc.lua", "object = \"upper_drawer\",\n      location = Frame {",
+                           "object = \"upper_drawer\",\n      location = External{" + source +
+                               ", initial = Frame {"),
+              1);
+    ASSERT_EQ(app_.replace("itasc.lua", "p = Vector{X=0.8, Y=0.0, Z=0.0}}}},",
+                           "p = Vector{X=0.8, Y=0.0, Z=0.0}}}}},"),
+              1);
+  }
+  static const RobotRecord::Tf* last_tf(const RobotRecord& rec, const std::string& child) {
+    const auto it = std::find_if(rec.tfs.rbegin(), rec.tfs.rend(),
+                                 [&](const RobotRecord::Tf& t) { return t.child == child; });
+    return it == rec.tfs.rend() ? nullptr : &*it;
+  }
+};
+
+TEST_F(RosExternalTest, APublishedPoseMovesTheCupboardAndTheApplicationFollows) {
+  locate_cupboard("topic = \"/cupboard_pose\"");
+  // The tracker sees the cupboard 5 cm to the left of where the model put it, turned 3 degrees.
+  const double yaw = 3.0 * M_PI / 180.0;
+  const std::string pose = "0.8,0.05,0,0,0," + std::to_string(std::sin(yaw / 2)) + "," +
+                           std::to_string(std::cos(yaw / 2));
+  RobotDouble tracker;  // publishes the pose, records /tf
+  ASSERT_TRUE(tracker.start({"--joints", "", "--pose", pose, "--pose-topic", "/cupboard_pose"},
+                            master_.dir()));
+  start_sim_node();
+  ASSERT_EQ(run_itasc(), 0) << output_;
+  sim_.stop(2);
+  const RobotRecord rec = tracker.stop();
+  EXPECT_THAT(output_, ::testing::HasSubstr(
+                           "completed: drawer_opening reached its final state root.stopped"));
+  // The engine placed the cupboard where the tracker saw it (its root frame, broadcast on /tf).
+  const RobotRecord::Tf* cupboard = last_tf(rec, "itasc/upper_drawer/cupboard");
+  ASSERT_NE(cupboard, nullptr);
+  EXPECT_NEAR(cupboard->v[0], 0.8, 1e-9);
+  EXPECT_NEAR(cupboard->v[1], 0.05, 1e-9);
+  EXPECT_NEAR(cupboard->v[5], std::sin(yaw / 2), 1e-6);
+  // And the application followed it: the gripper reached the handle there (2 mm, the same
+  // acceptance as the fixed scene) and pulled the drawer open.
+  const Log log = read_log(master_.dir() + "/run.csv");
+  std::size_t grasp = 0;
+  double opened = 0.0;
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    if (grasp == 0 && log.text(i, "events").find("e_grasp") != std::string::npos) grasp = i;
+    opened = std::max(opened, log.num(i, "object[upper_drawer.upper_drawer_joint]"));
+  }
+  ASSERT_GT(grasp, 0u) << output_;
+  EXPECT_LT(log.num(grasp, "pull_drawer_handle.distance"), 0.002);
+  EXPECT_GE(opened, 0.30);
+  // The handle, 4 cm in front of the cupboard's front along its own x, pulled out along it.
+  const RobotRecord::Tf* handle = last_tf(rec, "itasc/upper_drawer/handle");
+  ASSERT_NE(handle, nullptr);
+  const double out = 0.04 + log.num(log.rows.size() - 1, "object[upper_drawer.upper_drawer_joint]");
+  EXPECT_NEAR(handle->v[0], 0.8 - out * std::cos(yaw), 1e-6);
+  EXPECT_NEAR(handle->v[1], 0.05 - out * std::sin(yaw), 1e-6);
+}
+
+TEST_F(RosExternalTest, ATfChainLocatesTheCupboard) {
+  locate_cupboard("tf = \"tracker/cupboard\"");
+  // world -> tracker/cupboard on /tf, as a tracker node would broadcast it.
+  RobotDouble tracker;
+  ASSERT_TRUE(tracker.start(
+      {"--joints", "", "--pose", "0.82,-0.03,0.01,0,0,0,1", "--pose-tf", "world,tracker/cupboard"},
+      master_.dir()));
+  start_sim_node();
+  EXPECT_EQ(run_itasc({"--duration", "1"}), 0) << output_;
+  sim_.stop(2);
+  const RobotRecord rec = tracker.stop();
+  const RobotRecord::Tf* cupboard = last_tf(rec, "itasc/upper_drawer/cupboard");
+  ASSERT_NE(cupboard, nullptr);
+  EXPECT_NEAR(cupboard->v[0], 0.82, 1e-9);
+  EXPECT_NEAR(cupboard->v[1], -0.03, 1e-9);
+  EXPECT_NEAR(cupboard->v[2], 0.01, 1e-9);
+}
+
+TEST_F(RosExternalTest, NoPoseFailsTheOpenNamingTheSceneElementAndTheTopic) {
+  locate_cupboard("topic = \"/cupboard_pose\"");
+  start_sim_node();
+  EXPECT_EQ(run_itasc(), 3) << output_;
+  sim_.stop(2);
+  EXPECT_THAT(output_,
+              ::testing::HasSubstr(
+                  "err@ app.drivers[1]: no pose of 'upper_drawer' (app.itasc.scene[2].location) "
+                  "arrived on /cupboard_pose within 3 s (connect_timeout)\n"
+                  "  help: is anyone publishing geometry_msgs/PoseStamped there? `rostopic info "
+                  "/cupboard_pose` lists the publishers"));
+}
+
+TEST_F(RosExternalTest, APoseThatStopsComingStopsTheRunNamingTheSceneElement) {
+  locate_cupboard("topic = \"/cupboard_pose\"");
+  // The tracker loses sight of the cupboard a second after the control loop began.
+  RobotDouble tracker;
+  ASSERT_TRUE(tracker.start({"--joints", "", "--pose", "0.8,0,0,0,0,0,1", "--pose-topic",
+                             "/cupboard_pose", "--pose-for", "1"},
+                            master_.dir()));
+  start_sim_node();
+  const int status = run_itasc();
+  sim_.stop(2);
+  tracker.stop();
+  EXPECT_EQ(status, 3) << output_;
+  EXPECT_THAT(output_, ::testing::ContainsRegex(
+                           "driver failed: no pose of 'upper_drawer' \\(app.itasc.scene\\[2\\]."
+                           "location\\) from topic '/cupboard_pose' for (0\\.[5-9]|1\\.)[0-9]* s "
+                           "\\(pose_timeout 0.5 s\\)"));
+}
+
+}  // namespace
+}  // namespace itasc::drivers
+
+namespace itasc::drivers {
+namespace {
+
+// `itasc check` on the External form: accepted beside the paper's Frame, its mistakes reported
+// with file, line, model path and a help, as every other diagnostic.
+std::string check_with_location(const std::string& fields) {
+  ModelCopy app("examples/02_open_drawer", "external_check");
+  EXPECT_EQ(app.replace("itasc.lua", "object = \"upper_drawer\",\n      location = Frame {",
+                        "object = \"upper_drawer\",\n      location = External{" + fields +
+                            "initial = Frame {"),
+            1);
+  EXPECT_EQ(app.replace("itasc.lua", "p = Vector{X=0.8, Y=0.0, Z=0.0}}}},",
+                        "p = Vector{X=0.8, Y=0.0, Z=0.0}}}}},"),
+            1);
+  ChildProcess check;
+  const std::string out = app.path("check.out");
+  if (!check.start({itasc::testing::itasc_binary(), "check", app.path("app.lua")}, out)) return "";
+  check.wait(60.0);
+  std::string text = read_text(out);
+  // The copy's folder is the test's: keep the file names only.
+  for (std::size_t at; (at = text.find(app.dir().string() + "/")) != std::string::npos;)
+    text.erase(at, app.dir().string().size() + 1);
+  return text;
+}
+
+TEST(RosExternalCheck, AcceptsTfOrTopicWithAnInitialFrame) {
+  EXPECT_EQ(check_with_location("topic = \"/cupboard_pose\", "), "app.lua: 0 errors, 0 warnings\n");
+  EXPECT_EQ(check_with_location("tf = \"tracker/cupboard\", "), "app.lua: 0 errors, 0 warnings\n");
+}
+
+TEST(RosExternalCheck, NamesEachMistakeWithItsLineAndPath) {
+  EXPECT_EQ(check_with_location(""),
+            "itasc.lua:39: err@ app.itasc.scene[2].location: External needs tf or topic\n"
+            "  39 |       location = External{initial = Frame {\n"
+            "     |                  ^\n"
+            "app.lua: 1 error, 0 warnings\n");
+  EXPECT_EQ(check_with_location("tf = \"a\", topic = \"/b\", "),
+            "itasc.lua:39: err@ app.itasc.scene[2].location: External has both tf and topic\n"
+            "  39 |       location = External{tf = \"a\", topic = \"/b\", initial = Frame {\n"
+            "     |                  ^\n"
+            "  help: give one of them\n"
+            "app.lua: 1 error, 0 warnings\n");
+  EXPECT_EQ(check_with_location("topic = \"/x y\", "),
+            "itasc.lua:39: err@ app.itasc.scene[2].location.topic: topic names a ROS topic: it "
+            "cannot be empty or contain white space, got \"/x y\"\n"
+            "  39 |       location = External{topic = \"/x y\", initial = Frame {\n"
+            "     |                                   ^\n"
+            "  help: e.g. topic = \"/cupboard_pose\"\n"
+            "app.lua: 1 error, 0 warnings\n");
+  EXPECT_EQ(check_with_location("topci = \"/x\", "),
+            "itasc.lua:39: err@ app.itasc.scene[2].location.topci: illegal field 'topci' in sealed "
+            "dict (value: /x)\n"
+            "  39 |       location = External{topci = \"/x\", initial = Frame {\n"
+            "     |                           ^\n"
+            "  help: did you mean 'topic'?\n"
+            "app.lua: 1 error, 0 warnings\n");
 }
 
 }  // namespace

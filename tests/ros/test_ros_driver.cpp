@@ -14,6 +14,8 @@
 
 #include "alloc_counter.hpp"
 #include "itasc/drivers/ros.hpp"
+#include "itasc/load.hpp"
+#include "itasc/runtime/engine.hpp"
 #include "robot_double_client.hpp"
 #include "ros_harness.hpp"
 #include "support.hpp"
@@ -474,10 +476,22 @@ TEST_F(RosDriverTest, BroadcastsEveryFrameOnTf) {
 TEST_F(RosDriverTest, ReadAndWriteAllocateNothing) {
   RobotDouble robot;
   ASSERT_TRUE(start_robot(robot, {"--joints", "a,b,c", "--q0", "0,0,0", "--split", "3"}));
+  // A deployed engine (the drawer's) in the view: its task errors and solver status go out on
+  // /diagnostics every period, sampled by write().
+  Diagnostics load_diags;
+  const auto model = itasc::load(itasc::testing::source_dir() + "/examples/02_open_drawer/app.lua",
+                                 {}, load_diags);
+  ASSERT_TRUE(model) << render(load_diags);
+  runtime::DeployOptions dopt;
+  dopt.load_statecharts = false;
+  const auto engine = runtime::Engine::deploy(*model, dopt, load_diags);
+  ASSERT_TRUE(engine) << render(load_diags);
   runtime::DriverContext c = context({"a", "b", "c"});
   c.frames = {"pr2.base_link"};
+  c.model = &*model;
   RosDriverOptions o = options();
-  o.tf_period = 0.0;  // TF every period as well
+  o.tf_period = 0.0;           // TF every period as well
+  o.diagnostics_period = 0.0;  // and diagnostics
   RosDriver driver(o, c);
   runtime::Measured m = measured(3);
   Diagnostics diags;
@@ -485,6 +499,7 @@ TEST_F(RosDriverTest, ReadAndWriteAllocateNothing) {
   std::vector<Eigen::Isometry3d> frames(1, Eigen::Isometry3d::Identity());
   runtime::DriverView view;
   view.frames = frames;
+  view.engine = engine.get();
   runtime::Command cmd;
   cmd.qdot = {0.1, 0.2, 0.3};
   ASSERT_EQ(driver.read(m).code, StatusCode::Ok);
@@ -503,7 +518,13 @@ TEST_F(RosDriverTest, ReadAndWriteAllocateNothing) {
   EXPECT_EQ(allocations, 0u);
   EXPECT_GE(driver.latencies().size(), 40u);
   driver.close();
-  robot.stop();
+  const RobotRecord rec = robot.stop();
+  EXPECT_TRUE(std::any_of(rec.diags.begin(), rec.diags.end(),
+                          [](const RobotRecord::Diag& d) {
+                            return d.name == "itasc: task pull_drawer_handle" &&
+                                   d.values.count("position_error") == 1;
+                          }))
+      << rec.diags.size() << " diagnostic statuses";
 }
 
 }  // namespace

@@ -45,6 +45,14 @@ struct RosDriverOptions {
   // as "application: root.running; itasc: root.running.opening; ...".
   std::string transitions_topic = "/itasc/transitions";
   std::string state_topic = "/itasc/state";
+  // diagnostic_msgs/DiagnosticArray: each task's errors and each solver level's status
+  // ("" : none), at most one message per diagnostics_period.
+  std::string diagnostics_topic = "/diagnostics";
+  double diagnostics_period = 0.1;  // s
+  // SceneElements located by External{tf = ...} or External{topic = ...}: a pose older than this
+  // (by its stamp, or by when it arrived for an unstamped one; a static TF never ages) stops
+  // the run naming the SceneElement.
+  double pose_timeout = 0.5;      // s
   double grasp_distance = 0.005;  // m: e_grasp succeeds this close to the object frame
   // Where the application expects the robot to start (the simulation driver's property of the
   // same name, so one driver file serves both): open() fails when a joint is farther than

@@ -112,7 +112,16 @@ struct ScenePlacement {
   std::array<double, 9> rotation{1, 0, 0, 0, 1, 0, 0, 0, 1};
   std::array<double, 3> position{0, 0, 0};
   Origin origin;           // the SceneElement
-  Origin location_origin;  // the Frame
+  Origin location_origin;  // the Frame, or the External
+  // `location = External{tf = ...}` or `External{topic = ...}`: measured at run time by the
+  // driver; rotation and position above are its `initial` Frame (identity when none is given).
+  struct External {
+    enum class Source : std::uint8_t { Tf, Topic };
+    Source source = Source::Tf;
+    std::string name;          // the TF frame or the topic
+    bool has_initial = false;  // `initial = Frame{...}` given
+  };
+  std::optional<External> external;
 };
 
 enum class ChainPrimitive : std::uint8_t { TransX, TransY, TransZ, RotX, RotY, RotZ };

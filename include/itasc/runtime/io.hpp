@@ -40,6 +40,7 @@ struct Model;
 namespace itasc::runtime {
 
 class Config;
+class Engine;
 
 // What the robot tells the engine each period. Sized once by Engine::make_measured(); the
 // caller (or a driver) overwrites the values in place, never resizes.
@@ -111,6 +112,17 @@ struct DriverContext {
   // every task's o1 and o2, every entity's root. Drivers that broadcast TF or grasp use them.
   std::vector<std::string> frames;
   std::vector<GraspPair> grasp_pairs;
+  // (ros, added) The SceneElements whose location the driver measures (`location =
+  // External{...}` in the model), in Measured::external_frames order: the driver writes each one's
+  // world <- root_link pose there and sets its external_frames_valid flag when it has one.
+  struct ExternalFrame {
+    std::string entity;        // the placed robot or object ("upper_drawer")
+    bool tf = true;            // true: a TF frame; false: a geometry_msgs/PoseStamped topic
+    std::string source;        // the TF frame or the topic, as the model wrote it
+    std::string path;          // "app.itasc.scene[2].location"
+    bool has_initial = false;  // the model gave `initial` (else the driver must measure it)
+  };
+  std::vector<ExternalFrame> external_frames;
 };
 
 // The engine's state a driver may use when it writes (poses are world frame, this period).
@@ -119,6 +131,10 @@ struct DriverView {
   std::span<const double> q;                  // the engine's joint positions
   std::span<const double> object_q;           // the engine's object joint estimate
   double time = 0.0;
+  // (ros, added) The engine itself in Engine::driver_view() (nullptr in on_event): its tasks'
+  // errors and the solver's report of this period, for drivers that publish them. Read only
+  // what allocates nothing (Engine::task(i), Engine::solver().report()).
+  const Engine* engine = nullptr;
 };
 
 // Raises an event into the engine (a driver's e_grasped, e_grasp_failed, e_released).

@@ -7,6 +7,9 @@
 #include <cstdio>
 #include <limits>
 
+#include "itasc/model/model.hpp"
+#include "itasc/runtime/engine.hpp"
+#include "itasc/solver/solver.hpp"
 #include "ros_link.hpp"
 
 namespace itasc::drivers {
@@ -20,6 +23,7 @@ using runtime::StatusCode;
 struct RosDriver::Impl {
   std::string path;
   std::size_t joints = 0;
+  std::size_t externals = 0;
   std::vector<std::string> joint_names;
   std::vector<runtime::GraspPair> grasp_pairs;
   std::vector<std::uint8_t> grasped;  // per grasp pair: 1 while e_grasp holds it
@@ -50,6 +54,16 @@ detail::LinkSetup link_setup(RosDriverOptions options, const runtime::DriverCont
     for (const runtime::SceneEntity& e : context.entities)
       if (e.robot && !e.root_link.empty()) s.roots.push_back({e.root_link, e.location});
   }
+  for (const runtime::DriverContext::ExternalFrame& x : context.external_frames)
+    s.externals.push_back({x.entity, x.path, x.tf, x.source});
+  // The engine's tasks are the model's, in order; its solver levels its distinct priorities,
+  // most important first.
+  if (context.model != nullptr) {
+    for (const model::Task& t : context.model->tasks) s.tasks.push_back(t.name);
+    for (const model::TaskSetting& t : context.model->task_settings) s.levels.push_back(t.priority);
+    std::sort(s.levels.begin(), s.levels.end());
+    s.levels.erase(std::unique(s.levels.begin(), s.levels.end()), s.levels.end());
+  }
   return s;
 }
 
@@ -74,6 +88,7 @@ RosDriver::RosDriver(RosDriverOptions options, const runtime::DriverContext& con
     : impl_(std::make_unique<Impl>()) {
   impl_->path = context.path;
   impl_->joints = context.joint_names.size();
+  impl_->externals = context.external_frames.size();
   impl_->joint_names = ros_joint_names(context);
   impl_->grasp_pairs = context.grasp_pairs;
   impl_->grasped.assign(context.grasp_pairs.size(), 0);
@@ -135,10 +150,19 @@ bool RosDriver::open(Measured& first, Diagnostics& diags) {
     impl_->link->close();
     return false;
   }
-  // Nothing of the scene's objects or external frames is measured over ROS (yet): the engine
-  // keeps its own estimate of those.
+  // The objects' joints are not measured over ROS: the engine keeps its own estimate of those.
   std::fill(first.object_q_measured.begin(), first.object_q_measured.end(), 0);
-  std::fill(first.external_frames_valid.begin(), first.external_frames_valid.end(), 0);
+  // The External locations: each has a pose once open succeeded.
+  if (first.external_frames.size() != impl_->externals ||
+      first.external_frames_valid.size() != impl_->externals) {
+    diags.error(impl_->path, "RosDriver::open: measured.external_frames has " +
+                                 std::to_string(first.external_frames.size()) +
+                                 " entries, expected " + std::to_string(impl_->externals) +
+                                 " (size it with Engine::make_measured())");
+    impl_->link->close();
+    return false;
+  }
+  impl_->link->external_poses(first.external_frames.data(), first.external_frames_valid.data());
   return true;
 }
 
@@ -147,10 +171,60 @@ Status RosDriver::read(Measured& measured) noexcept {
     return {StatusCode::WrongSize, "measured.q/qdot not sized by Engine::make_measured()", -1};
   if (measured.grasped.size() == impl_->grasped.size())
     std::copy(impl_->grasped.begin(), impl_->grasped.end(), measured.grasped.begin());
-  return status(impl_->link->read(measured.q.data(), measured.qdot.data(), measured.time));
+  const bool poses = measured.external_frames.size() == impl_->externals &&
+                     measured.external_frames_valid.size() == impl_->externals;
+  if (!poses)
+    return {StatusCode::WrongSize, "measured.external_frames not sized by Engine::make_measured()",
+            -1};
+  return status(impl_->link->read(measured.q.data(), measured.qdot.data(), measured.time,
+                                  measured.external_frames.data(),
+                                  measured.external_frames_valid.data()));
 }
 
+namespace {
+// This period's task errors and solver status into the link's preallocated sample.
+void sample_diagnostics(const runtime::Engine& engine, detail::DiagnosticsSample& s) noexcept {
+  s.time = engine.time();
+  s.n_tasks = std::min(s.tasks.size(), engine.task_count());
+  for (std::size_t i = 0; i < s.n_tasks; ++i) {
+    const runtime::TaskView v = engine.task(i);
+    detail::DiagnosticsSample::Task& t = s.tasks[i];
+    t.enabled = v.enabled;
+    t.feature_space = v.feature_space;
+    t.priority = v.priority;
+    t.weight = v.weight;
+    t.position_error = v.position_error;
+    t.orientation_error = v.orientation_error;
+    t.distance = v.distance;
+    t.angle = v.angle;
+    t.n_error = std::min(v.error.size(), detail::DiagnosticsSample::kMaxErrors);
+    std::copy_n(v.error.begin(), t.n_error, t.errors);
+  }
+  const solver::Solver& solver = engine.solver();
+  s.solver = solver.type();
+  const solver::Report& r = solver.report();
+  s.n_levels = std::min(s.levels.size(), r.levels.size());
+  for (std::size_t k = 0; k < s.n_levels; ++k) {
+    const solver::LevelReport& l = r.levels[k];
+    detail::DiagnosticsSample::Level& out = s.levels[k];
+    out.ok = l.code == solver::StatusCode::Ok;
+    out.status = solver::to_string(l.code);
+    out.residual_norm = l.residual_norm;
+    out.residual_norm_before = l.residual_norm_before;
+    out.damping = l.damping;
+    out.dof_available = l.dof_available;
+    out.iterations = l.iterations;
+  }
+}
+}  // namespace
+
 Status RosDriver::write(const Command& command, const DriverView& view) noexcept {
+  if (view.engine != nullptr) {
+    if (detail::DiagnosticsSample* s = impl_->link->begin_diagnostics()) {
+      sample_diagnostics(*view.engine, *s);
+      impl_->link->commit_diagnostics();
+    }
+  }
   return status(impl_->link->write(command.qdot.data(), command.qdot.size(), view.frames.data(),
                                    view.frames.size()));
 }

@@ -4,6 +4,8 @@
 // AsyncSpinner on the driver's own callback queue) receives joint states and events; the
 // driver's publishing thread serialises and sends commands and TF. The control thread only
 // copies numbers under a mutex and signals, so it allocates nothing.
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
@@ -11,6 +13,8 @@
 #include <std_msgs/Float64.h>
 #include <std_msgs/Float64MultiArray.h>
 #include <std_msgs/String.h>
+#include <tf2/buffer_core.h>
+#include <tf2/exceptions.h>
 #include <tf2_msgs/TFMessage.h>
 
 #include <Eigen/Geometry>
@@ -19,6 +23,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <cstdarg>
 #include <cstdio>
 #include <limits>
 #include <mutex>
@@ -79,7 +84,9 @@ struct RosLink::Impl {
   std::unique_ptr<ros::AsyncSpinner> spinner;
   ros::Subscriber joint_states, events_in;
   std::vector<ros::Publisher> joint_pubs;
-  ros::Publisher group_pub, base_pub, tf_pub, events_out, transitions_out, state_out;
+  ros::Publisher group_pub, base_pub, tf_pub, events_out, transitions_out, state_out, diag_pub;
+  std::vector<std::string> tasks;
+  std::vector<int> levels;
 
   // The measurement, shared with the spinner thread.
   std::mutex m;
@@ -94,6 +101,18 @@ struct RosLink::Impl {
   char reason[320] = "";
   int fault_index = -1;
   std::atomic<bool> zero_latched{false};
+  // SceneElements located from outside (under `m`).
+  struct ExternalState {
+    LinkSetup::External def;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    bool have = false;
+    bool is_static = false;       // from /tf_static only: never ages
+    Clock::time_point updated{};  // when its latest fresh pose arrived
+  };
+  std::vector<ExternalState> ext;
+  std::vector<ros::Subscriber> pose_subs;
+  ros::Subscriber tf_sub, tf_static_sub;
+  std::unique_ptr<tf2::BufferCore> tf_buffer;
   Clock::time_point open_time, last_read;
   Clock::time_point measured_at;  // when the last sample of the last measurement arrived
   bool holding = false;
@@ -108,6 +127,9 @@ struct RosLink::Impl {
   std::vector<Eigen::Isometry3d> poses;
   Clock::time_point last_tf;
   std::thread publisher;
+  DiagnosticsSample diag;  // written by the control thread under `pm`
+  bool diag_pending = false;
+  Clock::time_point last_diag;
   std::vector<double> latency;  // ring of kLatencySamples
   std::size_t latency_count = 0;
 
@@ -116,8 +138,13 @@ struct RosLink::Impl {
   void on_joint_state(const sensor_msgs::JointState::ConstPtr& msg);
   void on_event_in(const std_msgs::String::ConstPtr& msg);
   void set_fault(const char* fmt, const std::string& joint, int j, double value);
+  void set_fault_text(int index, const char* fmt, ...) noexcept;
+  void on_pose(std::size_t k, const geometry_msgs::PoseStamped::ConstPtr& msg);
+  void on_tf(const tf2_msgs::TFMessage::ConstPtr& msg, bool is_static);
+  bool check_externals(Clock::time_point now) noexcept;
   void post_zero();
   void publish_loop();
+  void publish_diagnostics(const DiagnosticsSample& sample, diagnostic_msgs::DiagnosticArray& msg);
   void send(const std::vector<double>& c, double yaw, std_msgs::Float64& f,
             std_msgs::Float64MultiArray& arr, sensor_msgs::JointState& js,
             geometry_msgs::Twist& tw);
@@ -129,6 +156,11 @@ RosLink::RosLink(LinkSetup setup) : impl_(std::make_unique<Impl>()) {
   d.joints = std::move(setup.joints);
   d.frames = std::move(setup.frames);
   d.roots = std::move(setup.roots);
+  for (LinkSetup::External& e : setup.externals) d.ext.push_back({std::move(e)});
+  d.tasks = std::move(setup.tasks);
+  d.levels = std::move(setup.levels);
+  d.diag.tasks.resize(d.tasks.size());
+  d.diag.levels.resize(d.levels.size());
   for (std::size_t j = 0; j < d.joints.size(); ++j)
     d.index.emplace(d.joints[j], static_cast<int>(j));
   const std::size_t n = d.joints.size();
@@ -160,6 +192,120 @@ void RosLink::Impl::set_fault(const char* fmt, const std::string& joint, int j, 
   fault_index = j;
   std::snprintf(reason, sizeof reason, fmt, joint.c_str(), opt.joint_states_topic.c_str(), value);
   zero_latched = true;
+}
+
+void RosLink::Impl::set_fault_text(int index, const char* fmt, ...) noexcept {
+  // Caller holds `m`.
+  if (fault) return;
+  fault = true;
+  fault_index = index;
+  va_list args;
+  va_start(args, fmt);
+  std::vsnprintf(reason, sizeof reason, fmt, args);
+  va_end(args);
+  zero_latched = true;
+}
+
+namespace {
+Eigen::Isometry3d to_isometry(const geometry_msgs::Point& p, const geometry_msgs::Quaternion& q) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(q.w, q.x, q.y, q.z).normalized().toRotationMatrix();
+  T.translation() = Eigen::Vector3d(p.x, p.y, p.z);
+  return T;
+}
+bool finite(const geometry_msgs::Point& p, const geometry_msgs::Quaternion& q) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && std::isfinite(q.x) &&
+         std::isfinite(q.y) && std::isfinite(q.z) && std::isfinite(q.w) &&
+         q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w > 1e-12;
+}
+std::string strip_slash(const std::string& f) {
+  return !f.empty() && f[0] == '/' ? f.substr(1) : f;
+}
+}  // namespace
+
+void RosLink::Impl::on_pose(std::size_t k, const geometry_msgs::PoseStamped::ConstPtr& msg) {
+  const Clock::time_point now = Clock::now();
+  const ros::Time stamp = msg->header.stamp;
+  const double age = stamp.isZero() ? 0.0 : (ros::Time::now() - stamp).toSec();
+  bool faulted = false;
+  {
+    std::lock_guard lock(m);
+    if (fault) return;
+    ExternalState& e = ext[k];
+    const std::string frame = strip_slash(msg->header.frame_id);
+    if (!frame.empty() && frame != strip_slash(opt.world_frame)) {
+      set_fault_text(-1, "pose of '%s' (%s) on %s is in frame '%s', not in %s (world_frame)",
+                     e.def.entity.c_str(), e.def.path.c_str(), e.def.source.c_str(), frame.c_str(),
+                     opt.world_frame.c_str());
+    } else if (!finite(msg->pose.position, msg->pose.orientation)) {
+      set_fault_text(-1, "pose of '%s' (%s) on %s is not finite (or its quaternion is zero)",
+                     e.def.entity.c_str(), e.def.path.c_str(), e.def.source.c_str());
+    } else if (age <= opt.pose_timeout) {
+      e.pose = to_isometry(msg->pose.position, msg->pose.orientation);
+      e.have = true;
+      e.updated = now;
+    }
+    faulted = fault;
+  }
+  if (faulted) post_zero();
+  cv.notify_all();
+}
+
+void RosLink::Impl::on_tf(const tf2_msgs::TFMessage::ConstPtr& msg, bool is_static) {
+  const Clock::time_point now = Clock::now();
+  const ros::Time ros_now = ros::Time::now();
+  for (const geometry_msgs::TransformStamped& t : msg->transforms) {
+    try {
+      tf_buffer->setTransform(t, "tf", is_static);
+    } catch (const tf2::TransformException&) {
+      // tf2 rejects malformed transforms (no frame names, NaN): not ours to judge here.
+    }
+  }
+  {
+    std::lock_guard lock(m);
+    if (fault) return;
+    for (ExternalState& e : ext) {
+      if (!e.def.tf) continue;
+      geometry_msgs::TransformStamped w;
+      try {
+        w = tf_buffer->lookupTransform(strip_slash(opt.world_frame), strip_slash(e.def.source),
+                                       ros::Time(0));
+      } catch (const tf2::TransformException&) {
+        continue;  // not (yet) connected to the world frame: no pose
+      }
+      // A chain of static transforms has no time (stamp 0): it never ages.
+      const bool timeless = w.header.stamp.isZero();
+      const double age = timeless ? 0.0 : (ros_now - w.header.stamp).toSec();
+      if (age > opt.pose_timeout) continue;
+      geometry_msgs::Point p;
+      p.x = w.transform.translation.x;
+      p.y = w.transform.translation.y;
+      p.z = w.transform.translation.z;
+      if (!finite(p, w.transform.rotation)) continue;
+      e.pose = to_isometry(p, w.transform.rotation);
+      e.have = true;
+      e.is_static = timeless;
+      e.updated = now;
+    }
+  }
+  cv.notify_all();
+}
+
+// Caller holds `m`. False (and the fault set) when an External's pose has aged beyond
+// pose_timeout.
+bool RosLink::Impl::check_externals(Clock::time_point now) noexcept {
+  for (std::size_t k = 0; k < ext.size(); ++k) {
+    const ExternalState& e = ext[k];
+    if (e.is_static) continue;
+    const double age = std::chrono::duration<double>(now - e.updated).count();
+    if (age <= opt.pose_timeout) continue;
+    set_fault_text(static_cast<int>(k),
+                   "no pose of '%s' (%s) from %s '%s' for %.3f s (pose_timeout %g s)",
+                   e.def.entity.c_str(), e.def.path.c_str(), e.def.tf ? "TF" : "topic",
+                   e.def.source.c_str(), age, opt.pose_timeout);
+    return false;
+  }
+  return true;
 }
 
 void RosLink::Impl::post_zero() {
@@ -282,6 +428,24 @@ bool RosLink::open(double* q0, double* qdot0, std::string& error, std::string& h
                                    ros::TransportHints().tcpNoDelay());
   if (!o.events_in_topic.empty())
     d.events_in = d.nh->subscribe(o.events_in_topic, 64, &Impl::on_event_in, &d);
+  bool any_tf = false;
+  for (std::size_t k = 0; k < d.ext.size(); ++k) {
+    if (d.ext[k].def.tf) {
+      any_tf = true;
+      continue;
+    }
+    d.pose_subs.push_back(d.nh->subscribe<geometry_msgs::PoseStamped>(
+        d.ext[k].def.source, 8,
+        [&d, k](const geometry_msgs::PoseStamped::ConstPtr& msg) { d.on_pose(k, msg); },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
+  }
+  if (any_tf) {
+    d.tf_buffer = std::make_unique<tf2::BufferCore>();
+    d.tf_sub = d.nh->subscribe<tf2_msgs::TFMessage>(
+        "/tf", 100, [&d](const tf2_msgs::TFMessage::ConstPtr& msg) { d.on_tf(msg, false); });
+    d.tf_static_sub = d.nh->subscribe<tf2_msgs::TFMessage>(
+        "/tf_static", 100, [&d](const tf2_msgs::TFMessage::ConstPtr& msg) { d.on_tf(msg, true); });
+  }
   std::vector<std::pair<std::string, ros::Publisher*>> commanded;
   switch (o.command) {
     case RosCommandForm::PerJoint:
@@ -313,6 +477,8 @@ bool RosLink::open(double* q0, double* qdot0, std::string& error, std::string& h
     d.transitions_out = d.nh->advertise<std_msgs::String>(o.transitions_topic, 64);
   if (!o.state_topic.empty())
     d.state_out = d.nh->advertise<std_msgs::String>(o.state_topic, 1, /*latch=*/true);
+  if (!o.diagnostics_topic.empty())
+    d.diag_pub = d.nh->advertise<diagnostic_msgs::DiagnosticArray>(o.diagnostics_topic, 4);
   d.spinner = std::make_unique<ros::AsyncSpinner>(1, &d.queue);
   d.spinner->start();
   d.publisher = std::thread([&d] { d.publish_loop(); });
@@ -350,6 +516,30 @@ bool RosLink::open(double* q0, double* qdot0, std::string& error, std::string& h
       }
       return fail("", msg.str(), help.str());
     }
+    // Every SceneElement located from outside has a pose.
+    d.cv.wait_until(lock, deadline, [&] {
+      return d.fault || std::all_of(d.ext.begin(), d.ext.end(),
+                                    [](const Impl::ExternalState& e) { return e.have; });
+    });
+    if (d.fault) return fail("", d.reason);
+    for (const Impl::ExternalState& e : d.ext) {
+      if (e.have) continue;
+      char secs[32];
+      std::snprintf(secs, sizeof secs, "%g", o.connect_timeout);
+      if (e.def.tf) {
+        return fail("",
+                    "no pose of '" + e.def.entity + "' (" + e.def.path + ") from TF: '" +
+                        e.def.source + "' is not connected to '" + o.world_frame + "' within " +
+                        secs + " s (connect_timeout)",
+                    "is it broadcast? `rosrun tf tf_echo " + o.world_frame + " " + e.def.source +
+                        "` shows the transform itasc looks up (world_frame to the External's tf)");
+      }
+      return fail("",
+                  "no pose of '" + e.def.entity + "' (" + e.def.path + ") arrived on " +
+                      e.def.source + " within " + secs + " s (connect_timeout)",
+                  "is anyone publishing geometry_msgs/PoseStamped there? `rostopic info " +
+                      e.def.source + "` lists the publishers");
+    }
   }
   // Without a subscriber the first commands would be lost (and the robot would not move).
   for (const auto& [topic, pub] : commanded) {
@@ -369,7 +559,8 @@ bool RosLink::open(double* q0, double* qdot0, std::string& error, std::string& h
   return true;
 }
 
-LinkStatus RosLink::read(double* q_out, double* qdot_out, double& time) noexcept {
+LinkStatus RosLink::read(double* q_out, double* qdot_out, double& time, Eigen::Isometry3d* poses,
+                         std::uint8_t* valid) noexcept {
   Impl& d = *impl_;
   if (!d.opened || d.closed) return {LinkCode::NotOpen, "RosDriver::read before open()"};
   const auto period = seconds(d.opt.period);
@@ -401,6 +592,15 @@ LinkStatus RosLink::read(double* q_out, double* qdot_out, double& time) noexcept
       continue;
     }
     d.cv.wait_until(lock, d.holding ? fail_at : hold_at);
+  }
+  if (!d.ext.empty() && !d.check_externals(Clock::now())) {
+    lock.unlock();
+    d.post_zero();
+    return {LinkCode::Failed, d.reason, d.fault_index};
+  }
+  for (std::size_t k = 0; k < d.ext.size() && poses != nullptr && valid != nullptr; ++k) {
+    poses[k] = d.ext[k].pose;
+    valid[k] = d.ext[k].have ? 1 : 0;
   }
   std::copy(d.q.begin(), d.q.end(), q_out);
   std::copy(d.qdot.begin(), d.qdot.end(), qdot_out);
@@ -504,13 +704,16 @@ void RosLink::Impl::publish_loop() {
     to_transform(r.pose, t.transform);
     tfm.transforms.push_back(t);
   }
+  DiagnosticsSample sample = diag;  // sized as `diag`: copies into it allocate nothing
+  diagnostic_msgs::DiagnosticArray diag_msg;
   for (;;) {
-    bool zero = false, command = false, tf = false, last = false;
+    bool zero = false, command = false, tf = false, last = false, diagnostics = false;
     double yaw = 0.0;
     Clock::time_point measured{};
     {
       std::unique_lock lock(pm);
-      pcv.wait(lock, [&] { return stop || cmd_pending || zero_pending || tf_pending; });
+      pcv.wait(lock,
+               [&] { return stop || cmd_pending || zero_pending || tf_pending || diag_pending; });
       zero = zero_pending;
       command = cmd_pending && !zero;
       if (command) c = cmd;
@@ -518,8 +721,10 @@ void RosLink::Impl::publish_loop() {
       measured = cmd_measured_at;
       if (tf_pending) p = poses;
       tf = tf_pending;
+      diagnostics = diag_pending;
+      if (diagnostics) sample = diag;
       last = stop;
-      zero_pending = cmd_pending = tf_pending = false;
+      zero_pending = cmd_pending = tf_pending = diag_pending = false;
     }
     if (zero) std::fill(c.begin(), c.end(), 0.0);
     if (zero || command) {
@@ -537,8 +742,101 @@ void RosLink::Impl::publish_loop() {
       for (auto& t : tfm.transforms) t.header.stamp = now;
       tf_pub.publish(tfm);
     }
+    if (diagnostics && diag_pub) publish_diagnostics(sample, diag_msg);
     if (last) return;
   }
+}
+
+void RosLink::external_poses(Eigen::Isometry3d* poses, std::uint8_t* valid) const {
+  std::lock_guard lock(impl_->m);
+  for (std::size_t k = 0; k < impl_->ext.size(); ++k) {
+    poses[k] = impl_->ext[k].pose;
+    valid[k] = impl_->ext[k].have ? 1 : 0;
+  }
+}
+
+DiagnosticsSample* RosLink::begin_diagnostics() noexcept {
+  Impl& d = *impl_;
+  if (!d.opened || d.closed || !d.diag_pub) return nullptr;
+  const Clock::time_point now = Clock::now();
+  if (now - d.last_diag < seconds(d.opt.diagnostics_period)) return nullptr;
+  d.pm.lock();
+  d.last_diag = now;
+  return &d.diag;
+}
+
+void RosLink::commit_diagnostics() noexcept {
+  Impl& d = *impl_;
+  d.diag_pending = true;
+  d.pm.unlock();
+  d.pcv.notify_one();
+}
+
+namespace {
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+diagnostic_msgs::KeyValue key_value(std::string key, std::string value) {
+  diagnostic_msgs::KeyValue kv;
+  kv.key = std::move(key);
+  kv.value = std::move(value);
+  return kv;
+}
+}  // namespace
+
+// One DiagnosticStatus per task ("itasc: task <name>") and per solver level ("itasc: solver level
+// <k> (priority <p>)"), each with its numbers as KeyValues; a level whose solve did not succeed
+// is WARN with the solver's status as its message.
+void RosLink::Impl::publish_diagnostics(const DiagnosticsSample& s,
+                                        diagnostic_msgs::DiagnosticArray& msg) {
+  msg.header.stamp = ros::Time::now();
+  msg.status.clear();
+  for (std::size_t i = 0; i < s.n_tasks && i < tasks.size(); ++i) {
+    const DiagnosticsSample::Task& t = s.tasks[i];
+    diagnostic_msgs::DiagnosticStatus st;
+    st.level = diagnostic_msgs::DiagnosticStatus::OK;
+    st.name = "itasc: task " + tasks[i];
+    st.hardware_id = opt.node_name;
+    st.message = !t.enabled ? "disabled"
+                 : t.feature_space
+                     ? "position error " + number(t.position_error) + " m, orientation error " +
+                           number(t.orientation_error) + " rad"
+                     : "largest joint error " + number(t.position_error);
+    std::string errors;
+    for (std::size_t k = 0; k < t.n_error; ++k) errors += (k ? " " : "") + number(t.errors[k]);
+    st.values = {key_value("enabled", t.enabled ? "true" : "false"),
+                 key_value("priority", std::to_string(t.priority)),
+                 key_value("weight", number(t.weight)),
+                 key_value("position_error", number(t.position_error)),
+                 key_value("orientation_error", number(t.orientation_error)),
+                 key_value("distance", number(t.distance)),
+                 key_value("angle", number(t.angle)),
+                 key_value("error", errors),
+                 key_value("time", number(s.time))};
+    msg.status.push_back(std::move(st));
+  }
+  for (std::size_t k = 0; k < s.n_levels && k < levels.size(); ++k) {
+    const DiagnosticsSample::Level& l = s.levels[k];
+    diagnostic_msgs::DiagnosticStatus st;
+    st.level =
+        l.ok ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::WARN;
+    st.name = "itasc: solver level " + std::to_string(k + 1) + " (priority " +
+              std::to_string(levels[k]) + ")";
+    st.hardware_id = opt.node_name;
+    st.message = std::string(l.status);
+    st.values = {key_value("solver", std::string(s.solver)),
+                 key_value("status", std::string(l.status)),
+                 key_value("residual_norm", number(l.residual_norm)),
+                 key_value("residual_norm_before", number(l.residual_norm_before)),
+                 key_value("dof_available", std::to_string(l.dof_available)),
+                 key_value("damping", number(l.damping)),
+                 key_value("iterations", std::to_string(l.iterations)),
+                 key_value("time", number(s.time))};
+    msg.status.push_back(std::move(st));
+  }
+  diag_pub.publish(msg);
 }
 
 void RosLink::take_events(std::vector<std::string>& out) {
@@ -576,6 +874,9 @@ void RosLink::close() noexcept {
   if (d.spinner) d.spinner->stop();
   d.joint_states.shutdown();
   d.events_in.shutdown();
+  for (ros::Subscriber& sub : d.pose_subs) sub.shutdown();
+  d.tf_sub.shutdown();
+  d.tf_static_sub.shutdown();
   for (ros::Publisher& p : d.joint_pubs) p.shutdown();
   d.group_pub.shutdown();
   d.base_pub.shutdown();
@@ -583,6 +884,7 @@ void RosLink::close() noexcept {
   d.events_out.shutdown();
   d.transitions_out.shutdown();
   d.state_out.shutdown();
+  d.diag_pub.shutdown();
   d.nh.reset();
 }
 

@@ -75,6 +75,19 @@ std::vector<PropertySpec> ros_driver_properties() {
       PropertySpec("state_topic", ValueType::Text)
           .default_to(d.state_topic)
           .described("std_msgs/String, latched: every chart's active state"),
+      PropertySpec("diagnostics_topic", ValueType::Text)
+          .default_to(d.diagnostics_topic)
+          .described("diagnostic_msgs/DiagnosticArray: each task's errors, each solver level's "
+                     "status (\"\": none)"),
+      PropertySpec("diagnostics_period", ValueType::Real)
+          .default_to(d.diagnostics_period)
+          .at_least(0.0)
+          .described("s, at most one diagnostics message per this"),
+      PropertySpec("pose_timeout", ValueType::Real)
+          .default_to(d.pose_timeout)
+          .at_least(0.0)
+          .described("s: a SceneElement's External pose (TF or PoseStamped) older than this "
+                     "stops the run"),
       PropertySpec("grasp_distance", ValueType::Real)
           .default_to(d.grasp_distance)
           .at_least(0.0)
@@ -128,6 +141,9 @@ RosDriverOptions ros_driver_options(const runtime::Config& c) {
   text("events_out_topic", o.events_out_topic);
   text("transitions_topic", o.transitions_topic);
   text("state_topic", o.state_topic);
+  text("diagnostics_topic", o.diagnostics_topic);
+  real("diagnostics_period", o.diagnostics_period);
+  real("pose_timeout", o.pose_timeout);
   real("grasp_distance", o.grasp_distance);
   text("node_name", o.node_name);
   if (c.find("initial_positions") != nullptr) {
