@@ -101,6 +101,7 @@ Data::Data(const Deployment& dep, std::size_t event_log_capacity,
   frame_poses.assign(dep.frame_refs.size(), Eigen::Isometry3d::Identity());
   object_q = dep.object_initial;
   holds.resize(dep.held_joints.size());
+  external_seen.assign(dep.externals.size(), 0);
   problem = std::make_unique<solver::Problem>(*dep.layout);
   for (int i = 0; i < dep.n; ++i) problem->joint_weight[i] = 1.0;
   event_names.assign(dep.event_names.begin(), dep.event_names.end());
@@ -238,6 +239,18 @@ void frame_jacobian(const Deployment& dep, Data& data, Deployment::FrameAt f, Ma
 }  // namespace
 
 Status evaluate_kinematics(const Deployment& dep, Data& data, const Measured* m) noexcept {
+  // SceneElements the driver locates: where it measured them this period (else where they were).
+  for (std::size_t k = 0; m != nullptr && k < dep.externals.size(); ++k) {
+    if (!m->external_frames_valid[k]) continue;
+    const Eigen::Isometry3d& T = m->external_frames[k];
+    if (!T.matrix().allFinite()) {
+      return fail(StatusCode::NotFinite, "Measured: an External scene location is not finite",
+                  static_cast<int>(k));
+    }
+    const Deployment::ExternalAt& x = dep.externals[k];
+    data.entities[static_cast<std::size_t>(x.entity)].kin->world_T_root = T * x.link_T_root;
+    data.external_seen[k] = 1;
+  }
   for (std::size_t ei = 0; ei < dep.entities.size(); ++ei) {
     const Deployment::Entity& de = dep.entities[ei];
     if (!de.robot) continue;

@@ -258,11 +258,22 @@ void Deployer::place_scene() {
     }
     e.world_T_root = T;
     e.location = T;
+    Eigen::Isometry3d link_T_root = Eigen::Isometry3d::Identity();
     if (e.root_link > 0) {
       // The placed link is rigidly attached to the root: world_T_root = T * (root_T_link)^-1.
       kin::Data tmp(e.model);
       (void)kin::forward_kinematics(e.model, tmp, e.initial);  // sized by the model: cannot fail
-      e.world_T_root = T * kin::frame_pose(tmp, e.root_link).inverse();
+      link_T_root = kin::frame_pose(tmp, e.root_link).inverse();
+      e.world_T_root = T * link_T_root;
+    }
+    if (s.external) {
+      // (ros, added) Located by the driver from here on; the Frame above is its `initial`.
+      D.externals.push_back(
+          {entity_of(s.entity.kind, s.entity.index), link_T_root, s.external->has_initial});
+      D.context.external_frames.push_back(
+          {e.name, s.external->source == model::ScenePlacement::External::Source::Tf,
+           s.external->name, s.location_origin.path, s.external->has_initial,
+           s.location_origin.where});
     }
   }
 }

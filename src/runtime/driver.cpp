@@ -70,6 +70,14 @@ std::unique_ptr<Driver> SimulationDriver::make(const Config& config, const Drive
 
 void SimulationDriver::check(const Config& config, const DriverContext& context,
                              Diagnostics& diags) {
+  // (ros, added) The simulation measures no poses: an External location needs its `initial`.
+  for (const DriverContext::ExternalFrame& x : context.external_frames) {
+    if (x.has_initial) continue;
+    diags.error(x.path,
+                "'" + x.entity + "' is located by " + (x.tf ? "TF '" : "topic '") + x.source +
+                    "', which the simulation does not measure, and has no initial Frame",
+                x.where, "give External{..., initial = Frame{...}}: the simulation keeps it there");
+  }
   const ConfigValue* v = config.find("initial_positions");
   if (!v) return;
   const std::string robot =

@@ -85,6 +85,8 @@ Measured Engine::make_measured() const {
   m.object_q = data.object_q;
   m.object_q_measured.assign(data.object_q.size(), 0);
   m.grasped.assign(impl_->dep->context.grasp_pairs.size(), 0);
+  m.external_frames.assign(impl_->dep->externals.size(), Eigen::Isometry3d::Identity());
+  m.external_frames_valid.assign(impl_->dep->externals.size(), 0);
   return m;
 }
 
@@ -122,6 +124,12 @@ Status check_measured(const Deployment& dep, const Measured& m) noexcept {
                 "Measured: object_q and object_q_measured must have "
                 "Engine::object_joint_names().size() entries (use Engine::make_measured())");
   }
+  if (m.external_frames.size() != dep.externals.size() ||
+      m.external_frames_valid.size() != dep.externals.size()) {
+    return fail(StatusCode::WrongSize,
+                "Measured: external_frames and external_frames_valid must have one entry per "
+                "SceneElement located by External{...} (use Engine::make_measured())");
+  }
   if (m.grasped.size() != dep.context.grasp_pairs.size()) {
     return fail(StatusCode::WrongSize,
                 "Measured: grasped must have one entry per grasp pair (use "
@@ -156,6 +164,15 @@ Status Engine::start(const Measured& measured) {
   // Outputs at the initial configuration, so that generators started while entering start
   // from where the tasks are.
   r = evaluate_kinematics(dep, data, &measured);
+  // (ros, added) An External location without `initial` needs the driver's pose to start.
+  for (std::size_t k = 0; r.ok() && k < dep.externals.size(); ++k) {
+    if (!dep.externals[k].has_initial && !data.external_seen[k]) {
+      r = fail(StatusCode::NotConfigured,
+               "a SceneElement located by External{...} without `initial` has no pose: the "
+               "driver measured none (DriverContext::external_frames)",
+               static_cast<int>(k));
+    }
+  }
   if (r.ok()) r = evaluate_tasks(dep, data, /*enabled_only=*/false);
   if (!r.ok()) return r;
   data.started = true;

@@ -93,6 +93,14 @@ struct Deployment {
     int task = -1;
     int finished_event = -1;
   };
+  // (ros, added) A SceneElement located by the driver (`location = External{...}`),
+  // context.external_frames order: the measured world <- root_link pose becomes the entity's
+  // world_T_root = pose * root_T_link^-1.
+  struct ExternalAt {
+    int entity = -1;
+    Eigen::Isometry3d link_T_root = Eigen::Isometry3d::Identity();
+    bool has_initial = false;
+  };
   // The object joint a grasp pair moves (context.grasp_pairs order).
   struct HeldJoint {
     int entity = -1, qi = -1;  // the object entity and its joint
@@ -123,6 +131,7 @@ struct Deployment {
   Config driver_config;
   std::vector<FrameAt> frame_refs;     // context.frames
   std::vector<HeldJoint> held_joints;  // context.grasp_pairs
+  std::vector<ExternalAt> externals;   // context.external_frames
   // The names of the events the engine and the driver raise, interned at deploy (ids above);
   // Data::event_names starts with them.
   std::vector<std::string> event_names;
@@ -216,6 +225,7 @@ struct Data {
   std::vector<Eigen::Isometry3d> frame_poses;  // Deployment::frame_refs' world poses
   std::vector<double> object_q;                // measured, or the engine's estimate
   std::vector<Hold> holds;
+  std::vector<std::uint8_t> external_seen;   // per Deployment::externals: a pose was applied
   std::unique_ptr<solver::Problem> problem;  // the values of Deployment::layout
   std::unique_ptr<solver::Solver> solver;    // with its workspace
   Driver* driver = nullptr;

@@ -573,5 +573,32 @@ TEST(RosExternalCheck, NamesEachMistakeWithItsLineAndPath) {
             "app.lua: 1 error, 0 warnings\n");
 }
 
+TEST(RosExternalCheck, TheSimulationNeedsTheInitialFrame) {
+  ModelCopy app("examples/02_open_drawer", "external_sim");
+  ASSERT_EQ(app.replace("itasc.lua",
+                        "object = \"upper_drawer\",\n"
+                        "      location = Frame {\n"
+                        "        M = Rotation{X_x=1, Y_x=0, Z_x=0, X_y=0, Y_y=1, Z_y=0, X_z=0, "
+                        "Y_z=0, Z_z=1},\n"
+                        "        p = Vector{X=0.8, Y=0.0, Z=0.0}}}},",
+                        "object = \"upper_drawer\",\n"
+                        "      location = External{topic = \"/cupboard_pose\"}}},"),
+            1);
+  ChildProcess check;
+  const std::string out = app.path("check.out");
+  ASSERT_TRUE(check.start({itasc::testing::itasc_binary(), "check", app.path("app.lua")}, out));
+  EXPECT_EQ(check.wait(60.0), 1);
+  std::string text = read_text(out);
+  for (std::size_t at; (at = text.find(app.dir().string() + "/")) != std::string::npos;)
+    text.erase(at, app.dir().string().size() + 1);
+  EXPECT_EQ(text,
+            "itasc.lua:39: err@ app.itasc.scene[2].location: 'upper_drawer' is located by topic "
+            "'/cupboard_pose', which the simulation does not measure, and has no initial Frame\n"
+            "  39 |       location = External{topic = \"/cupboard_pose\"}}},\n"
+            "     |                  ^\n"
+            "  help: give External{..., initial = Frame{...}}: the simulation keeps it there\n"
+            "app.lua: 1 error, 0 warnings\n");
+}
+
 }  // namespace
 }  // namespace itasc::drivers

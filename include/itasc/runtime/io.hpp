@@ -53,8 +53,9 @@ struct Measured {
   // its own estimate (an object joint moved by a grasping gripper follows the gripper).
   std::vector<double> object_q;
   std::vector<std::uint8_t> object_q_measured;
-  // Poses in the world frame of the scene's external inputs (SceneElements located by an input,
-  // model-defined frames fed from outside), in Engine::external_frame_names() order.
+  // Poses in the world frame of the scene's external inputs (SceneElements located by
+  // `External{...}`: world <- the entity's placed link), in DriverContext::external_frames order;
+  // the engine uses a pose when its flag is 1 and keeps the last one (or `initial`) otherwise.
   std::vector<Eigen::Isometry3d> external_frames;
   std::vector<std::uint8_t> external_frames_valid;
   // (engine, added) One flag per DriverContext::grasp_pairs entry: 1 while the driver holds that
@@ -121,6 +122,7 @@ struct DriverContext {
     std::string source;        // the TF frame or the topic, as the model wrote it
     std::string path;          // "app.itasc.scene[2].location"
     bool has_initial = false;  // the model gave `initial` (else the driver must measure it)
+    SourceRegion where;        // where the model wrote it
   };
   std::vector<ExternalFrame> external_frames;
 };
