@@ -110,7 +110,7 @@ TEST(Value, NumbersPrintAsLuaPrintsThem) {
   EXPECT_EQ(format_number(-1, false), "-1.0");
   EXPECT_EQ(format_number(2.5, false), "2.5");
   EXPECT_EQ(format_number(1e20, false), "1e+20");
-  EXPECT_EQ(constructor_names().size(), 18u);
+  EXPECT_EQ(constructor_names().size(), 19u);  // with External (a SceneElement location)
 }
 
 }  // namespace
