@@ -21,6 +21,7 @@
 #include <cmath>
 #include <deque>
 
+#include "fault.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/core/suggest.hpp"
 #include "itasc/dsl/loader.hpp"
@@ -34,6 +35,7 @@
 #include "itasc/runtime/task_math.hpp"
 #include "itasc/solver/problem.hpp"
 #include "itasc/solver/solver.hpp"
+#include "stall.hpp"
 
 namespace itasc::runtime {
 
@@ -82,6 +84,7 @@ struct Deployment {
     std::vector<int> blocks;  // its first solver block in each level
     ConvergenceTolerance tolerance;
     int converged_event = -1;
+    int stalled_event = -1;  // e_<task>_stalled
     // The TaskSetting as deployed; statecharts change the live values (Data::Task).
     bool enabled = true;
     double weight = 1.0;
@@ -136,6 +139,9 @@ struct Deployment {
   // Data::event_names starts with them.
   std::vector<std::string> event_names;
   std::size_t event_queue_capacity = 64;  // events one cycle may raise
+  int emergency_event = -1;               // e_emergency, raised when a fault latches (fault.cpp)
+  int stalled_event = -1;                 // e_stalled (stall.cpp)
+  double stall_time = 0.0;                // s, DeployOptions::stall_time (0: off)
 
   int find_task(std::string_view name) const noexcept;
   int find_generator(std::string_view name) const noexcept;
@@ -252,6 +258,10 @@ struct Data {
   std::function<void(const TransitionRecord&)> on_transition;
   Diagnostics runtime_diags;
   bool in_step = false;
+  // The first fault of the run (fault.cpp): from its cycle on the command is zero.
+  FaultLatch fault;
+  // Stall detection (stall.cpp): what limited this cycle's command, each task's progress.
+  StallWatch stall;
 
   int intern(std::string_view e);
   void queue(int ev, bool from_driver = false) noexcept {
@@ -277,6 +287,11 @@ struct Data {
   }
   // Events of this cycle: the driver, then every chart, until all are idle.
   void process_events();
+  // The charts' diagnostics of their last steps into runtime_diags; the first error (an action
+  // that failed or hit the sandbox's limits) latches a fault of its chart.
+  void collect_chart_diagnostics() noexcept;
+  // The safe state: zero velocity from now on, e_emergency queued for the statecharts.
+  void on_fault() noexcept;
 
   // The application-level statechart reached a state it cannot leave.
   bool finished() const noexcept;
@@ -319,6 +334,30 @@ void limit_command(const Deployment& dep, Data& data) noexcept;
 // e_<task>_converged when task ti converges.
 void monitor(const Deployment& dep, Data& data, std::size_t ti) noexcept;
 [[nodiscard]] Status start_generator_at(const Deployment& dep, Data& data, std::size_t gi) noexcept;
+
+// Faults (fault.cpp): each latches the fault it describes (the first of the run only), naming
+// its source, and returns the latched fault's status.
+[[nodiscard]] Status measured_fault(const Deployment& dep, Data& data, const Measured& m,
+                                    const Status& cause) noexcept;
+[[nodiscard]] Status controller_fault(const Deployment& dep, Data& data, std::size_t ti,
+                                      const Status& cause) noexcept;
+// NaN or inf in what task ti's controller computed (ydot_d, error, weights).
+[[nodiscard]] Status check_controller(const Deployment& dep, Data& data, std::size_t ti) noexcept;
+[[nodiscard]] Status generator_fault(const Deployment& dep, Data& data, std::size_t gi,
+                                     const Status& cause) noexcept;
+// NaN or inf in generator gi's setpoint (position, velocity).
+[[nodiscard]] Status check_generator(const Deployment& dep, Data& data, std::size_t gi) noexcept;
+[[nodiscard]] Status solver_fault(const Deployment& dep, Data& data,
+                                  const solver::Status& s) noexcept;
+// Any other failure of the cycle (of task `task` when one is named).
+[[nodiscard]] Status engine_fault(const Deployment& dep, Data& data, const Status& cause,
+                                  std::string_view task = {}) noexcept;
+
+// Stall detection (stall.cpp): this cycle's limiting joint (after limit_command), then each
+// task's progress (after the monitors).
+void find_limit(const Deployment& dep, Data& data, int velocity_joint,
+                int acceleration_joint) noexcept;
+void watch_progress(const Deployment& dep, Data& data) noexcept;
 
 // Run-time changes by name (the statecharts' itasc.* functions and Engine's calls).
 [[nodiscard]] Outcome set_task_enabled(const Deployment& dep, Data& data, std::string_view task,
