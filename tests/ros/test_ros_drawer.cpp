@@ -340,6 +340,14 @@ class RosDrawerFaultTest : public RosDrawerTest {
     return r;
   }
 
+  // The engine's safe stop: e_emergency raised and sent out on the events topic, the
+  // application's statechart in its emergency state on the (latched) state topic.
+  static void expect_emergency(const RobotRecord& rec) {
+    EXPECT_THAT(rec.events, ::testing::Contains("e_emergency"));
+    ASSERT_FALSE(rec.states.empty());
+    EXPECT_THAT(rec.states.back(), ::testing::HasSubstr("application: root.emergency"));
+  }
+
   // After the fault (t = 0 on the robot's clock) the robot is stopped: zeros on every joint's
   // topic, the last command on each is zero, and from the driver's hold on (two periods, plus one
   // for a command computed from the last good measurement still in flight) nothing else.
@@ -372,6 +380,7 @@ TEST_F(RosDrawerFaultTest, ARobotThatFallsSilentEndsTheRunNamingTheJoint) {
                   "not read the robot: no joint state for '[a-z_]+_joint' on /joint_states for "
                   "1\\.[0-9]+ s"));
   expect_zero_commands_after_the_fault(r.record);
+  expect_emergency(r.record);
 }
 
 TEST_F(RosDrawerFaultTest, ANanPositionEndsTheRunNamingTheJoint) {
@@ -381,6 +390,7 @@ TEST_F(RosDrawerFaultTest, ANanPositionEndsTheRunNamingTheJoint) {
                          "could not read the robot: joint state of 'r_elbow_flex_joint' on "
                          "/joint_states: position is nan"));
   expect_zero_commands_after_the_fault(r.record);
+  expect_emergency(r.record);
 }
 
 TEST_F(RosDrawerFaultTest, AJointMissingFromTheMessagesEndsTheRunNamingIt) {
@@ -390,6 +400,7 @@ TEST_F(RosDrawerFaultTest, AJointMissingFromTheMessagesEndsTheRunNamingIt) {
                                               "'r_wrist_flex_joint' on /joint_states for "
                                               "1\\.[0-9]+ s"));
   expect_zero_commands_after_the_fault(r.record);
+  expect_emergency(r.record);
 }
 
 }  // namespace
@@ -507,10 +518,15 @@ TEST_F(RosExternalTest, APoseThatStopsComingStopsTheRunNamingTheSceneElement) {
   start_sim_node();
   const int status = run_itasc();
   sim_.stop(2);
-  tracker.stop();
+  const RobotRecord rec = tracker.stop();
   EXPECT_EQ(status, 3) << output_;
+  // The engine's safe stop, seen from the tracker's node: e_emergency out, the emergency state.
+  EXPECT_THAT(rec.events, ::testing::Contains("e_emergency"));
+  ASSERT_FALSE(rec.states.empty());
+  EXPECT_THAT(rec.states.back(), ::testing::HasSubstr("application: root.emergency"));
   EXPECT_THAT(output_, ::testing::ContainsRegex(
-                           "driver failed: no pose of 'upper_drawer' \\(app.itasc.scene\\[2\\]."
+                           "could not read the robot: no pose of 'upper_drawer' "
+                           "\\(app.itasc.scene\\[2\\]."
                            "location\\) from topic '/cupboard_pose' for (0\\.[5-9]|1\\.)[0-9]* s "
                            "\\(pose_timeout 0.5 s\\)"));
 }
