@@ -32,7 +32,10 @@ struct AppCopy {
     dir = fs::temp_directory_path() /
           ("itasc_bench_" + std::to_string(::getpid()) + "_" + driver.substr(driver.find(':') + 2));
     fs::remove_all(dir);
-    fs::copy(itasc::data_dir() + "/examples/02_open_drawer", dir, fs::copy_options::recursive);
+    // From the source tree: the build tree's data folder holds robots and statecharts only.
+    std::error_code ec;
+    fs::copy(std::string(ITASC_SOURCE_DIR) + "/examples/02_open_drawer", dir,
+             fs::copy_options::recursive, ec);  // on failure the model does not load: skipped
     const fs::path file = dir / "pr2driver.lua";
     std::string text = itasc::read_file(file.string()).value_or("");
     const std::string from = "itasc::SimulationDriver";
@@ -55,7 +58,11 @@ double run_app(const std::string& app, benchmark::State& state) {
     return 0.0;
   }
   auto engine = rt::Engine::deploy(*m, {}, diags);
-  auto driver = engine ? rt::make_driver(*engine, diags) : nullptr;
+  if (!engine) {
+    state.SkipWithError("the model does not deploy");
+    return 0.0;
+  }
+  auto driver = rt::make_driver(*engine, diags);
   rt::Measured measured = engine->make_measured();
   rt::Command command = engine->make_command();
   if (!driver || !driver->open(measured, diags)) {
