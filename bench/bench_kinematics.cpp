@@ -27,7 +27,7 @@ ITASC_BENCH_TARGET("VKC/CylindricalIkJacobian", 5.0);
 constexpr int kConfigs = 64;
 
 struct Pr2 {
-  kin::Model model;
+  kin::KinematicModel model;
   int frame = 0;
   std::vector<Eigen::VectorXd> q;     // full model q
   std::vector<KDL::JntArray> kdl_q;   // the chain's joints
@@ -70,7 +70,7 @@ void Pr2FramePoseJacobianItasc(benchmark::State& state) {
   Eigen::Isometry3d pose;
   std::size_t k = 0;
   for (auto _ : state) {
-    kin::frame_pose_jacobian(p.model, data, p.q[k++ % kConfigs], p.frame, pose, J);
+    (void)kin::frame_pose_jacobian(p.model, data, p.q[k++ % kConfigs], p.frame, pose, J);
     benchmark::DoNotOptimize(pose.data());
     benchmark::DoNotOptimize(J.data());
     benchmark::ClobberMemory();
@@ -118,7 +118,7 @@ struct CylPath {
           0.3 - t * 0.2, 0.1 + t;
       if (k == 0) c.start = chi;
       Eigen::Isometry3d T;
-      v->forward(chi, T);
+      (void)v->forward(chi, T);
       c.T.push_back(T);
       KDL::Frame f;
       for (int r = 0; r < 3; ++r) {
@@ -141,8 +141,8 @@ void VkcCylindricalItasc(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     if (k % c.T.size() == 0) chi = c.start;
-    v->inverse(c.T[k++ % c.T.size()], chi);
-    v->jacobian(chi, J);
+    (void)v->inverse(c.T[k++ % c.T.size()], chi);
+    (void)v->jacobian(chi, J);
     benchmark::DoNotOptimize(chi.data());
     benchmark::DoNotOptimize(J.data());
     benchmark::ClobberMemory();

@@ -46,7 +46,7 @@ struct AppCopy {
 // Load, check, deploy, open the driver, run to the final state; the simulated time.
 double run_app(const std::string& app, benchmark::State& state) {
   itasc::Diagnostics diags;
-  itasc::model::LoadOptions lo;
+  itasc::model::LoadAndCheckOptions lo;
   static const itasc::model::Catalog catalog = rt::runtime_catalog();
   lo.catalog = &catalog;
   auto m = itasc::model::load_and_check(app, lo, diags);

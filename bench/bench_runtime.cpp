@@ -60,7 +60,7 @@ struct Deployed {
   }
   static Deployed make() {
     itasc::Diagnostics diags;
-    itasc::model::LoadOptions lo;
+    itasc::model::LoadAndCheckOptions lo;
     static const itasc::model::Catalog catalog = rt::runtime_catalog();
     lo.catalog = &catalog;
     auto m = itasc::model::load_and_check(std::string(ITASC_SOURCE_DIR) + "/examples/02_open_drawer/app.lua", lo,
@@ -214,7 +214,7 @@ struct Baseline {
     kdl_parser::treeFromFile(cup, cup_tree);
     tree.getChain("base_footprint", "r_gripper_tool_frame", b.arm);
     cup_tree.getChain("cupboard", "handle", b.cupboard_to_handle);
-    const kin::Model* km = kin::cached_model(pr2, diags);
+    const kin::KinematicModel* km = kin::cached_model(pr2, diags);
     const auto names = km->q_names();
     for (const KDL::Segment& s : b.arm.segments) {
       if (s.getJoint().getType() == KDL::Joint::None) continue;

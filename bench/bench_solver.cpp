@@ -112,7 +112,7 @@ void solve_in_turn(benchmark::State& state, const Case& c, S& solver) {
   VectorXd qdot(c.layout.joints());
   int i = 0;
   for (auto _ : state) {
-    solver.solve(c.problems[static_cast<std::size_t>(i++ % kVariants)], qdot);
+    (void)solver.solve(c.problems[static_cast<std::size_t>(i++ % kVariants)], qdot);
     benchmark::DoNotOptimize(qdot.data());
   }
 }
@@ -183,7 +183,7 @@ struct Arm7 {
       p.A(post).setIdentity();
       for (int i = 0; i < 7; ++i) p.ydot(post)[i] = N(rng);
       p.weight(post).setConstant(0.1);
-      set_joint_bounds(p, q0, lim, 0.01);
+      (void)set_joint_bounds(p, q0, lim, 0.01);
       problems.push_back(std::move(p));
     }
   }

@@ -14,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   namespace kin = itasc::kinematics;
   const std::string_view in(reinterpret_cast<const char*>(data), size);
   Diagnostics diags;
-  kin::LoadOptions options;
+  kin::UrdfOptions options;
   options.controlled = size % 2 == 0;
   const auto model = kin::load_urdf_string(in, diags, options, "fuzz.urdf");
   std::ostringstream sink;

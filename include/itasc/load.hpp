@@ -42,7 +42,7 @@ struct CheckOptions {
 
 // The model when it has no error (warnings allowed); nullopt otherwise. Every diagnostic found
 // is added to `diags`, in the order `itasc check` prints them.
-std::optional<model::Model> load(const std::string& path, const CheckOptions& options,
+[[nodiscard]] std::optional<model::Model> load(const std::string& path, const CheckOptions& options,
                                  Diagnostics& diags);
 
 // The verifications load() runs after the model compiles, in order: kinematics, statecharts,

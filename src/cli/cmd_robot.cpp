@@ -108,7 +108,7 @@ bool parse_q(const std::string& text, std::vector<double>& out) {
   return true;
 }
 
-void print_text(std::ostream& out, const kin::Model& m) {
+void print_text(std::ostream& out, const kin::KinematicModel& m) {
   int fixed = 0;
   for (const kin::Joint& j : m.joints()) fixed += j.moves() ? 0 : 1;
   out << "robot '" << m.name() << "' from " << m.source() << "\n";
@@ -159,7 +159,7 @@ void print_text(std::ostream& out, const kin::Model& m) {
   }
 }
 
-void print_json_model(std::ostream& out, const kin::Model& m) {
+void print_json_model(std::ostream& out, const kin::KinematicModel& m) {
   out << "{\n  \"robot\": " << jstr(m.name()) << ",\n  \"file\": " << jstr(m.source())
       << ",\n  \"controlled\": " << (m.controlled() ? "true" : "false") << ",\n  \"nq\": " << m.nq()
       << ",\n  \"root\": " << jstr(m.links()[0].name) << ",\n  \"joints\": [";
@@ -242,7 +242,7 @@ int run_robot(std::span<const std::string> args, std::ostream& out, std::ostream
         << (help.empty() ? "" : " (" + help + ")") << "\n";
     return kUsage;
   }
-  kin::LoadOptions options;
+  kin::UrdfOptions options;
   options.controlled = arg->controlled;
   Diagnostics diags;
   const auto model = kin::load_urdf_file(arg->urdf, diags, options);
@@ -296,9 +296,13 @@ int run_robot(std::span<const std::string> args, std::ostream& out, std::ostream
   Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, model->nq());
   if (frame) {
     kin::Data data(*model);
-    kin::forward_kinematics(*model, data, q);
+    kin::Result r = kin::forward_kinematics(*model, data, q);
+    if (r.ok()) r = kin::frame_jacobian(*model, data, *frame, J);
+    if (!r.ok()) {
+      err << "itasc robot: " << kin::describe(r) << "\n";
+      return kUsage;
+    }
     pose = kin::frame_pose(data, *frame);
-    kin::frame_jacobian(*model, data, *frame, J);
   }
 
   if (json) {

@@ -470,7 +470,7 @@ Output generate_cpp(const model::Model& m, const Deployment& d, const Options& o
     << "constexpr double kModelPeriod = " << dbl(period) << ";\n";
   o << kHelpers;
 
-  auto level = [&](const std::string& var, const model::Level& l, const std::string& path) {
+  auto level = [&](const std::string& var, const model::LevelBase& l, const std::string& path) {
     o << "  " << var << ".name = " << str(l.name) << ";\n";
     if (!l.uri.empty()) o << "  " << var << ".uri = " << str(l.uri) << ";\n";
     if (!l.dsl_version.empty())

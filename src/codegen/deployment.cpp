@@ -43,7 +43,7 @@ std::optional<EntityFacts> entity(const model::Model& m, model::EntityKind kind,
       std::string(robot ? "app.itasc.robots[" : "app.itasc.objects[") + std::to_string(i + 1) + "]";
   const auto urdf = kinematics::entity_urdf(m, kind, i, diags);
   if (!urdf) return std::nullopt;
-  const kinematics::Model* km = kinematics::cached_model(urdf->path, diags, robot);
+  const kinematics::KinematicModel* km = kinematics::cached_model(urdf->path, diags, robot);
   if (km == nullptr) return std::nullopt;
   SizeContext sizes;
   sizes.set("n_joints", km->nq());

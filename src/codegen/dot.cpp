@@ -64,7 +64,7 @@ std::string model_dot(const model::Model& m, const Deployment& d) {
     << "  graph [rankdir=LR, compound=true, fontname=Helvetica, fontsize=11];\n"
     << "  node [fontname=Helvetica, fontsize=10];\n"
     << "  edge [fontname=Helvetica, fontsize=9];\n";
-  auto level_label = [](std::string_view kind, const model::Level& l) {
+  auto level_label = [](std::string_view kind, const model::LevelBase& l) {
     std::string s = std::string(kind) + " " + l.name;
     if (l.fsm) s += "\nFSM " + base_name(l.fsm->uri);
     return s;

@@ -119,7 +119,7 @@ void check_charts(std::span<const ChartFile> charts, Diagnostics& diags) {
 
 void check_model_fsms(const model::Model& m, Diagnostics& diags) {
   std::vector<ChartFile> charts;
-  auto add = [&charts](const model::Level& l, ChartLevel level, const std::string& name) {
+  auto add = [&charts](const model::LevelBase& l, ChartLevel level, const std::string& name) {
     if (l.fsm && !l.fsm->file.empty()) charts.push_back({l.fsm->file, level, name});
   };
   add(m.application, ChartLevel::Application, "application");

@@ -1,4 +1,4 @@
-// Forward kinematics and Jacobians. The hot loops work on the Model's folded layout (one step per
+// Forward kinematics and Jacobians. The hot loops work on the KinematicModel's folded layout (one step per
 // moving joint, fixed joints merged into origins) with plain 3x3 / 3-vector arithmetic.
 #include <algorithm>
 #include <cmath>
@@ -17,33 +17,33 @@ std::string_view joint_type_name(JointType t) {
   return "?";
 }
 
-std::optional<int> Model::frame_index(std::string_view link_name) const {
+std::optional<int> KinematicModel::frame_index(std::string_view link_name) const {
   for (std::size_t i = 0; i < links_.size(); ++i)
     if (links_[i].name == link_name) return static_cast<int>(i);
   return std::nullopt;
 }
 
-std::optional<int> Model::joint_index(std::string_view joint_name) const {
+std::optional<int> KinematicModel::joint_index(std::string_view joint_name) const {
   for (std::size_t i = 0; i < joints_.size(); ++i)
     if (joints_[i].name == joint_name) return static_cast<int>(i);
   return std::nullopt;
 }
 
-std::vector<std::string> Model::frame_names() const {
+std::vector<std::string> KinematicModel::frame_names() const {
   std::vector<std::string> out;
   out.reserve(links_.size());
   for (const Link& l : links_) out.push_back(l.name);
   return out;
 }
 
-std::vector<std::string> Model::q_names() const {
+std::vector<std::string> KinematicModel::q_names() const {
   std::vector<std::string> out;
   out.reserve(q_joint_.size());
   for (int j : q_joint_) out.push_back(joints_[j].name);
   return out;
 }
 
-std::vector<int> Model::frame_support(int frame) const {
+std::vector<int> KinematicModel::frame_support(int frame) const {
   std::vector<int> out;
   for (int v = frame_motion(frame); v >= 0; v = motions_[static_cast<std::size_t>(v)].parent) {
     out.push_back(v);
@@ -52,7 +52,7 @@ std::vector<int> Model::frame_support(int frame) const {
   return out;
 }
 
-Data::Data(const Model& model)
+Data::Data(const KinematicModel& model)
     : frame_pose(static_cast<std::size_t>(model.num_frames()), Eigen::Isometry3d::Identity()),
       joint_R(static_cast<std::size_t>(model.nq()), Eigen::Matrix3d::Identity()),
       joint_p(static_cast<std::size_t>(model.nq()), Eigen::Vector3d::Zero()),
@@ -74,8 +74,8 @@ std::string describe(const Result& r) {
 namespace {
 
 // R * rotation(axis, angle), specialised for the coordinate axes most URDFs use.
-inline void rotate_about(Eigen::Matrix3d& R, const Model::Motion& m, double angle) {
-  using K = Model::AxisKind;
+inline void rotate_about(Eigen::Matrix3d& R, const KinematicModel::Motion& m, double angle) {
+  using K = KinematicModel::AxisKind;
   double a = angle;
   switch (m.kind) {
     case K::NegX:
@@ -124,10 +124,10 @@ inline void rotate_about(Eigen::Matrix3d& R, const Model::Motion& m, double angl
   }
 }
 
-inline Eigen::Vector3d world_axis(const Model::Motion& m, const Eigen::Matrix3d& R);
+inline Eigen::Vector3d world_axis(const KinematicModel::Motion& m, const Eigen::Matrix3d& R);
 
 // World pose of moving joint v's frame, given its parent's world pose.
-inline void joint_pose(const Model::Motion& m, const Eigen::Matrix3d& PR, const Eigen::Vector3d& Pp,
+inline void joint_pose(const KinematicModel::Motion& m, const Eigen::Matrix3d& PR, const Eigen::Vector3d& Pp,
                        double q, Eigen::Matrix3d& R, Eigen::Vector3d& p) {
   if (m.pure_translation) {
     R = PR;
@@ -154,8 +154,8 @@ inline bool all_finite(const Eigen::Ref<const Eigen::VectorXd>& q, int& bad) {
 }
 
 // The joint axis in world coordinates.
-inline Eigen::Vector3d world_axis(const Model::Motion& m, const Eigen::Matrix3d& R) {
-  using K = Model::AxisKind;
+inline Eigen::Vector3d world_axis(const KinematicModel::Motion& m, const Eigen::Matrix3d& R) {
+  using K = KinematicModel::AxisKind;
   switch (m.kind) {
     case K::PosX: return R.col(0);
     case K::NegX: return -R.col(0);
@@ -168,7 +168,7 @@ inline Eigen::Vector3d world_axis(const Model::Motion& m, const Eigen::Matrix3d&
   return R * m.axis;
 }
 
-inline void fill_column(const Model::Motion& m, const Eigen::Matrix3d& R, const Eigen::Vector3d& p,
+inline void fill_column(const KinematicModel::Motion& m, const Eigen::Matrix3d& R, const Eigen::Vector3d& p,
                         const Eigen::Vector3d& end,
                         Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>>& J, int col) {
   const Eigen::Vector3d z = world_axis(m, R);
@@ -183,7 +183,7 @@ inline void fill_column(const Model::Motion& m, const Eigen::Matrix3d& R, const 
 
 }  // namespace
 
-Result forward_kinematics(const Model& model, Data& data,
+Result forward_kinematics(const KinematicModel& model, Data& data,
                           const Eigen::Ref<const Eigen::VectorXd>& q) noexcept {
   const int nq = model.nq();
   if (q.size() != nq) return {Status::WrongSize, nq, static_cast<int>(q.size())};
@@ -193,7 +193,7 @@ Result forward_kinematics(const Model& model, Data& data,
   const Eigen::Vector3d pW = data.world_T_root.translation();
   const auto& motions = model.motions();
   for (int v = 0; v < nq; ++v) {
-    const Model::Motion& m = motions[static_cast<std::size_t>(v)];
+    const KinematicModel::Motion& m = motions[static_cast<std::size_t>(v)];
     const bool root = m.parent < 0;
     const Eigen::Matrix3d& PR = root ? RW : data.joint_R[static_cast<std::size_t>(m.parent)];
     const Eigen::Vector3d& Pp = root ? pW : data.joint_p[static_cast<std::size_t>(m.parent)];
@@ -202,7 +202,7 @@ Result forward_kinematics(const Model& model, Data& data,
   }
   const auto& tails = model.tails();
   for (std::size_t l = 0; l < tails.size(); ++l) {
-    const Model::Tail& t = tails[l];
+    const KinematicModel::Tail& t = tails[l];
     const bool root = t.motion < 0;
     const Eigen::Matrix3d& PR = root ? RW : data.joint_R[static_cast<std::size_t>(t.motion)];
     const Eigen::Vector3d& Pp = root ? pW : data.joint_p[static_cast<std::size_t>(t.motion)];
@@ -219,7 +219,7 @@ Result forward_kinematics(const Model& model, Data& data,
   return {};
 }
 
-Result frame_jacobian(const Model& model, const Data& data, int frame,
+Result frame_jacobian(const KinematicModel& model, const Data& data, int frame,
                       Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> J) noexcept {
   if (frame < 0 || frame >= model.num_frames()) return {Status::UnknownFrame, model.num_frames(), frame};
   if (J.cols() != model.nq()) return {Status::WrongSize, model.nq(), static_cast<int>(J.cols())};
@@ -233,7 +233,7 @@ Result frame_jacobian(const Model& model, const Data& data, int frame,
   return {};
 }
 
-Result frame_pose_jacobian(const Model& model, Data& data,
+Result frame_pose_jacobian(const KinematicModel& model, Data& data,
                            const Eigen::Ref<const Eigen::VectorXd>& q, int frame,
                            Eigen::Isometry3d& world_T_frame,
                            Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> J) noexcept {
@@ -264,7 +264,7 @@ Result frame_pose_jacobian(const Model& model, Data& data,
     PR = &data.joint_R[i];
     Pp = &data.joint_p[i];
   }
-  const Model::Tail& t = model.tails()[static_cast<std::size_t>(frame)];
+  const KinematicModel::Tail& t = model.tails()[static_cast<std::size_t>(frame)];
   if (t.identity) {
     world_T_frame.linear() = *PR;
     world_T_frame.translation() = *Pp;

@@ -23,9 +23,9 @@ std::optional<std::string> urdf_for_entity(std::string_view shipped_urdf,
   return data_dir() + "/" + std::string(shipped_urdf);
 }
 
-const Model* cached_model(const std::string& path, Diagnostics& diags, bool controlled) {
+const KinematicModel* cached_model(const std::string& path, Diagnostics& diags, bool controlled) {
   struct Entry {
-    std::optional<Model> model;
+    std::optional<KinematicModel> model;
     Diagnostics diags;
   };
   static std::mutex mutex;
@@ -34,7 +34,7 @@ const Model* cached_model(const std::string& path, Diagnostics& diags, bool cont
   auto& slot = cache[{path, controlled}];
   if (!slot) {
     slot = std::make_unique<Entry>();
-    LoadOptions options;
+    UrdfOptions options;
     options.controlled = controlled;
     slot->model = load_urdf_file(path, slot->diags, options);
   }

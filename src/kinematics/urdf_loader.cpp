@@ -1,4 +1,4 @@
-// URDF to Model. tinyxml2 checks the document first (it knows line numbers and catches what
+// URDF to KinematicModel. tinyxml2 checks the document first (it knows line numbers and catches what
 // urdfdom reports only on stderr, or accepts: NaN origins, limits out of order, cycles), then
 // urdfdom parses the values, so that we read exactly what the rest of the ROS world reads.
 #include <console_bridge/console.h>
@@ -138,20 +138,20 @@ bool finite_values(const urdf::Joint& j) {
 
 }  // namespace
 
-// Builds the Model's internal layout; a friend of Model.
+// Builds the KinematicModel's internal layout; a friend of KinematicModel.
 class ModelBuilder {
  public:
-  static std::optional<Model> build(std::string_view xml, Diagnostics& diags,
-                                    const LoadOptions& options, const std::string& source);
+  static std::optional<KinematicModel> build(std::string_view xml, Diagnostics& diags,
+                                    const UrdfOptions& options, const std::string& source);
 };
 
-std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diags,
-                                         const LoadOptions& options, const std::string& source) {
+std::optional<KinematicModel> ModelBuilder::build(std::string_view xml, Diagnostics& diags,
+                                         const UrdfOptions& options, const std::string& source) {
   Diagnostics local;
   auto error = [&](std::string path, std::string message, int line, std::string help = {}) {
     local.error(std::move(path), std::move(message), SourceRegion{source, line, 0}, std::move(help));
   };
-  auto finish = [&]() -> std::optional<Model> {
+  auto finish = [&]() -> std::optional<KinematicModel> {
     diags.append(local);
     return std::nullopt;
   };
@@ -487,7 +487,7 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
     for (auto it = cj.rbegin(); it != cj.rend(); ++it) stack.push_back(link_of.at(joints[*it].child));
   }
 
-  Model m;
+  KinematicModel m;
   m.name_ = robot_name ? robot_name : "";
   m.source_ = source;
   m.controlled_ = options.controlled;
@@ -560,25 +560,25 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
   for (std::size_t li = 1; li < m.links_.size(); ++li) {
     const Link& l = m.links_[li];
     const Joint& j = m.joints_[l.parent_joint];
-    const Model::Tail& up = m.tails_[l.parent_link];
+    const KinematicModel::Tail& up = m.tails_[l.parent_link];
     const Eigen::Matrix3d R = up.R * j.origin.linear();
     const Eigen::Vector3d p = up.R * j.origin.translation() + up.p;
     if (j.moves()) {
-      Model::Motion& mo = m.motions_[j.q_index];
+      KinematicModel::Motion& mo = m.motions_[j.q_index];
       mo.R = R;
       mo.p = p;
       mo.axis = j.axis;
       mo.parent = up.motion;
       mo.prismatic = j.type == JointType::Prismatic;
       mo.pure_translation = R == Eigen::Matrix3d::Identity();
-      mo.kind = Model::AxisKind::General;
+      mo.kind = KinematicModel::AxisKind::General;
       const Eigen::Vector3d& a = j.axis;
-      if (a == Eigen::Vector3d::UnitX()) mo.kind = Model::AxisKind::PosX;
-      if (a == -Eigen::Vector3d::UnitX()) mo.kind = Model::AxisKind::NegX;
-      if (a == Eigen::Vector3d::UnitY()) mo.kind = Model::AxisKind::PosY;
-      if (a == -Eigen::Vector3d::UnitY()) mo.kind = Model::AxisKind::NegY;
-      if (a == Eigen::Vector3d::UnitZ()) mo.kind = Model::AxisKind::PosZ;
-      if (a == -Eigen::Vector3d::UnitZ()) mo.kind = Model::AxisKind::NegZ;
+      if (a == Eigen::Vector3d::UnitX()) mo.kind = KinematicModel::AxisKind::PosX;
+      if (a == -Eigen::Vector3d::UnitX()) mo.kind = KinematicModel::AxisKind::NegX;
+      if (a == Eigen::Vector3d::UnitY()) mo.kind = KinematicModel::AxisKind::PosY;
+      if (a == -Eigen::Vector3d::UnitY()) mo.kind = KinematicModel::AxisKind::NegY;
+      if (a == Eigen::Vector3d::UnitZ()) mo.kind = KinematicModel::AxisKind::PosZ;
+      if (a == -Eigen::Vector3d::UnitZ()) mo.kind = KinematicModel::AxisKind::NegZ;
       m.tails_[li] = {Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), j.q_index, true};
     } else {
       m.tails_[li] = {R, p, up.motion,
@@ -641,13 +641,13 @@ std::optional<Model> ModelBuilder::build(std::string_view xml, Diagnostics& diag
   return m;
 }
 
-std::optional<Model> load_urdf_string(std::string_view xml, Diagnostics& diags,
-                                      const LoadOptions& options, std::string source_name) {
+std::optional<KinematicModel> load_urdf_string(std::string_view xml, Diagnostics& diags,
+                                      const UrdfOptions& options, std::string source_name) {
   return ModelBuilder::build(xml, diags, options, source_name);
 }
 
-std::optional<Model> load_urdf_file(const std::string& path, Diagnostics& diags,
-                                    const LoadOptions& options) {
+std::optional<KinematicModel> load_urdf_file(const std::string& path, Diagnostics& diags,
+                                    const UrdfOptions& options) {
   // A regular file of bounded size only: a FIFO or /dev/zero would block or never end.
   const FileText file = read_text_file(path);
   if (!file.ok()) {

@@ -90,8 +90,8 @@ std::optional<EntityUrdf> entity_urdf(const model::Model& m, model::EntityKind k
 
 void verify_model(const model::Model& m, Diagnostics& diags) {
   // The kinematic model of every entity, loaded once.
-  std::vector<const Model*> robots(m.robots.size(), nullptr), objects(m.objects.size(), nullptr);
-  auto load = [&](model::EntityKind kind, std::size_t i) -> const Model* {
+  std::vector<const KinematicModel*> robots(m.robots.size(), nullptr), objects(m.objects.size(), nullptr);
+  auto load = [&](model::EntityKind kind, std::size_t i) -> const KinematicModel* {
     const auto urdf = entity_urdf(m, kind, i, diags);
     if (!urdf) return nullptr;
     const model::Component& c = component(m, kind, i);
@@ -100,7 +100,7 @@ void verify_model(const model::Model& m, Diagnostics& diags) {
       return nullptr;
     }
     Diagnostics urdf_diags;
-    const Model* km = cached_model(urdf->path, urdf_diags, urdf->controlled);
+    const KinematicModel* km = cached_model(urdf->path, urdf_diags, urdf->controlled);
     diags.append(urdf_diags);
     if (km == nullptr) {
       diags.error(c.origin.path,
@@ -118,7 +118,7 @@ void verify_model(const model::Model& m, Diagnostics& diags) {
     for (const auto* ref : {&ts.o1, &ts.o2}) {
       if (!ref->has_value()) continue;
       const model::FrameRef& f = **ref;
-      const Model* km = f.entity.kind == model::EntityKind::Robot ? robots[f.entity.index]
+      const KinematicModel* km = f.entity.kind == model::EntityKind::Robot ? robots[f.entity.index]
                                                                   : objects[f.entity.index];
       if (km == nullptr || km->frame_index(f.frame)) continue;
       const std::string key = ref == &ts.o1 ? "o1" : "o2";

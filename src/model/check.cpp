@@ -532,7 +532,7 @@ class Compiler {
     return r.ok() ? std::move(r.path) : std::string();
   }
 
-  void level(const Value& v, const std::string& path, Level& l) {
+  void level(const Value& v, const std::string& path, LevelBase& l) {
     l.name = str(v, "name");
     l.uri = str(v, "uri");
     l.dsl_version = str(v, "dsl_version");
@@ -546,7 +546,7 @@ class Compiler {
     }
   }
   void level(const Value& v, const std::string& path, Task& t) {
-    level(v, path, static_cast<Level&>(t));
+    level(v, path, static_cast<LevelBase&>(t));
     t.setting = kUnset;
   }
 
@@ -670,7 +670,7 @@ std::optional<Model> compile(const dsl::Value& root, const std::string& model_fi
   return Compiler(root, base_dir, catalog).run(model_file);
 }
 
-std::optional<Model> load_and_check(const std::string& path, const LoadOptions& options,
+std::optional<Model> load_and_check(const std::string& path, const LoadAndCheckOptions& options,
                                     Diagnostics& diags) {
   if (options.catalog == nullptr) {
     diags.error("", "no component catalog to check the model's types against",

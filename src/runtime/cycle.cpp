@@ -168,11 +168,13 @@ void Data::process_events() {
     const Pending p = pending[k];
     log_event(p.event);
     if (!p.from_driver) to_driver(p.event);  // may queue more (e_grasped)
-    if (!charts.empty()) bus.raise(event_names[p.event], "all");
+    // "all" is always a target: the status can only be Delivered.
+    if (!charts.empty()) (void)bus.raise(event_names[p.event], "all");
   }
   pending.clear();
   if (!charts.empty()) {
-    bus.run_all();
+    // A failed action or an event limit: the charts' diagnostics, appended here, say which.
+    (void)bus.run_all();
     for (ChartSlot& s : charts) runtime_diags.append(s.chart->take_diagnostics());
   }
   in_step = false;
@@ -226,13 +228,15 @@ const Eigen::Isometry3d& pose(const Data& data, Deployment::FrameAt f) noexcept 
 }
 
 // The Jacobian of a frame over all robot joints (zero for objects), about its own origin.
-void frame_jacobian(const Deployment& dep, Data& data, Deployment::FrameAt f, Mat6X& J) noexcept {
+Status frame_jacobian(const Deployment& dep, Data& data, Deployment::FrameAt f, Mat6X& J) noexcept {
   J.setZero();
   const Deployment::Entity& de = dep.entities[f.entity];
-  if (!de.robot || de.model.nq() == 0) return;
+  if (!de.robot || de.model.nq() == 0) return {};
   Data::Entity& e = data.entities[f.entity];
-  kin::frame_jacobian(de.model, *e.kin, f.frame, e.J);
+  const kin::Result r = kin::frame_jacobian(de.model, *e.kin, f.frame, e.J);
+  if (!r.ok()) return fail(StatusCode::KinematicsFailed, "the Jacobian of a task frame failed");
   J.middleCols(de.offset, de.model.nq()) = e.J;
+  return {};
 }
 
 }  // namespace
@@ -254,7 +258,7 @@ Status evaluate_kinematics(const Deployment& dep, Data& data, const Measured* m)
     if (held && !h.active) {
       // Grasped since the last period: from where the tool and the object were then (the
       // frames and the object's kinematics still hold the last evaluation).
-      const kin::Model& model = dep.entities[hj.entity].model;
+      const kin::KinematicModel& model = dep.entities[hj.entity].model;
       const kin::Data& kd = *data.entities[hj.entity].kin;
       const Eigen::Vector3d axis = kd.joint_R[hj.qi] * model.q_joint(hj.qi).axis;
       const double norm = axis.norm();
@@ -341,9 +345,11 @@ Status task_rows(const Deployment& dep, Data& data, std::size_t ti) noexcept {
       return fail(StatusCode::Singular, "the SVD of a VKC's J_f did not converge");
     // J_q: the robots' twists of o2 relative to o1, both about o2's origin:
     // J(o1) qdot + J_f chidot = J(o2) qdot  =>  chidot = H (J(o2) - J(o1)) qdot.
-    frame_jacobian(dep, data, dt.o1, t.J1);
+    Status r = frame_jacobian(dep, data, dt.o1, t.J1);
+    if (!r.ok()) return r;
     kin::change_reference_point(t.J1, T1.translation(), T2.translation());
-    frame_jacobian(dep, data, dt.o2, t.J2);
+    r = frame_jacobian(dep, data, dt.o2, t.J2);
+    if (!r.ok()) return r;
     t.Jq = t.J2 - t.J1;
     t.A.noalias() = t.H * t.Jq;  // C_f = I, C_q = 0: A = C_q - C_f H J_q (J_q = J(o1) - J(o2))
   }
@@ -453,10 +459,11 @@ void monitor(const Deployment& dep, Data& data, std::size_t ti) noexcept {
 // ---------------------------------------------------------------------------------------------
 // Joint bounds and the command's limits.
 
-void set_bounds(const Deployment& dep, Data& data) noexcept {
+Status set_bounds(const Deployment& dep, Data& data) noexcept {
   solver::Problem& problem = *data.problem;
   Eigen::Map<const Eigen::VectorXd> qv(data.q.data(), dep.n);
-  solver::set_joint_bounds(problem, qv, dep.limits, dep.period);
+  const solver::Status s = solver::set_joint_bounds(problem, qv, dep.limits, dep.period);
+  if (!s.ok()) return fail(StatusCode::SolverFailed, s.reason.data(), s.level);
   // Acceleration limits as bounds around the last command. Where they and the position
   // bounds leave nothing, the acceleration wins (the step after the solve enforces it anyway).
   for (int i = 0; i < dep.n; ++i) {
@@ -475,6 +482,7 @@ void set_bounds(const Deployment& dep, Data& data) noexcept {
   }
   problem.qdot_min.array() /= dep.joint_scale.array();
   problem.qdot_max.array() /= dep.joint_scale.array();
+  return {};
 }
 
 void limit_command(const Deployment& dep, Data& data) noexcept {

@@ -22,7 +22,7 @@ std::string entity_path(model::EntityKind k, std::size_t i) {
 }
 
 // Applies named joint positions; unknown names are diagnostics with a did-you-mean.
-void apply_positions(const kin::Model& km, const ConfigValue& v, Eigen::VectorXd& q,
+void apply_positions(const kin::KinematicModel& km, const ConfigValue& v, Eigen::VectorXd& q,
                      Diagnostics& diags, bool within_limits = true) {
   const std::vector<std::string> names = km.q_names();
   for (std::size_t k = 0; k < v.texts.size(); ++k) {
@@ -155,7 +155,7 @@ void Deployer::add_entity(const model::Component& c, const std::string& name, bo
                 c.origin.where, "add a config entry {urdf = \"file://my_robot.urdf\"}");
     return;
   }
-  const kin::Model* km = kin::cached_model(*urdf, diags, robot);
+  const kin::KinematicModel* km = kin::cached_model(*urdf, diags, robot);
   if (!km) return;
   sizes.set("n_joints", km->nq());
   Config cfg =

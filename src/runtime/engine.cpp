@@ -157,7 +157,8 @@ Status Engine::start(const Measured& measured) {
   data.started = true;
   data.in_step = true;
   if (!data.charts.empty()) {
-    data.bus.run_all();
+    // A failed action or an event limit: the charts' diagnostics, appended here, say which.
+    (void)data.bus.run_all();
     for (Data::ChartSlot& s : data.charts) data.runtime_diags.append(s.chart->take_diagnostics());
   }
   data.in_step = false;
@@ -184,7 +185,10 @@ Status Engine::update(const Measured& measured, Command& command) noexcept {
   if (!r.ok()) return r;
   r = evaluate_tasks(dep, data, /*enabled_only=*/true);
   if (!r.ok()) return r;
-  if (dep.uses_bounds) set_bounds(dep, data);
+  if (dep.uses_bounds) {
+    r = set_bounds(dep, data);
+    if (!r.ok()) return r;
+  }
   const solver::Status s = data.solver->solve(*data.problem, data.qdot_cmd);
   data.qdot_cmd.array() *= dep.joint_scale.array();
   if (s.code == solver::StatusCode::InvalidInput || s.code == solver::StatusCode::NotSupported ||

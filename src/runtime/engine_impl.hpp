@@ -60,7 +60,7 @@ struct Deployment {
   struct Entity {
     std::string name;
     bool robot = true;
-    kin::Model model;
+    kin::KinematicModel model;
     int offset = 0;     // robots: into q; objects: into the object joints
     int root_link = 0;  // the link the scene places (0: the URDF root)
     std::string urdf;   // resolved path
@@ -301,7 +301,7 @@ struct Data {
 void activate(const Deployment& dep, Data& data, std::size_t ti, int level, bool on) noexcept;
 // The solver's joint bounds for this cycle: position and velocity bounds, and the acceleration
 // limits around the last command (uses_bounds solvers only).
-void set_bounds(const Deployment& dep, Data& data) noexcept;
+[[nodiscard]] Status set_bounds(const Deployment& dep, Data& data) noexcept;
 // The solver's answer within the velocity and acceleration limits (data.qdot_cmd, in place).
 void limit_command(const Deployment& dep, Data& data) noexcept;
 // Advances the started generators by one period; their e_<name>_finished events.

@@ -32,7 +32,7 @@ std::optional<model::Model> load(const std::string& path, const CheckOptions& op
       options.registry != nullptr ? *options.registry : runtime::builtin_registry();
   // The verifier resolves type names against the registry's own view of its entries.
   const model::Catalog catalog = registry.catalog();
-  model::LoadOptions lo;
+  model::LoadAndCheckOptions lo;
   lo.dsl = options.dsl;
   lo.catalog = &catalog;
   lo.passes = verification_passes(options);

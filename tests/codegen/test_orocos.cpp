@@ -422,8 +422,8 @@ TEST(OrocosTarget, PropertyFilesReadBackToTheModelsProperties) {
             std::vector<std::string>{"pr2_driver"});
 
   // The statecharts, shipped as written.
-  for (const model::Level* l : {static_cast<const model::Level*>(&m->application),
-                                static_cast<const model::Level*>(&m->itasc)}) {
+  for (const model::LevelBase* l : {static_cast<const model::LevelBase*>(&m->application),
+                                static_cast<const model::LevelBase*>(&m->itasc)}) {
     const File* f = out.find("scripts/" + fs::path(l->fsm->file).filename().string());
     ASSERT_NE(f, nullptr);
     EXPECT_EQ(f->text, *read_file(l->fsm->file));

@@ -60,7 +60,7 @@ TEST_F(FsmTest, HelloWorldEntersHelloThenCompletesToWorld) {
 TEST_F(FsmTest, IdleStepDoesNothing) {
   auto c = load("hello.lua", kHello);
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();
+  (void)c->run();
   trace.clear();
   for (int i = 0; i < 3; ++i) {
     const StepResult r = c->step();
@@ -110,7 +110,7 @@ TEST_F(FsmTest, NestedCompositesEnterOuterFirstAndExitInnermostFirst) {
   ASSERT_NE(c, nullptr) << diag_lines();
   Recorder rec;
   c->add_observer(&rec);
-  c->run();
+  (void)c->run();
   EXPECT_EQ(trace, (Strings{"entry outer", "entry inner", "entry leaf"}));
   EXPECT_EQ(c->active_fqns(),
             (Strings{"root", "root.outer", "root.outer.inner", "root.outer.inner.leaf"}));
@@ -129,7 +129,7 @@ TEST_F(FsmTest, NestedCompositesEnterOuterFirstAndExitInnermostFirst) {
   // An absolute target deep inside: every state on the way is entered, no initial is used.
   trace.clear();
   c->send_event("e_deep");
-  c->run();
+  (void)c->run();
   EXPECT_EQ(trace, (Strings{"exit other", "effect deep", "entry outer", "entry inner", "entry leaf"}));
   EXPECT_EQ(c->active_leaf_fqn(), "root.outer.inner.leaf");
 }
@@ -148,10 +148,10 @@ return rfsm.state {
 }
 )", {{"e_go"}});
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.a.a1");
   c->send_event("e_go");
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.x");
 }
 
@@ -165,9 +165,9 @@ return rfsm.state {
 }
 )", {{"e_go"}});
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();
+  (void)c->run();
   c->send_event("e_go");
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.high");
 }
 
@@ -181,15 +181,15 @@ return rfsm.state {
 }
 )", {{"e_one", "e_two"}});
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();
+  (void)c->run();
   c->send_event("e_two");
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.b");
   c->send_event("e_one");
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.a");
   c->send_event("e_three");  // unknown: enables nothing
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.a");
 }
 
@@ -209,21 +209,21 @@ return rfsm.state {
 }
 )", {{"e_go", "e_back"}});
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();
+  (void)c->run();
   c->send_event("e_go");
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.fallback");
   EXPECT_EQ(trace, Strings{"guard e_go"});
   c->send_event("e_back");
-  c->run();
+  (void)c->run();
   // flip the global from the host side
   c->send_event("e_go");
   Diagnostics d;
   ASSERT_EQ(host_->sandbox().run_file(write("allow.lua", "allow = true\n"), 0, d), dsl::RunStatus::Ok);
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.guarded");
   c->send_event("e_go");
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.silent");
 }
 
@@ -246,7 +246,7 @@ return rfsm.state {
 }
 )", {{"e_move", "e_stop"}});
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();
+  (void)c->run();
   // speed 0: no way through the connector, so the whole transition is not enabled
   c->send_event("e_move");
   StepResult r = c->run();
@@ -279,10 +279,10 @@ return rfsm.state {
   EXPECT_EQ(r.status, StepStatus::Idle);
   EXPECT_EQ(trace, Strings{"doo 1"});
   EXPECT_FALSE(c->idle());  // the doo is pending
-  c->run();
+  (void)c->run();
   EXPECT_EQ(trace, (Strings{"doo 1", "doo 2"}));
-  c->run();
-  c->run();  // the doo returns: e_done@root.work
+  (void)c->run();
+  (void)c->run();  // the doo returns: e_done@root.work
   EXPECT_EQ(trace, (Strings{"doo 1", "doo 2", "doo 3", "entry done"}));
   EXPECT_EQ(c->active_leaf_fqn(), "root.done");
   EXPECT_TRUE(c->idle());
@@ -300,10 +300,10 @@ return rfsm.state {
 }
 )", {{"e_leave"}});
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();  // yields without `true` are not idle: the doo runs to its end, then spin once
+  (void)c->run();  // yields without `true` are not idle: the doo runs to its end, then spin once
   EXPECT_EQ(trace, (Strings{"doo 1", "doo 2", "doo 3", "spin"}));
   c->send_event("e_leave");  // an event is handled before the doo is resumed again
-  c->run();
+  (void)c->run();
   EXPECT_EQ(trace, (Strings{"doo 1", "doo 2", "doo 3", "spin"}));
   EXPECT_EQ(c->active_leaf_fqn(), "root.other");
 }
@@ -320,7 +320,7 @@ return rfsm.state {
 }
 )", {{"e_go"}});
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();
+  (void)c->run();
   c->send_event("e_go");
   StepResult r = c->step(1);
   EXPECT_EQ(r.transitions, 1);
@@ -328,11 +328,11 @@ return rfsm.state {
   Strings queued;
   for (EventId e : c->queued_events()) queued.push_back(c->model().event_name(e));
   EXPECT_EQ(queued, (Strings{"e_next", "e_done@root.b"}));
-  c->step(1);
+  (void)c->step(1);
   EXPECT_EQ(c->active_leaf_fqn(), "root.c");
 
   // A step takes every queued event but executes one transition; the rest are gone (rFSM).
-  c->run();
+  (void)c->run();
   c->send_events({"e_go", "e_go"});
   r = c->step(1);
   EXPECT_EQ(c->active_leaf_fqn(), "root.a");
@@ -425,7 +425,7 @@ TEST_F(FsmTest, IdleStepsAndLeafTransitionsWithoutActionsAllocateNothing) {
 }
 )", {{"e_go"}});
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();
+  (void)c->run();
   const EventId go = c->model().find_event("e_go");
   itasc::testing::AllocationCounter counter;
   for (int i = 0; i < 1000; ++i) {
@@ -434,7 +434,7 @@ TEST_F(FsmTest, IdleStepsAndLeafTransitionsWithoutActionsAllocateNothing) {
   for (int i = 0; i < 100; ++i) {
     c->send_event(i % 2 == 0 ? go : kNoEvent);
     c->send_event("e_go");  // by name: a known event is looked up without allocating
-    c->run();
+    (void)c->run();
   }
   EXPECT_EQ(counter.count(), 0u);
   EXPECT_EQ(c->active_leaf_fqn(), "root.a");
@@ -472,7 +472,7 @@ TEST_F(FsmTest, ActionsGuardsEffectsAndHostCallsWithKnownEventsAllocateNothing) 
   ASSERT_NE(c, nullptr) << diag_lines();
   const std::vector<std::string> broadcast{"e_sent_to_every_chart_by_the_host_bus", "e_short"};
   c->know_events(broadcast);
-  c->run();  // enters a
+  (void)c->run();  // enters a
   std::array<int, 3> transitions{};
   auto round = [&] {
     c->send_event("e_sent_to_every_chart_by_the_host_bus");
@@ -489,9 +489,9 @@ TEST_F(FsmTest, ActionsGuardsEffectsAndHostCallsWithKnownEventsAllocateNothing) 
   // on the first call (once; it shrinks only in a garbage collection, which needs allocations).
   // The host's names are not sent yet: without know_events the first round would intern them.
   c->send_event("e_go_with_a_name_longer_than_forty_characters");
-  c->run();
+  (void)c->run();
   c->send_event("e_back");
-  c->run();
+  (void)c->run();
   ASSERT_EQ(c->active_leaf_fqn(), "root.a");
   std::size_t allocations = 0;
   {
@@ -528,16 +528,16 @@ TEST_F(FsmTest, StateReferencesLocalRelativeAndAbsolute) {
   EXPECT_TRUE(diags.empty()) << diag_lines();
   EXPECT_FALSE(c->model().nodes[static_cast<std::size_t>(c->model().find("root.initial"))].implicit);
   EXPECT_TRUE(c->model().nodes[static_cast<std::size_t>(c->model().find("root.ops.initial"))].implicit);
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.ops.a");
   c->send_event("e_rel");
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.ops.deep.y");
   c->send_event("e_abs");
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.parked");
   c->send_event("e_back");
-  c->run();
+  (void)c->run();
   EXPECT_EQ(c->active_leaf_fqn(), "root.ops.deep.x");  // a composite target enters its initial
   // Every node knows where it was written.
   const Node& y = c->model().nodes[static_cast<std::size_t>(c->model().find("root.ops.deep.y"))];

@@ -41,12 +41,12 @@ std::optional<std::string> shipped_urdf_for_type(std::string_view type) {
   return urdf_for_entity(t->urdf, std::nullopt, "");
 }
 
-Model load_shipped(std::string_view type) {
+KinematicModel load_shipped(std::string_view type) {
   Diagnostics diags;
   const auto path = shipped_urdf_for_type(type);
   EXPECT_TRUE(path.has_value()) << type;
   const runtime::ComponentType* s = runtime::builtin_registry().find(type);
-  LoadOptions opt;
+  UrdfOptions opt;
   opt.controlled = s != nullptr && s->kind == model::ComponentKind::Robot;
   auto m = load_urdf_file(*path, diags, opt);
   std::ostringstream text;
@@ -57,7 +57,7 @@ Model load_shipped(std::string_view type) {
 }
 
 // A random configuration within the joint limits (continuous joints in [-pi, pi]).
-Eigen::VectorXd random_q(const Model& m, std::mt19937& rng) {
+Eigen::VectorXd random_q(const KinematicModel& m, std::mt19937& rng) {
   Eigen::VectorXd q(m.nq());
   for (int i = 0; i < m.nq(); ++i) {
     double lo = m.lower_limits()[i], hi = m.upper_limits()[i];
@@ -81,7 +81,7 @@ TEST(ShippedRobots, LoadWithTheirJointCounts) {
   EXPECT_EQ(load_shipped("iTaSC::pr2Robot").nq(), 17);  // torso + 2 x 7 + head pan/tilt
   EXPECT_EQ(load_shipped("itasc::youBot").nq(), 8);     // x, y, yaw + 5 arm joints
   EXPECT_EQ(load_shipped("itasc::panda").nq(), 7);
-  const Model cupboard = load_shipped("itasc::Cupboard");
+  const KinematicModel cupboard = load_shipped("itasc::Cupboard");
   ASSERT_EQ(cupboard.nq(), 2);  // the drawer's slide, the door's hinge
   EXPECT_FALSE(cupboard.q_joint(0).controlled);
   EXPECT_EQ(cupboard.q_joint(0).type, JointType::Prismatic);
@@ -89,13 +89,13 @@ TEST(ShippedRobots, LoadWithTheirJointCounts) {
   EXPECT_EQ(cupboard.lower_limits()[0], 0.0);
   EXPECT_EQ(cupboard.upper_limits()[0], 0.45);
   EXPECT_TRUE(cupboard.frame_index("handle").has_value());
-  const Model fixed = load_shipped("iTaSC::FixedObject");
+  const KinematicModel fixed = load_shipped("iTaSC::FixedObject");
   EXPECT_EQ(fixed.nq(), 0);
   EXPECT_EQ(fixed.frame_names(), std::vector<std::string>{"handle"});
 }
 
 TEST(ShippedRobots, Pr2LimitsFollowThePublishedDescription) {
-  const Model m = load_shipped("iTaSC::pr2Robot");
+  const KinematicModel m = load_shipped("iTaSC::pr2Robot");
   const auto joint = [&](const char* n) { return m.joints()[*m.joint_index(n)]; };
   // reflect = -1 on the right: pan in [-pi/4 - 1.5, -pi/4 + 1.5], roll in [-3.9, 0.8].
   EXPECT_DOUBLE_EQ(joint("r_shoulder_pan_joint").lower, -M_PI / 4 - 1.5);
@@ -121,7 +121,7 @@ class KdlComparison : public ::testing::TestWithParam<ChainCase> {};
 // Frames and Jacobians against KDL's recursive solvers on the chain root -> tip of the same URDF.
 TEST_P(KdlComparison, FramesAndJacobiansMatchKdl) {
   const ChainCase c = GetParam();
-  const Model m = load_shipped(c.type);
+  const KinematicModel m = load_shipped(c.type);
   KDL::Tree tree;
   ASSERT_TRUE(kdl_parser::treeFromFile(*shipped_urdf_for_type(c.type), tree));
   KDL::Chain chain;
@@ -189,7 +189,7 @@ INSTANTIATE_TEST_SUITE_P(
 // Every frame of a model against KDL's tree solvers (TreeFkSolverPos_recursive,
 // TreeJntToJacSolver): all links of the shipped robots, and seeded random trees with rotated
 // origins, arbitrary unit axes (the general rotation path) and every joint type.
-void compare_every_frame_with_kdl(const Model& m, const std::string& xml, int configs, unsigned seed) {
+void compare_every_frame_with_kdl(const KinematicModel& m, const std::string& xml, int configs, unsigned seed) {
   KDL::Tree tree;
   ASSERT_TRUE(kdl_parser::treeFromString(xml, tree));
   ASSERT_EQ(static_cast<int>(tree.getNrOfJoints()), m.nq());
@@ -230,7 +230,7 @@ void compare_every_frame_with_kdl(const Model& m, const std::string& xml, int co
 
 TEST(KdlTree, EveryFrameOfEveryShippedRobot) {
   for (const runtime::ComponentType* s : shipped_models()) {
-    const Model m = load_shipped(s->name);
+    const KinematicModel m = load_shipped(s->name);
     if (m.nq() == 0) continue;  // KDL's tree solvers index q even for joint-less trees
     compare_every_frame_with_kdl(m, *read_file(*shipped_urdf_for_type(s->name)), 300, 21);
   }
@@ -272,7 +272,7 @@ TEST(KdlTree, RandomTreesWithArbitraryAxesAndOrigins) {
 
 // The base placement moves every frame and rotates the Jacobian (KDL: base change of the chain).
 TEST(Kinematics, BasePlacementMatchesKdlWithTheBaseFrame) {
-  const Model m = load_shipped("iTaSC::pr2Robot");
+  const KinematicModel m = load_shipped("iTaSC::pr2Robot");
   KDL::Tree tree;
   ASSERT_TRUE(kdl_parser::treeFromFile(*shipped_urdf_for_type("iTaSC::pr2Robot"), tree));
   KDL::Chain chain;
@@ -297,8 +297,8 @@ TEST(Kinematics, BasePlacementMatchesKdlWithTheBaseFrame) {
     KDL::Jacobian kj(placed.getNrOfJoints());
     fk.JntToCart(kq, kf);
     jac.JntToJac(kq, kj);
-    forward_kinematics(m, data, q);
-    frame_jacobian(m, data, frame, J);
+    EXPECT_TRUE(forward_kinematics(m, data, q).ok());
+    EXPECT_TRUE(frame_jacobian(m, data, frame, J).ok());
     EXPECT_LT((frame_pose(data, frame).matrix() - to_eigen(kf).matrix()).cwiseAbs().maxCoeff(), 1e-12);
     for (std::size_t k = 0; k < support.size(); ++k)
       for (int r = 0; r < 6; ++r)
@@ -308,7 +308,7 @@ TEST(Kinematics, BasePlacementMatchesKdlWithTheBaseFrame) {
 
 TEST(Kinematics, JacobianMatchesFiniteDifferences) {
   for (const char* type : {"iTaSC::pr2Robot", "itasc::youBot", "itasc::panda"}) {
-    const Model m = load_shipped(type);
+    const KinematicModel m = load_shipped(type);
     Data data(m);
     data.world_T_root.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
     data.world_T_root.translation() = Eigen::Vector3d(0.3, -1.0, 0.5);
@@ -318,15 +318,15 @@ TEST(Kinematics, JacobianMatchesFiniteDifferences) {
     for (int trial = 0; trial < 50; ++trial) {
       const Eigen::VectorXd q = random_q(m, rng);
       for (int frame = 0; frame < m.num_frames(); ++frame) {
-        forward_kinematics(m, data, q);
-        frame_jacobian(m, data, frame, J);
+        EXPECT_TRUE(forward_kinematics(m, data, q).ok());
+        EXPECT_TRUE(frame_jacobian(m, data, frame, J).ok());
         for (int i = 0; i < m.nq(); ++i) {
           Eigen::VectorXd qp = q, qm = q;
           qp[i] += h;
           qm[i] -= h;
-          forward_kinematics(m, data, qp);
+          EXPECT_TRUE(forward_kinematics(m, data, qp).ok());
           const Eigen::Isometry3d Tp = frame_pose(data, frame);
-          forward_kinematics(m, data, qm);
+          EXPECT_TRUE(forward_kinematics(m, data, qm).ok());
           const Eigen::Isometry3d Tm = frame_pose(data, frame);
           const Eigen::Vector3d v = (Tp.translation() - Tm.translation()) / (2 * h);
           const Eigen::AngleAxisd dR(Tp.linear() * Tm.linear().transpose());
@@ -341,14 +341,14 @@ TEST(Kinematics, JacobianMatchesFiniteDifferences) {
 
 // Both PR2 arms hang from the torso: its column is shared, the other arm's columns are zero.
 TEST(Kinematics, Pr2ArmsShareTheTorso) {
-  const Model m = load_shipped("iTaSC::pr2Robot");
+  const KinematicModel m = load_shipped("iTaSC::pr2Robot");
   Data data(m);
   std::mt19937 rng(3);
   const Eigen::VectorXd q = random_q(m, rng);
-  forward_kinematics(m, data, q);
+  EXPECT_TRUE(forward_kinematics(m, data, q).ok());
   Matrix6X Jr(6, m.nq()), Jl(6, m.nq());
-  frame_jacobian(m, data, *m.frame_index("r_gripper_tool_frame"), Jr);
-  frame_jacobian(m, data, *m.frame_index("l_gripper_tool_frame"), Jl);
+  EXPECT_TRUE(frame_jacobian(m, data, *m.frame_index("r_gripper_tool_frame"), Jr).ok());
+  EXPECT_TRUE(frame_jacobian(m, data, *m.frame_index("l_gripper_tool_frame"), Jl).ok());
   const int torso = m.joints()[*m.joint_index("torso_lift_joint")].q_index;
   EXPECT_TRUE(Jr.col(torso).isApprox(Jl.col(torso)));
   EXPECT_TRUE(Jr.col(torso).head<3>().isApprox(Eigen::Vector3d::UnitZ()));
@@ -378,7 +378,7 @@ TEST(Kinematics, ChangeReferencePointMatchesKdl) {
 }
 
 TEST(Kinematics, EvaluationAllocatesNothing) {
-  const Model m = load_shipped("iTaSC::pr2Robot");
+  const KinematicModel m = load_shipped("iTaSC::pr2Robot");
   Data data(m);
   Matrix6X J(6, m.nq());
   Eigen::Isometry3d pose;
@@ -401,7 +401,7 @@ TEST(Kinematics, EvaluationAllocatesNothing) {
 }
 
 TEST(Kinematics, SizeAndValueErrorsAreReportedNotAsserted) {
-  const Model m = load_shipped("iTaSC::pr2Robot");
+  const KinematicModel m = load_shipped("iTaSC::pr2Robot");
   Data data(m);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
   Result r = forward_kinematics(m, data, q);
@@ -414,7 +414,7 @@ TEST(Kinematics, SizeAndValueErrorsAreReportedNotAsserted) {
   EXPECT_EQ(describe(r), "q[4] is not finite");
   Matrix6X J(6, 3);
   q[4] = 0;
-  forward_kinematics(m, data, q);
+  EXPECT_TRUE(forward_kinematics(m, data, q).ok());
   EXPECT_EQ(describe(frame_jacobian(m, data, 0, J)), "wrong size: expected 17, got 3");
   J.resize(6, 17);
   EXPECT_EQ(describe(frame_jacobian(m, data, 99, J)),
@@ -425,15 +425,15 @@ TEST(Kinematics, SizeAndValueErrorsAreReportedNotAsserted) {
 // 0.8 m in front of it, the handle is within the right arm's reach closed and fully open, and the
 // PR2's initial configuration holds the gripper in front of the body.
 TEST(ShippedRobots, DrawerExampleIsReachable) {
-  const Model pr2 = load_shipped("iTaSC::pr2Robot");
-  const Model cupboard = load_shipped("itasc::Cupboard");
+  const KinematicModel pr2 = load_shipped("iTaSC::pr2Robot");
+  const KinematicModel cupboard = load_shipped("itasc::Cupboard");
   Data d(pr2), dc(cupboard);
   const Eigen::VectorXd q0 = pr2.initial_configuration();
   for (int i = 0; i < pr2.nq(); ++i) {
     EXPECT_GT(q0[i], pr2.lower_limits()[i]) << pr2.q_joint(i).name;
     EXPECT_LT(q0[i], pr2.upper_limits()[i]) << pr2.q_joint(i).name;
   }
-  forward_kinematics(pr2, d, q0);
+  EXPECT_TRUE(forward_kinematics(pr2, d, q0).ok());
   const Eigen::Vector3d tool = frame_pose(d, *pr2.frame_index("r_gripper_tool_frame")).translation();
   EXPECT_GT(tool.x(), 0.4);
   EXPECT_GT(tool.z(), 0.5);
@@ -443,7 +443,7 @@ TEST(ShippedRobots, DrawerExampleIsReachable) {
   for (double open : {0.0, 0.45}) {
     Eigen::VectorXd qc = Eigen::VectorXd::Zero(cupboard.nq());  // the door shut
     qc[0] = open;
-    forward_kinematics(cupboard, dc, qc);
+    EXPECT_TRUE(forward_kinematics(cupboard, dc, qc).ok());
     const Eigen::Vector3d handle = frame_pose(dc, *cupboard.frame_index("handle")).translation();
     EXPECT_LT((handle - shoulder).norm(), 0.4 + 0.321 + 0.18 - 0.05) << "opening " << open;
   }
@@ -464,10 +464,10 @@ TEST(ShippedUrdfs, EveryRegisteredTypeShipsItsFileAndAModelMayOverrideIt) {
   EXPECT_EQ(urdf_for_entity("robots/pr2.urdf", std::nullopt, "/models"), pr2);
   EXPECT_EQ(urdf_for_entity("", std::nullopt, "/models"), std::nullopt);
   Diagnostics diags;
-  const Model* fixed = cached_model(*shipped_urdf_for_type("iTaSC::FixedObject"), diags, false);
+  const KinematicModel* fixed = cached_model(*shipped_urdf_for_type("iTaSC::FixedObject"), diags, false);
   ASSERT_NE(fixed, nullptr);
   EXPECT_EQ(fixed->frame_names(), std::vector<std::string>{"handle"});
-  const Model* pr2_model = cached_model(*pr2, diags);
+  const KinematicModel* pr2_model = cached_model(*pr2, diags);
   ASSERT_NE(pr2_model, nullptr);
   const auto pr2_frames = pr2_model->frame_names();
   EXPECT_NE(std::find(pr2_frames.begin(), pr2_frames.end(), "r_gripper_tool_frame"), pr2_frames.end());

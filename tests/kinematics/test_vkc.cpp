@@ -113,7 +113,7 @@ TEST(Vkc, CylindricalRoundTrip) {
     Eigen::VectorXd chi(6);
     chi << z(rng), angle(rng), r(rng), angle(rng), mid(rng), angle(rng);
     Eigen::Isometry3d T;
-    v.forward(chi, T);
+    (void)v.forward(chi, T);
     Eigen::VectorXd sol = chi;
     for (int i = 0; i < 6; ++i) sol[i] += noise(rng);
     const VkcIkResult res = v.inverse(T, sol);
@@ -134,12 +134,12 @@ TEST(Vkc, InverseReproducesThePoseFromAnyHint) {
     for (int k = 0; k < 300; ++k) {
       const Eigen::VectorXd chi = random_chi(chain, rng);
       Eigen::Isometry3d T, back;
-      v.forward(chi, T);
+      (void)v.forward(chi, T);
       Eigen::VectorXd sol = v.closed_form() ? Eigen::VectorXd(random_chi(chain, rng))
                                             : Eigen::VectorXd(chi + 0.3 * Eigen::VectorXd::Random(6));
       const VkcIkResult res = v.inverse(T, sol);
       ASSERT_TRUE(res.ok()) << vkc_status_name(res.status) << " " << res.position_error;
-      v.forward(sol, back);
+      (void)v.forward(sol, back);
       EXPECT_LT(pose_error(back, T), 1e-9);
     }
   }
@@ -155,7 +155,7 @@ TEST(Vkc, NewtonRoundTrip) {
     for (int k = 0; k < 500; ++k) {
       const Eigen::VectorXd chi = random_chi(chain, rng);
       Eigen::Isometry3d T;
-      v.forward(chi, T);
+      (void)v.forward(chi, T);
       Eigen::VectorXd sol = chi;
       for (int i = 0; i < v.dof(); ++i) sol[i] += noise(rng);
       const VkcIkResult res = v.inverse_newton(T, sol);
@@ -163,7 +163,7 @@ TEST(Vkc, NewtonRoundTrip) {
         // a 4-DOF chain reaches its own poses exactly; the iterate must land on one
         ASSERT_TRUE(res.ok()) << vkc_status_name(res.status);
         Eigen::Isometry3d back;
-        v.forward(sol, back);
+        (void)v.forward(sol, back);
         EXPECT_LT(pose_error(back, T), 1e-9);
         continue;
       }
@@ -171,12 +171,12 @@ TEST(Vkc, NewtonRoundTrip) {
       if (chain.size() == 6) {
         // Non-redundant chain: locally unique, so the nearby solution is chi itself.
         Matrix6X J(6, 6);
-        v.jacobian(chi, J);
+        (void)v.jacobian(chi, J);
         if (Eigen::JacobiSVD<Matrix6X>(J).singularValues()[5] < 0.05) continue;
         EXPECT_LT((sol - chi).cwiseAbs().maxCoeff(), 1e-8);
       } else {
         Eigen::Isometry3d back;
-        v.forward(sol, back);
+        (void)v.forward(sol, back);
         EXPECT_LT(pose_error(back, T), 1e-9);
       }
     }
@@ -195,7 +195,7 @@ TEST(Vkc, ContinuousAcrossASequence) {
     expected << 0.3 * std::sin(3 * t), 4 * M_PI * t, 0.5 + 0.2 * std::cos(5 * t),
         3 * M_PI * t, 0.8 * std::sin(7 * t), -5 * M_PI * t + 0.1;
     Eigen::Isometry3d T;
-    v.forward(expected, T);
+    (void)v.forward(expected, T);
     if (k == 0) chi = expected;
     const Eigen::VectorXd prev = chi;
     ASSERT_TRUE(v.inverse(T, chi).ok());
@@ -210,13 +210,13 @@ TEST(Vkc, OnTheAxisTheAngleKeepsItsPreviousValue) {
   Eigen::VectorXd chi(6);
   chi << 0.4, 2.0, 0.0, 0.3, -0.2, 0.1;
   Eigen::Isometry3d T;
-  v.forward(chi, T);
+  (void)v.forward(chi, T);
   Eigen::VectorXd sol(6);
   sol << 0.0, 2.05, 0.1, 0.0, 0.0, 0.0;
   ASSERT_TRUE(v.inverse(T, sol).ok());
   EXPECT_NEAR(sol[1], 2.05, 1e-12);
   Eigen::Isometry3d back;
-  v.forward(sol, back);
+  (void)v.forward(sol, back);
   EXPECT_LT(pose_error(back, T), 1e-9);
 }
 
@@ -248,7 +248,7 @@ TEST(Vkc, PassingCloseToTheAxisKeepsTheAngleContinuous) {
     if (started) largest_step = std::max(largest_step, (chi - prev).cwiseAbs().maxCoeff());
     started = true;
     Eigen::Isometry3d back;
-    v.forward(chi, back);
+    (void)v.forward(chi, back);
     EXPECT_NEAR((back.translation() - T.translation()).norm(), res.position_error, 1e-12);
     if (xy.norm() >= kVkcAxisBlendRadius) {
       EXPECT_LT(pose_error(back, T), 1e-9) << k;

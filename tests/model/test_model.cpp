@@ -21,8 +21,8 @@ const Catalog& builtin_catalog() {
   static const Catalog catalog = runtime::builtin_registry().catalog();
   return catalog;
 }
-LoadOptions with_catalog() {
-  LoadOptions o;
+LoadAndCheckOptions with_catalog() {
+  LoadAndCheckOptions o;
   o.catalog = &builtin_catalog();
   return o;
 }
@@ -179,7 +179,7 @@ TEST_F(Example, TasksVkcAndCc) {
 
 TEST(LoadAndCheck, RunsTheExtraPassesOnTheCompiledModel) {
   std::filesystem::current_path(ITASC_SOURCE_DIR);
-  LoadOptions options = with_catalog();
+  LoadAndCheckOptions options = with_catalog();
   std::size_t seen_tasks = 0;
   options.passes.push_back({"count", [&](const Model& m, Diagnostics&) { seen_tasks = m.tasks.size(); }});
   options.passes.push_back({"frames", [](const Model& m, Diagnostics& d) {
@@ -200,7 +200,7 @@ TEST(LoadAndCheck, ATypeMissingFromTheGivenCatalogIsUnresolved) {
   std::filesystem::current_path(ITASC_SOURCE_DIR);
   Catalog catalog = builtin_catalog();
   std::erase_if(catalog.types, [](const ComponentType& t) { return t.name == "iTaSC::pr2Robot"; });
-  LoadOptions options;
+  LoadAndCheckOptions options;
   options.catalog = &catalog;
   Diagnostics diags;
   EXPECT_FALSE(load_and_check(kExample, options, diags).has_value());

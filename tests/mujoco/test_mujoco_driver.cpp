@@ -40,7 +40,7 @@ std::string render(const Diagnostics& d) {
 rt::SceneEntity entity(const std::string& name, bool robot, const std::string& urdf,
                        const Eigen::Isometry3d& location, int offset) {
   Diagnostics diags;
-  itasc::kinematics::LoadOptions lo;
+  itasc::kinematics::UrdfOptions lo;
   lo.controlled = robot;
   const auto km = itasc::kinematics::load_urdf_file(urdf, diags, lo);
   EXPECT_TRUE(km.has_value()) << render(diags);

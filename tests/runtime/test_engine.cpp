@@ -26,7 +26,7 @@ namespace fs = std::filesystem;
 const std::string kExample = "examples/02_open_drawer/app.lua";
 
 std::optional<model::Model> load(const std::string& file, Diagnostics& d) {
-  model::LoadOptions lo;
+  model::LoadAndCheckOptions lo;
   static const model::Catalog catalog = runtime_catalog();
   lo.catalog = &catalog;
   return model::load_and_check(file, lo, d);

@@ -278,7 +278,7 @@ TEST(Hqp, ResidualBeforeIsThatOfTheHigherLevelsVelocity) {
     }
     HqpSolver solver(c.layout);
     VectorXd q(p.joints());
-    solver.solve(p, q);
+    (void)solver.solve(p, q);
     const Report& rep = solver.report();
     for (int k = 0; k < p.levels(); ++k) {
       const PriorityLevel& l = p.level(k);
@@ -308,14 +308,14 @@ TEST(Hqp, LowerLevelsDoNotDegradeHigherOnes) {
     if (p.levels() < 2) continue;
     HqpSolver solver(c.layout);
     VectorXd full(p.joints()), upto(p.joints());
-    solver.solve(p, full);
+    (void)solver.solve(p, full);
     std::vector<double> full_res;
     for (const LevelReport& l : solver.report().levels) full_res.push_back(l.residual_norm);
     const int keep = uniform_int(rng, 0, p.levels() - 2);
     for (int id = 0; id < static_cast<int>(c.layout.blocks().size()); ++id)
       if (c.layout.block(id).level > keep) p.set_active(id, false);
     HqpSolver alone(c.layout);
-    alone.solve(p, upto);
+    (void)alone.solve(p, upto);
     for (int k = 0; k <= keep; ++k) {
       const double a = alone.report().levels[static_cast<std::size_t>(k)].residual_norm;
       EXPECT_LE(full_res[static_cast<std::size_t>(k)], a + 1e-7 * (1.0 + a))
@@ -436,7 +436,7 @@ TEST(Hqp, WarmStartReusesTheActiveSetAndChangesNothing) {
     cold_opt.warm_start = false;
     HqpSolver cold(c.layout, cold_opt);
     VectorXd a(p.joints()), b(p.joints());
-    warm.solve(p, a);
+    (void)warm.solve(p, a);
     for (int step = 0; step < 5; ++step) {
       for (int k = 0; k < p.levels(); ++k) p.level(k).A *= 1.0 + 1e-4 * uniform(rng, -1.0, 1.0);
       const Status sw = warm.solve(p, a);
@@ -460,12 +460,12 @@ TEST(Hqp, SolveAllocatesNothing) {
     Case c = random_case(rng);
     HqpSolver solver(c.layout);
     VectorXd qdot(c.layout.joints());
-    solver.solve(*c.problem, qdot);
+    (void)solver.solve(*c.problem, qdot);
     for (int k = 0; k < c.problem->levels(); ++k) c.problem->level(k).A *= 0.9;
-    const std::size_t n = allocations_during([&] { solver.solve(*c.problem, qdot); });
+    const std::size_t n = allocations_during([&] { (void)solver.solve(*c.problem, qdot); });
     EXPECT_EQ(n, 0u) << "trial " << trial;
     solver.reset_warm_start();
-    EXPECT_EQ(allocations_during([&] { solver.solve(*c.problem, qdot); }), 0u);
+    EXPECT_EQ(allocations_during([&] { (void)solver.solve(*c.problem, qdot); }), 0u);
   }
 }
 

@@ -38,7 +38,7 @@ struct LoadResult {
 // Runs `path` and returns its value tree; nullopt after adding exactly one diagnostic when the
 // file cannot be run (unreadable, syntax error, runtime error, a sandbox limit) or returns no
 // table.
-std::optional<LoadResult> load_model(const std::string& path, const LoadOptions& options,
+[[nodiscard]] std::optional<LoadResult> load_model(const std::string& path, const LoadOptions& options,
                                      Diagnostics& diags);
 
 }  // namespace itasc::dsl

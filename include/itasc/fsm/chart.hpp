@@ -115,7 +115,7 @@ struct ChartModel {
 };
 
 // Why a step or run ended.
-enum class StepStatus : std::uint8_t {
+enum class [[nodiscard]] StepStatus : std::uint8_t {
   Idle,          // nothing queued and no doo to resume (or the doo yielded `true`: idle)
   Busy,          // the n steps were taken and there is more to do
   ActionFailed,  // an entry/exit/effect/guard/doo raised an error or hit a sandbox limit; the
@@ -128,7 +128,7 @@ enum class StepStatus : std::uint8_t {
 };
 std::string_view step_status_name(StepStatus s);
 
-struct StepResult {
+struct [[nodiscard]] StepResult {
   StepStatus status = StepStatus::Idle;
   int steps = 0;        // steps counted as rFSM counts them: entering, a transition, a doo run
   int transitions = 0;  // compound transitions executed

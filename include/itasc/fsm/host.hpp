@@ -120,7 +120,7 @@ ChartTextResult run_chart_text(std::string_view text, std::span<const std::strin
 enum class ChartLevel : std::uint8_t { Application, Itasc, Task };
 std::string_view level_name(ChartLevel l);  // "application", "itasc", "task"
 
-enum class RaiseStatus : std::uint8_t { Delivered, UnknownTarget };
+enum class [[nodiscard]] RaiseStatus : std::uint8_t { Delivered, UnknownTarget };
 
 // The runtime owns one bus; each chart is attached under its level and a name (the task's name
 // for Task charts). Targets: a chart's name, "application", "itasc", "tasks" (every Task chart),

@@ -31,7 +31,7 @@ void check_charts(std::span<const ChartFile> charts, Diagnostics& diags);
 // check_charts on every FSM file of the model.
 void check_model_fsms(const model::Model& m, Diagnostics& diags);
 
-// {"fsm", check_model_fsms}, for model::LoadOptions::passes.
+// {"fsm", check_model_fsms}, for model::LoadAndCheckOptions::passes.
 model::VerificationPass verification_pass();
 
 }  // namespace itasc::fsm

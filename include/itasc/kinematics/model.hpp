@@ -1,4 +1,4 @@
-// Robot and object kinematics from URDF: an immutable Model (the tree of links and joints) and a
+// Robot and object kinematics from URDF: an immutable KinematicModel (the tree of links and joints) and a
 // preallocated Data (poses of one configuration), with the algorithms as free functions.
 //
 //   itasc::Diagnostics diags;
@@ -67,15 +67,15 @@ struct Link {
   int line = 0;
 };
 
-class Model;
+class KinematicModel;
 
-struct LoadOptions {
+struct UrdfOptions {
   // true for a Robot (joints controlled by the solver), false for an Object.
   bool controlled = true;
 };
 
 // The tree of one robot or object. Immutable after loading; copy it freely.
-class Model {
+class KinematicModel {
  public:
   const std::string& name() const { return name_; }    // the <robot name="...">
   const std::string& source() const { return source_; }  // the file it came from
@@ -150,17 +150,17 @@ class Model {
 // Loads a URDF. Problems (unreadable file, malformed XML, missing parent, cycle, unknown joint
 // type, NaN in an origin, limits out of order, ...) are added to `diags` with the file, the
 // element and its line; the result is nullopt when any of them is an error.
-std::optional<Model> load_urdf_file(const std::string& path, Diagnostics& diags,
-                                    const LoadOptions& options = {});
+[[nodiscard]] std::optional<KinematicModel> load_urdf_file(const std::string& path, Diagnostics& diags,
+                                    const UrdfOptions& options = {});
 // `source_name` is what diagnostics name as the file.
-std::optional<Model> load_urdf_string(std::string_view xml, Diagnostics& diags,
-                                      const LoadOptions& options = {},
+[[nodiscard]] std::optional<KinematicModel> load_urdf_string(std::string_view xml, Diagnostics& diags,
+                                      const UrdfOptions& options = {},
                                       std::string source_name = "<string>");
 
-// The workspace for one Model: poses of one configuration. Sized at construction; the
+// The workspace for one KinematicModel: poses of one configuration. Sized at construction; the
 // algorithms never allocate.
 struct Data {
-  explicit Data(const Model& model);
+  explicit Data(const KinematicModel& model);
 
   // Base placement: pose of the model's root link in the world (SceneElement.location).
   Eigen::Isometry3d world_T_root = Eigen::Isometry3d::Identity();
@@ -181,7 +181,7 @@ enum class Status : std::uint8_t {
   NotFinite,     // q holds a NaN or an infinity (got = its index)
 };
 
-struct Result {
+struct [[nodiscard]] Result {
   Status status = Status::Ok;
   int expected = 0;
   int got = 0;
@@ -192,7 +192,7 @@ struct Result {
 std::string describe(const Result& r);
 
 // Every frame's world pose into data.frame_pose.
-Result forward_kinematics(const Model& model, Data& data,
+Result forward_kinematics(const KinematicModel& model, Data& data,
                           const Eigen::Ref<const Eigen::VectorXd>& q) noexcept;
 
 // After forward_kinematics().
@@ -202,13 +202,13 @@ inline const Eigen::Isometry3d& frame_pose(const Data& data, int frame) {
 
 // World-frame geometric Jacobian of `frame` (convention at the top of this file), from the poses
 // of the last forward_kinematics(). J must be 6 x nq.
-Result frame_jacobian(const Model& model, const Data& data, int frame,
+Result frame_jacobian(const KinematicModel& model, const Data& data, int frame,
                       Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> J) noexcept;
 
 // Pose and Jacobian of one frame, computing only the joints that move it (the fast path for a
 // control loop that needs a few frames). Updates data.joint_R/joint_p along the frame's
 // support only; data.frame_pose is left as it was.
-Result frame_pose_jacobian(const Model& model, Data& data,
+Result frame_pose_jacobian(const KinematicModel& model, Data& data,
                            const Eigen::Ref<const Eigen::VectorXd>& q, int frame,
                            Eigen::Isometry3d& world_T_frame,
                            Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> J) noexcept;

@@ -21,6 +21,6 @@ std::optional<std::string> urdf_for_entity(std::string_view shipped_urdf,
 
 // Loads (once per path and process; later calls reuse the model) the URDF at `path`. For
 // verification, which asks for the same robot many times.
-const Model* cached_model(const std::string& path, Diagnostics& diags, bool controlled = true);
+const KinematicModel* cached_model(const std::string& path, Diagnostics& diags, bool controlled = true);
 
 }  // namespace itasc::kinematics

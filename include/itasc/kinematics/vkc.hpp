@@ -42,7 +42,7 @@ constexpr int kMaxVkcDof = 12;
 inline constexpr double kVkcAxisHoldRadius = 5e-5;   // m
 inline constexpr double kVkcAxisBlendRadius = 1e-4;  // m
 
-enum class VkcStatus : std::uint8_t {
+enum class [[nodiscard]] VkcStatus : std::uint8_t {
   Ok,
   WrongSize,     // chi or J does not have dof() entries / columns
   NotFinite,     // the hint or the pose holds a NaN or an infinity
@@ -52,7 +52,7 @@ enum class VkcStatus : std::uint8_t {
 
 std::string_view vkc_status_name(VkcStatus s);
 
-struct VkcIkResult {
+struct [[nodiscard]] VkcIkResult {
   VkcStatus status = VkcStatus::Ok;
   int iterations = 0;       // 0 for the closed form
   double position_error = 0.0;  // |p(chi) - p(T)| in metres

@@ -78,7 +78,7 @@ struct FsmRef {
 };
 
 // The three levels share these (paper section III).
-struct Level {
+struct LevelBase {
   std::string name;
   std::string uri;
   std::string dsl_version;  // empty when not given
@@ -86,8 +86,8 @@ struct Level {
   Origin origin;
 };
 
-struct Application : Level {};
-struct Itasc : Level {};
+struct Application : LevelBase {};
+struct Itasc : LevelBase {};
 
 struct Component {
   std::string type;     // catalog key: the type's name, also where the model wrote an alias
@@ -126,7 +126,7 @@ struct Vkc : Component {
 
 struct ConstraintController : Component {};
 
-struct Task : Level {
+struct Task : LevelBase {
   std::optional<Vkc> vkc;  // absent for joint-space tasks
   ConstraintController cc;
   std::size_t setting = 0;  // index into Model::task_settings (each task has exactly one)
@@ -195,7 +195,7 @@ bool check(const dsl::Value& root, const std::string& base_dir, const Catalog& c
            Diagnostics& diags);
 
 // The Model of a tree that `check` accepted; nullopt (with a diagnostic) otherwise.
-std::optional<Model> compile(const dsl::Value& root, const std::string& model_file,
+[[nodiscard]] std::optional<Model> compile(const dsl::Value& root, const std::string& model_file,
                              const Catalog& catalog, Diagnostics& diags);
 
 // A verification of a later layer on the compiled model (URDF frames, statechart files, ...).
@@ -204,14 +204,14 @@ struct VerificationPass {
   std::function<void(const Model&, Diagnostics&)> run;
 };
 
-struct LoadOptions {
+struct LoadAndCheckOptions {
   dsl::LoadOptions dsl;
   const Catalog* catalog = nullptr;  // the types a model may name; required (an error without)
   std::vector<VerificationPass> passes;  // run in order after a successful compile
 };
 
 // Load, check, compile, then the extra passes. Returns the model when there was no error.
-std::optional<Model> load_and_check(const std::string& path, const LoadOptions& options,
+[[nodiscard]] std::optional<Model> load_and_check(const std::string& path, const LoadAndCheckOptions& options,
                                     Diagnostics& diags);
 
 }  // namespace itasc::model

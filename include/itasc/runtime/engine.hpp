@@ -116,7 +116,7 @@ class RingLog {
 
 class Engine {
  public:
-  static std::unique_ptr<Engine> deploy(const model::Model& model, const DeployOptions& options,
+  [[nodiscard]] static std::unique_ptr<Engine> deploy(const model::Model& model, const DeployOptions& options,
                                         Diagnostics& diags);
   ~Engine();
   Engine(const Engine&) = delete;
@@ -213,7 +213,7 @@ model::VerificationPass deployment_pass();
 // The Driver the model's Driver entity names (its `type`, inline or from its driver file), from
 // the registry the engine was deployed with, with its checked properties; the fallback driver
 // when the model has none. nullptr with a diagnostic when the type has no factory.
-std::unique_ptr<Driver> make_driver(const Engine& engine, Diagnostics& diags);
+[[nodiscard]] std::unique_ptr<Driver> make_driver(const Engine& engine, Diagnostics& diags);
 
 // Converts an inline config table of the model into a property source.
 PropertySource inline_properties(const dsl::Value& table, std::string model_path,

@@ -34,7 +34,7 @@ enum class StatusCode : std::uint8_t {
   InvalidInput,       // a size, a weight or a bound is wrong; q̇ is zero
 };
 
-struct Status {
+struct [[nodiscard]] Status {
   StatusCode code = StatusCode::Ok;
   int level = -1;  // the level concerned (0 = highest priority), -1 for none
   std::string_view reason = "ok";

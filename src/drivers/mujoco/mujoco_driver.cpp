@@ -301,9 +301,9 @@ bool MujocoDriver::Impl::build(runtime::Measured& first, Diagnostics& diags) {
   // Kinematics of every entity (the checks `itasc check` makes on URDFs, and q0).
   const std::size_t errors_before = diags.count(Severity::Error);
   for (const runtime::SceneEntity& se : ctx.entities) {
-    kinematics::LoadOptions lo;
+    kinematics::UrdfOptions lo;
     lo.controlled = se.robot;
-    std::optional<kinematics::Model> km = kinematics::load_urdf_file(se.urdf, diags, lo);
+    std::optional<kinematics::KinematicModel> km = kinematics::load_urdf_file(se.urdf, diags, lo);
     if (!km) return false;
     for (const runtime::SceneJoint& j : se.joints) {
       if (!km->joint_index(j.name)) {

@@ -62,13 +62,13 @@ std::string pose_attrs(const urdf::Pose& p) {
          quat_attr(q.normalized()) + "\"";
 }
 
-int link_line(const kinematics::Model& km, const std::string& link) {
+int link_line(const kinematics::KinematicModel& km, const std::string& link) {
   for (const kinematics::Link& l : km.links()) {
     if (l.name == link) return l.line;
   }
   return 0;
 }
-int joint_line(const kinematics::Model& km, const std::string& joint) {
+int joint_line(const kinematics::KinematicModel& km, const std::string& joint) {
   for (const kinematics::Joint& j : km.joints()) {
     if (j.name == joint) return j.line;
   }
@@ -366,7 +366,7 @@ void report_compile_error(const std::string& err, const runtime::DriverContext& 
     const std::string entity = object.substr(0, slash), element = object.substr(slash + 1);
     for (std::size_t k = 0; k < ctx.entities.size(); ++k) {
       if (ctx.entities[k].name != entity) continue;
-      const kinematics::Model& km = entities[k].kinematics;
+      const kinematics::KinematicModel& km = entities[k].kinematics;
       int line = link_line(km, element);
       if (line == 0) line = joint_line(km, element);
       where = SourceRegion{entities[k].urdf, line, 0};

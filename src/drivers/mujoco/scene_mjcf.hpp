@@ -18,7 +18,7 @@ namespace itasc::drivers::detail {
 // configuration, the link lines that locate diagnostics and the placement of the root).
 struct EntityModel {
   std::string urdf;
-  kinematics::Model kinematics;
+  kinematics::KinematicModel kinematics;
 };
 
 // Names every MuJoCo object the driver looks up.
