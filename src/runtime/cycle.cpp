@@ -271,7 +271,7 @@ Status evaluate_kinematics(const Deployment& dep, Data& data, const Measured* m)
     if (held && !h.active) {
       // Grasped since the last period: from where the tool and the object were then (the
       // frames and the object's kinematics still hold the last evaluation).
-      const kin::Model& model = dep.entities[hj.entity].model;
+      const kin::KinematicModel& model = dep.entities[hj.entity].model;
       const kin::Data& kd = *data.entities[hj.entity].kin;
       const Eigen::Vector3d axis = kd.joint_R[hj.qi] * model.q_joint(hj.qi).axis;
       const double norm = axis.norm();

@@ -62,7 +62,7 @@ struct Deployment {
   struct Entity {
     std::string name;
     bool robot = true;
-    kin::Model model;
+    kin::KinematicModel model;
     int offset = 0;     // robots: into q; objects: into the object joints
     int root_link = 0;  // the link the scene places (0: the URDF root)
     std::string urdf;   // resolved path
