@@ -32,7 +32,8 @@ struct BenchChart {
     itasc::fsm::ChartLoadOptions o;
     o.external_events = {"e_go"};
     chart = host->load(path, d, o);
-    if (chart) chart->run();
+    // A chart that cannot start is no benchmark: the case sees no chart and says so.
+    if (chart && chart->run().status != itasc::fsm::StepStatus::Idle) chart.reset();
   }
 };
 

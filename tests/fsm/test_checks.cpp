@@ -274,7 +274,7 @@ return lifecycle.itasc{
                      "e_ITASCStarted->application", "e_TaskStarted->itasc"}));
 
   it->send_event("e_reached");
-  bus.run_all();
+  EXPECT_EQ(bus.run_all(), StepStatus::Idle);
   EXPECT_EQ(it->active_leaf_fqn(), "root.running.grasp");
 
   delivered.clear();
@@ -299,11 +299,11 @@ TEST_F(FsmTest, EmergencyFromAnyLifecycleStatePropagatesDown) {
   bus.attach(*app, ChartLevel::Application, "application");
   bus.attach(*it, ChartLevel::Itasc, "itasc");
   // Stop half-way: the application waits in configuring until the iTaSC level answers.
-  bus.start_all();
-  app->run();
+  EXPECT_EQ(bus.start_all(), StepStatus::Idle);
+  EXPECT_EQ(app->run().status, StepStatus::Idle);
   EXPECT_EQ(app->active_leaf_fqn(), "root.configuring");
   app->send_event("e_emergency");
-  bus.run_all();
+  EXPECT_EQ(bus.run_all(), StepStatus::Idle);
   EXPECT_EQ(app->active_leaf_fqn(), "root.emergency");
   EXPECT_EQ(it->active_leaf_fqn(), "root.emergency");
 }

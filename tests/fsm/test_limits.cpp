@@ -63,7 +63,7 @@ TEST_F(FsmTest, TheHostFloodingAChartIsReportedAtTheActiveState) {
 )",
                 {{"e_x"}});
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();
+  EXPECT_EQ(c->run().status, StepStatus::Idle);
   for (int i = 0; i < 300; ++i) c->send_event("e_x");
   EXPECT_EQ(c->queued_events().size(), 256u);
   const Diagnostics d = c->take_diagnostics();
@@ -282,7 +282,7 @@ TEST_F(FsmTest, AnErrorWithoutAPositionIsPlacedAtItsAction) {
 }
 )");
   ASSERT_NE(c, nullptr) << diag_lines();
-  c->run();
+  EXPECT_EQ(c->run().status, StepStatus::ActionFailed);
   const Diagnostics d = c->take_diagnostics();
   ASSERT_EQ(d.size(), 2u) << lines_of(d);
   // The message is the sandbox's; where it is, is the chart's: the action's first line.

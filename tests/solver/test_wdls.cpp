@@ -644,10 +644,12 @@ TEST(Wdls, SolveAllocatesNothing) {
     RandomCase c = random_equality_case(rng, trial % 2 == 0, true);
     WdlsSolver solver(c.layout);
     VectorXd qdot(c.layout.joints());
-    solver.solve(*c.problem, qdot);
+    ASSERT_TRUE(solver.solve(*c.problem, qdot).ok()) << "trial " << trial;
     c.problem->level(0).A *= 0.5;
-    const std::size_t n = allocations_during([&] { solver.solve(*c.problem, qdot); });
+    bool ok = false;
+    const std::size_t n = allocations_during([&] { ok = solver.solve(*c.problem, qdot).ok(); });
     EXPECT_EQ(n, 0u) << "trial " << trial;
+    EXPECT_TRUE(ok) << "trial " << trial;
   }
 }
 

@@ -74,6 +74,10 @@ struct UrdfOptions {
   bool controlled = true;
 };
 
+// The names before the rename, kept while this session's branches merge; removed at its end.
+using Model = KinematicModel;
+using LoadOptions = UrdfOptions;
+
 // The tree of one robot or object. Immutable after loading; copy it freely.
 class KinematicModel {
  public:

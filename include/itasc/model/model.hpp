@@ -219,6 +219,10 @@ struct LoadAndCheckOptions {
   std::vector<VerificationPass> passes;  // run in order after a successful compile
 };
 
+// The names before the rename, kept while this session's branches merge; removed at its end.
+using LoadOptions = LoadAndCheckOptions;
+using Level = LevelBase;
+
 // Load, check, compile, then the extra passes. Returns the model when there was no error.
 [[nodiscard]] std::optional<Model> load_and_check(const std::string& path, const LoadAndCheckOptions& options,
                                     Diagnostics& diags);
