@@ -1,12 +1,15 @@
 find_package(benchmark REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)  # bench_lsp.cpp speaks JSON-RPC to lsp::Server
+# DART (a second kinematics peer, bench_kinematics.cpp): only the core library and its URDF
+# loader (components dart + utils-urdf), not the collision, GUI or optimizer components.
+find_package(DART 6.12 REQUIRED COMPONENTS utils-urdf CONFIG)
 # One benchmark program; each layer adds its bench_<layer>.cpp here.
 file(GLOB ITASC_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 add_executable(itasc_bench main.cpp ${ITASC_BENCH_SOURCES})
 # The benchmarks run the examples of the source tree.
 target_compile_definitions(itasc_bench PRIVATE ITASC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(itasc_bench PRIVATE benchmark::benchmark PkgConfig::KDL KDL::kdl_parser Eigen3::Eigen
-                      nlohmann_json::nlohmann_json)
+                      nlohmann_json::nlohmann_json dart dart-utils-urdf)
 foreach(layer IN LISTS ITASC_LAYERS)
   target_link_libraries(itasc_bench PRIVATE itasc_${layer})
 endforeach()

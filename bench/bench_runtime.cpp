@@ -9,8 +9,12 @@
 //                         KDL chains for the cupboard and both VKCs (ChainIkSolverPos_LMA from
 //                         the previous chi_f, ChainJntToJacSolver for J_f), dynamic Eigen
 //                         matrices, pseudo-inverses and the WDLS formulas of docs/design.md
-//                         (Solvers, WDLS) with KDL's svd_eigen_HH (as the original solver); the same
-//                         generator, controller and integration.
+//                         (Solvers, WDLS) with KDL's svd_eigen_HH (as the original solver); the
+//                         same generator, controller and integration.
+//   DrawerCycle/baseline_closed_form  the same, but chi_f of both VKCs in closed form (what a
+//                         careful KDL user writes for the cylindrical and the Cartesian chain:
+//                         atan2/asin of the relative pose, the branch nearest the previous chi_f)
+//                         instead of the iterative LMA; J_f still from ChainJntToJacSolver.
 // Each also reports the median and 99th percentile of single cycles and cycles per second.
 #include <benchmark/benchmark.h>
 
@@ -21,9 +25,10 @@
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
-#include <kdl/utilities/svd_eigen_HH.hpp>
 #include <kdl/tree.hpp>
+#include <kdl/utilities/svd_eigen_HH.hpp>
 #include <kdl_parser/kdl_parser.hpp>
+#include <limits>
 #include <memory>
 
 #include "itasc/core/diagnostic.hpp"
@@ -63,8 +68,8 @@ struct Deployed {
     itasc::model::LoadOptions lo;
     static const itasc::model::Catalog catalog = rt::runtime_catalog();
     lo.catalog = &catalog;
-    auto m = itasc::model::load_and_check(std::string(ITASC_SOURCE_DIR) + "/examples/02_open_drawer/app.lua", lo,
-                                          diags);
+    auto m = itasc::model::load_and_check(
+        std::string(ITASC_SOURCE_DIR) + "/examples/02_open_drawer/app.lua", lo, diags);
     if (!m) std::abort();
     Deployed d{std::move(*m), nullptr, nullptr, {}, {}, {}};
     rt::DeployOptions o;
@@ -104,8 +109,8 @@ void report(benchmark::State& state, std::vector<double>& ns) {
   const double p99 = ns[std::min(ns.size() - 1, ns.size() * 99 / 100)];
   state.counters["p50_us"] = p50 / 1e3;
   state.counters["p99_us"] = p99 / 1e3;
-  state.counters["cycles_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                      benchmark::Counter::kIsRate);
+  state.counters["cycles_per_s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void DrawerCycleItasc(benchmark::State& state) {
@@ -122,7 +127,8 @@ void DrawerCycleItasc(benchmark::State& state) {
       state.SkipWithError(r.reason);
       break;
     }
-    if (ns.size() < ns.capacity()) ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
+    if (ns.size() < ns.capacity())
+      ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
     if (++k == kRestartEvery) {
       state.PauseTiming();
       d.restart();
@@ -142,7 +148,7 @@ KDL::Chain vkc_chain(const std::vector<int>& prims) {
   KDL::Chain c;
   for (int p : prims) {
     const KDL::Joint::JointType t[] = {KDL::Joint::TransX, KDL::Joint::TransY, KDL::Joint::TransZ,
-                                      KDL::Joint::RotX,   KDL::Joint::RotY,   KDL::Joint::RotZ};
+                                       KDL::Joint::RotX,   KDL::Joint::RotY,   KDL::Joint::RotZ};
     c.addSegment(KDL::Segment(KDL::Joint(t[p])));
   }
   return c;
@@ -180,7 +186,52 @@ Eigen::Isometry3d to_eigen(const KDL::Frame& F) {
   return T;
 }
 
+// XYZ Euler angles (Rx(d) Ry(e) Rz(f) = R) on the branch nearest prev (d, e, f).
+void euler_xyz_nearest(const KDL::Rotation& R, double prev_d, double prev_e, double prev_f,
+                       double& d, double& e, double& f) {
+  const auto unwrap = [](double a, double ref) {
+    return a + 2 * M_PI * std::round((ref - a) / (2 * M_PI));
+  };
+  const double s_e = std::clamp(R(0, 2), -1.0, 1.0);
+  double best = std::numeric_limits<double>::infinity();
+  for (int branch = 0; branch < 2; ++branch) {
+    // cos(e) > 0 on the first branch, < 0 on the second (e -> pi - e, d and f turn by pi).
+    const double ee = unwrap(branch == 0 ? std::asin(s_e) : M_PI - std::asin(s_e), prev_e);
+    const double sign = branch == 0 ? 1.0 : -1.0;
+    const double dd = unwrap(std::atan2(-sign * R(1, 2), sign * R(2, 2)), prev_d);
+    const double ff = unwrap(std::atan2(-sign * R(0, 1), sign * R(0, 0)), prev_f);
+    const double dist = std::abs(dd - prev_d) + std::abs(ee - prev_e) + std::abs(ff - prev_f);
+    if (dist < best) best = dist, d = dd, e = ee, f = ff;
+  }
+}
+
+// chi_f of TransZ RotZ TransX RotX RotY RotZ (the cylindrical chain: height a, angle b, radius c
+// of o2's origin around o1's z axis, then XYZ Euler angles of o2 in the rotated frame).
+void cylindrical_closed_form(const KDL::Frame& T, KDL::JntArray& chi) {
+  const double r = std::hypot(T.p.x(), T.p.y());
+  double b = chi(1), c = chi(2);
+  if (r > 1e-12) {
+    // The radius keeps the sign it had (both (b, c) and (b + pi, -c) reach the same point).
+    const double sc = c < 0 ? -1.0 : 1.0;
+    const double bb = std::atan2(sc * T.p.y(), sc * T.p.x());
+    b = bb + 2 * M_PI * std::round((chi(1) - bb) / (2 * M_PI));
+    c = sc * r;
+  }
+  const KDL::Rotation Rp = KDL::Rotation::RotZ(-b) * T.M;
+  double d, e, f;
+  euler_xyz_nearest(Rp, chi(3), chi(4), chi(5), d, e, f);
+  chi(0) = T.p.z(), chi(1) = b, chi(2) = c, chi(3) = d, chi(4) = e, chi(5) = f;
+}
+
+// chi_f of TransX TransY TransZ RotX RotY RotZ: o2's origin, then XYZ Euler angles.
+void cartesian_closed_form(const KDL::Frame& T, KDL::JntArray& chi) {
+  double d, e, f;
+  euler_xyz_nearest(T.M, chi(3), chi(4), chi(5), d, e, f);
+  chi(0) = T.p.x(), chi(1) = T.p.y(), chi(2) = T.p.z(), chi(3) = d, chi(4) = e, chi(5) = f;
+}
+
 struct Baseline {
+  bool closed_form = false;  // chi_f in closed form instead of ChainIkSolverPos_LMA
   int n = 17;
   KDL::Chain arm, cupboard_to_handle;
   std::vector<int> arm_q;  // the arm chain's joints in the stacked q
@@ -199,13 +250,15 @@ struct Baseline {
   std::vector<double> q;
   double q_drawer = 0.0;
 
-  static Baseline& get() {
-    static Baseline b = make();
-    return b;
+  static Baseline& get(bool closed_form) {
+    static Baseline lma = make(false);
+    static Baseline cf = make(true);
+    return closed_form ? cf : lma;
   }
-  static Baseline make() {
+  static Baseline make(bool closed_form) {
     Deployed& d = Deployed::get();
     Baseline b;
+    b.closed_form = closed_form;
     itasc::Diagnostics diags;
     const std::string pr2 = itasc::data_dir() + "/robots/pr2.urdf";
     const std::string cup = itasc::data_dir() + "/robots/cupboard.urdf";
@@ -249,9 +302,9 @@ struct Baseline {
     q_drawer = 0.0;
     pull.chi.data.setZero();
     measure();
-    gen = std::make_unique<rt::NAxesGeneratorPos>(
-        std::vector<double>{0.1, 0.5, 0.1, 0.5, 0.5, 0.5},
-        std::vector<double>{0.2, 1.0, 0.2, 1.0, 1.0, 1.0}, std::vector<double>(6, 0.0));
+    gen = std::make_unique<rt::NAxesGeneratorPos>(std::vector<double>{0.1, 0.5, 0.1, 0.5, 0.5, 0.5},
+                                                  std::vector<double>{0.2, 1.0, 0.2, 1.0, 1.0, 1.0},
+                                                  std::vector<double>(6, 0.0));
     std::vector<double> y(pull.chi.data.data(), pull.chi.data.data() + 6);
     if (!gen->start(y).ok()) std::abort();
   }
@@ -267,6 +320,14 @@ struct Baseline {
     handle = world_T_cupboard * handle;
     for (Vkc* v : {&pull, &open}) {
       const KDL::Frame o1 = v == &pull ? handle : world_T_cupboard;
+      if (closed_form) {
+        if (v == &pull) {
+          cylindrical_closed_form(o1.Inverse() * gripper, v->chi);
+        } else {
+          cartesian_closed_form(o1.Inverse() * gripper, v->chi);
+        }
+        continue;
+      }
       KDL::JntArray out(6);
       v->ik->CartToJnt(v->chi, o1.Inverse() * gripper, out);
       v->chi = out;
@@ -282,7 +343,8 @@ struct Baseline {
     KDL::Jacobian Ja(static_cast<unsigned>(arm_q.size()));
     arm_jac->JntToJac(qa, Ja);
     Eigen::MatrixXd J2 = Eigen::MatrixXd::Zero(6, n);
-    for (std::size_t i = 0; i < arm_q.size(); ++i) J2.col(arm_q[i]) = Ja.data.col(static_cast<int>(i));
+    for (std::size_t i = 0; i < arm_q.size(); ++i)
+      J2.col(arm_q[i]) = Ja.data.col(static_cast<int>(i));
     Eigen::MatrixXd J1 = Eigen::MatrixXd::Zero(6, n);  // the handle does not move with q
     // J_f of the VKC in world coordinates, H its thresholded pseudo-inverse.
     KDL::Jacobian Jf(6);
@@ -374,8 +436,8 @@ struct Baseline {
   }
 };
 
-void DrawerCycleBaseline(benchmark::State& state) {
-  Baseline& b = Baseline::get();
+void DrawerCycleBaseline(benchmark::State& state, bool closed_form) {
+  Baseline& b = Baseline::get(closed_form);
   b.restart();
   {
     // Both compute the same cycle: from the same state, the same joint velocities.
@@ -398,7 +460,8 @@ void DrawerCycleBaseline(benchmark::State& state) {
     const Eigen::VectorXd qdot = b.cycle(0.001);
     const auto t1 = Clock::now();
     benchmark::DoNotOptimize(qdot.data());
-    if (ns.size() < ns.capacity()) ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
+    if (ns.size() < ns.capacity())
+      ns.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
     if (++k == kRestartEvery) {
       state.PauseTiming();
       b.restart();
@@ -408,6 +471,7 @@ void DrawerCycleBaseline(benchmark::State& state) {
   }
   report(state, ns);
 }
-BENCHMARK(DrawerCycleBaseline)->Name("DrawerCycle/baseline");
+BENCHMARK_CAPTURE(DrawerCycleBaseline, lma, false)->Name("DrawerCycle/baseline");
+BENCHMARK_CAPTURE(DrawerCycleBaseline, closed_form, true)->Name("DrawerCycle/baseline_closed_form");
 
 }  // namespace

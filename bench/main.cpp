@@ -46,35 +46,61 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::sort(s.begin(), s.end());
       med[name] = s[s.size() / 2];
     }
-    std::printf("\n%-44s %14s %14s %9s  %s\n", "case (median real time)", "itasc", "baseline",
+    std::printf("\n%-52s %14s %14s %9s  %s\n", "case (median real time)", "itasc", "baseline",
                 "speed-up", "target");
     for (const auto& [name, ns] : med) {
       const auto slash = name.rfind("/itasc");
       if (slash == std::string::npos || slash + 6 != name.size()) continue;
       const std::string kase = name.substr(0, slash);
-      const auto base = med.find(kase + "/baseline");
+      // Every baseline of the case: "<case>/baseline" and "<case>/baseline_<what>"; the target
+      // holds against the fastest of them.
+      std::vector<std::pair<std::string, double>> bases;
+      for (const auto& [other, other_ns] : med) {
+        const std::string prefix = kase + "/baseline";
+        if (other.compare(0, prefix.size(), prefix) != 0) continue;
+        if (other.size() != prefix.size() && other[prefix.size()] != '_') continue;
+        bases.emplace_back(other.size() == prefix.size() ? "" : other.substr(prefix.size() + 1),
+                           other_ns);
+      }
+      double fastest = 0.0;
+      for (const auto& b : bases) fastest = fastest == 0.0 ? b.second : std::min(fastest, b.second);
       const auto tgt = targets().find(kase);
-      std::string verdict = "-";
-      char buf[96];
-      if (base != med.end()) {
-        const double speedup = base->second / ns;
-        std::printf("%-44s %11.3f us %11.3f us %8.2fx  ", kase.c_str(), ns / 1e3,
-                    base->second / 1e3, speedup);
-        if (tgt != targets().end() && tgt->second.min_speedup > 0) {
-          std::snprintf(buf, sizeof buf, ">= %.1fx: %s", tgt->second.min_speedup,
-                        speedup >= tgt->second.min_speedup ? "met" : "NOT MET");
+      char buf[128];
+      if (bases.empty()) {
+        std::printf("%-52s %11.3f us %14s %9s  ", kase.c_str(), ns / 1e3, "-", "-");
+        std::string verdict = "-";
+        if (tgt != targets().end() && tgt->second.max_median_ns > 0) {
+          std::snprintf(buf, sizeof buf, "< %.0f us: %s", tgt->second.max_median_ns / 1e3,
+                        ns <= tgt->second.max_median_ns ? "met" : "NOT MET");
           verdict = buf;
         }
-      } else {
-        std::printf("%-44s %11.3f us %14s %9s  ", kase.c_str(), ns / 1e3, "-", "-");
+        std::printf("%s\n", verdict.c_str());
+        continue;
       }
-      if (tgt != targets().end() && tgt->second.max_median_ns > 0) {
-        std::snprintf(
-            buf, sizeof buf, "%s< %.0f us: %s", verdict == "-" ? "" : (verdict + "; ").c_str(),
-            tgt->second.max_median_ns / 1e3, ns <= tgt->second.max_median_ns ? "met" : "NOT MET");
-        verdict = buf;
+      for (const auto& [what, base_ns] : bases) {
+        const double speedup = base_ns / ns;
+        const std::string label = what.empty() ? kase : kase + " [" + what + "]";
+        std::printf("%-52s %11.3f us %11.3f us %8.2fx  ", label.c_str(), ns / 1e3, base_ns / 1e3,
+                    speedup);
+        std::string verdict = "-";
+        if (base_ns == fastest && tgt != targets().end()) {
+          verdict.clear();
+          if (tgt->second.min_speedup > 0) {
+            std::snprintf(buf, sizeof buf, ">= %.1fx%s: %s", tgt->second.min_speedup,
+                          bases.size() > 1 ? " (the fastest baseline)" : "",
+                          speedup >= tgt->second.min_speedup ? "met" : "NOT MET");
+            verdict = buf;
+          }
+          if (tgt->second.max_median_ns > 0) {
+            std::snprintf(buf, sizeof buf, "%s< %.0f us: %s", verdict.empty() ? "" : "; ",
+                          tgt->second.max_median_ns / 1e3,
+                          ns <= tgt->second.max_median_ns ? "met" : "NOT MET");
+            verdict += buf;
+          }
+          if (verdict.empty()) verdict = "-";
+        }
+        std::printf("%s\n", verdict.c_str());
       }
-      std::printf("%s\n", verdict.c_str());
     }
   }
 

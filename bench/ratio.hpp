@@ -1,6 +1,8 @@
-// Benchmarks come in pairs measured in the same run: "<case>/itasc" and "<case>/baseline".
-// The program prints, for every pair, both medians and the speed-up; a target makes it say whether
-// the speed-up reaches it. A case without a baseline may have an absolute target in nanoseconds.
+// Benchmarks come in pairs measured in the same run: "<case>/itasc" and "<case>/baseline" (more
+// baselines: "<case>/baseline_<what>", e.g. a second library). The program prints, for every
+// baseline, both medians and the speed-up; a target makes it say whether the speed-up against the
+// fastest baseline reaches it. A case without a baseline may have an absolute target in
+// nanoseconds.
 #pragma once
 
 #include <string>

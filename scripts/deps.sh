@@ -12,6 +12,8 @@ PACKAGES=(
   graphviz
   libmujoco-dev
   nlohmann-json3-dev
+  # DART, the benchmark program's second kinematics peer (its core and URDF loader).
+  libdart-dev libdart-utils-urdf-dev
   chromium
   # ROS 1 (itasc::RosDriver, `itasc sim-node`, tests/ros): roscpp and the messages it speaks,
   # tf2 for SceneElements located from TF, rosmaster for the tests' masters, roscore/roslaunch
