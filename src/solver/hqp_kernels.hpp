@@ -164,13 +164,15 @@ inline double dotp(const double* a, const double* b, int k) noexcept {
 // The null-space update of a level: Householder QR with column pivoting of T (r x c, T = the
 // level's fixed rows in Z coordinates, transposed) up to its rank (diagonal of R above
 // `threshold`); then Z's first r - rank columns <- Z Q[:, rank:r], an orthonormal basis of
-// Z·null(Tᵀ). Only those columns of Q are formed (from e_j by the reflectors), rather than
-// applying every reflector to all of Z: the columns Q[:, :rank] are dropped anyway. Z = I
-// (z_identity, n == r) takes Q's columns as they are. tau: r entries; Qs (r x r) and Ws
-// (n x r): scratch. Returns the rank.
+// Z·null(Tᵀ). Z = I (z_identity, n == r) takes Q's columns, formed from e_j by the reflectors.
+// Otherwise the rank reflectors are applied to Z from the right in their compact form (two
+// products, O(rank n r)) and the first rank columns dropped: forming Q[:, rank:] and the product
+// Z Q[:, rank:] cost O(n r²), cubic in the joints (the 112-joint scaling case of
+// bench/bench_scaling.cpp spent most of a 6-level solve there). tau: r entries; Qs (r x r) and
+// Ws (n x r): scratch. Returns the rank.
 inline int nullspace_update(MatRef T, MatRef Z, bool z_identity, double threshold, VecRef tau,
                             MatRef Qs, MatRef Ws) noexcept {
-  const Eigen::Index r = T.rows(), c = T.cols(), n = Z.rows();
+  const Eigen::Index r = T.rows(), c = T.cols();
   const Eigen::Index ldt = T.outerStride();
   double* const tp = T.data();
   double* __restrict tv = tau.data();
@@ -212,39 +214,46 @@ inline int nullspace_update(MatRef T, MatRef Z, bool z_identity, double threshol
   }
   if (rank == 0) return 0;
   const Eigen::Index keep = r - rank;
-  // Q[:, rank + jj] = H_0 H_1 ... H_{rank-1} e_{rank + jj}.
-  const Eigen::Index ldq = z_identity ? Z.outerStride() : Qs.outerStride();
-  double* const qp = z_identity ? Z.data() : Qs.data();
-  for (Eigen::Index jj = 0; jj < keep; ++jj) {
-    double* __restrict q = qp + jj * ldq;
-    for (Eigen::Index i = 0; i < r; ++i) q[i] = 0.0;
-    q[rank + jj] = 1.0;
-    for (Eigen::Index k = rank - 1; k >= 0; --k) {
-      const double* __restrict v = tp + k * ldt + k;
-      const Eigen::Index m = r - k;
-      double s = q[k];
-      for (Eigen::Index i = 1; i < m; ++i) s += v[i] * q[k + i];
-      s *= tv[k];
-      q[k] -= s;
-      for (Eigen::Index i = 1; i < m; ++i) q[k + i] -= s * v[i];
+  if (z_identity) {
+    // Q[:, rank + jj] = H_0 H_1 ... H_{rank-1} e_{rank + jj}, into Z's columns.
+    const Eigen::Index ldq = Z.outerStride();
+    double* const qp = Z.data();
+    for (Eigen::Index jj = 0; jj < keep; ++jj) {
+      double* __restrict q = qp + jj * ldq;
+      for (Eigen::Index i = 0; i < r; ++i) q[i] = 0.0;
+      q[rank + jj] = 1.0;
+      for (Eigen::Index k = rank - 1; k >= 0; --k) {
+        const double* __restrict v = tp + k * ldt + k;
+        const Eigen::Index m = r - k;
+        double s = q[k];
+        for (Eigen::Index i = 1; i < m; ++i) s += v[i] * q[k + i];
+        s *= tv[k];
+        q[k] -= s;
+        for (Eigen::Index i = 1; i < m; ++i) q[k + i] -= s * v[i];
+      }
     }
+    return rank;
   }
-  if (z_identity) return rank;
-  // Ws = Z Q[:, rank:], then into Z's first columns.
-  const Eigen::Index ldz = Z.outerStride(), ldw = Ws.outerStride();
-  const double* const zp = Z.data();
-  double* const wp = Ws.data();
-  for (Eigen::Index jj = 0; jj < keep; ++jj) {
-    double* __restrict w = wp + jj * ldw;
-    const double* __restrict q = qp + jj * ldq;
-    for (Eigen::Index i = 0; i < n; ++i) w[i] = 0.0;
-    for (Eigen::Index p = 0; p < r; ++p) {
-      const double* __restrict zc = zp + p * ldz;
-      const double qv = q[p];
-      for (Eigen::Index i = 0; i < n; ++i) w[i] += qv * zc[i];
-    }
+  // Z Q = Z H_0 H_1 ... H_{rank-1} = Z - W Vᵀ (H_j = I - tau_j u_j u_jᵀ, V = [u_0 .. u_{rank-1}]
+  // unit lower trapezoidal), W_j = tau_j (Z u_j - sum_{i<j} W_i u_iᵀu_j): two matrix products
+  // and a rank x rank correction. Only the columns rank..r-1 of Z Q are kept.
+  auto V = Qs.topLeftCorner(r, rank);
+  for (Eigen::Index j = 0; j < rank; ++j) {
+    const double* __restrict v = tp + j * ldt + j;
+    for (Eigen::Index i = 0; i < j; ++i) V(i, j) = 0.0;
+    V(j, j) = 1.0;
+    for (Eigen::Index i = j + 1; i < r; ++i) V(i, j) = v[i - j];
   }
-  Z.leftCols(keep) = Ws.leftCols(keep);
+  auto W = Ws.middleCols(keep, rank);
+  W.noalias() = Z.leftCols(r) * V;
+  for (Eigen::Index j = 0; j < rank; ++j) {
+    for (Eigen::Index i = 0; i < j; ++i) W.col(j) -= W.col(i) * V.col(i).dot(V.col(j));
+    W.col(j) *= tv[j];
+  }
+  auto out = Ws.leftCols(keep);
+  out = Z.middleCols(rank, keep);
+  out.noalias() -= W * V.bottomRows(keep).transpose();
+  Z.leftCols(keep) = out;
   return rank;
 }
 
