@@ -22,6 +22,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <kdl/chainfksolverpos_recursive.hpp>
 #include <kdl/chainiksolverpos_lma.hpp>
 #include <kdl/chainjnttojacsolver.hpp>
@@ -40,6 +42,7 @@
 #include "itasc/runtime/driver.hpp"
 #include "itasc/runtime/engine.hpp"
 #include "ratio.hpp"
+#include "synthetic.hpp"
 
 namespace {
 
@@ -58,20 +61,41 @@ struct Deployed {
   rt::Measured measured;
   rt::Command command;
   std::vector<double> q0;
+  std::vector<std::string> generators;  // started again by restart()
 
+  // The drawer example.
   static Deployed& get() {
-    static Deployed d = make();
+    static Deployed d =
+        make(std::string(ITASC_SOURCE_DIR) + "/examples/02_open_drawer/app.lua", {"open_drawer"},
+             {"approach_trajectory_generator", "desired_joint_config_generator"});
     return d;
   }
-  static Deployed make() {
+  // Two PR2s before two cupboards (bench/synthetic.hpp), the same phase for both.
+  static Deployed& two() {
+    static Deployed d = [] {
+      Deployed t = make(itasc::bench::write_two_pr2_app(), {"open_a", "open_b"},
+                        {"approach_a", "posture_a", "approach_b", "posture_b"});
+      // Both robots start where the drawer's does (the driver's initial_positions name the
+      // joints of one robot only).
+      const std::vector<double>& one = get().q0;
+      for (std::size_t i = 0; i < t.q0.size(); ++i) t.q0[i] = one[i % one.size()];
+      t.restart();
+      return t;
+    }();
+    return d;
+  }
+  static Deployed make(const std::string& app, const std::vector<std::string>& disabled,
+                       std::vector<std::string> generators) {
     itasc::Diagnostics diags;
     itasc::model::LoadOptions lo;
     static const itasc::model::Catalog catalog = rt::runtime_catalog();
     lo.catalog = &catalog;
-    auto m = itasc::model::load_and_check(
-        std::string(ITASC_SOURCE_DIR) + "/examples/02_open_drawer/app.lua", lo, diags);
-    if (!m) std::abort();
-    Deployed d{std::move(*m), nullptr, nullptr, {}, {}, {}};
+    auto m = itasc::model::load_and_check(app, lo, diags);
+    if (!m) {
+      std::fprintf(stderr, "%s", itasc::bench::errors_of(diags).c_str());
+      std::abort();
+    }
+    Deployed d{std::move(*m), nullptr, nullptr, {}, {}, {}, std::move(generators)};
     rt::DeployOptions o;
     o.load_statecharts = false;  // no events in this phase: no statechart step either
     d.engine = rt::Engine::deploy(d.model, o, diags);
@@ -81,7 +105,8 @@ struct Deployed {
     d.command = d.engine->make_command();
     if (!d.driver || !d.driver->open(d.measured, diags)) std::abort();
     if (!d.engine->start(d.measured).ok()) std::abort();
-    (void)d.engine->set_task_enabled("open_drawer", false);
+    for (const std::string& t : disabled)
+      if (!d.engine->set_task_enabled(t, false).ok()) std::abort();
     d.q0.assign(d.engine->q().begin(), d.engine->q().end());
     d.restart();
     return d;
@@ -97,8 +122,7 @@ struct Deployed {
   void restart() {
     (void)static_cast<rt::SimulationDriver&>(*driver).set_positions(q0);
     (void)engine->set_configuration(q0);
-    (void)engine->start_generator("approach_trajectory_generator");
-    (void)engine->start_generator("desired_joint_config_generator");
+    for (const std::string& g : generators) (void)engine->start_generator(g);
   }
 };
 
@@ -113,8 +137,7 @@ void report(benchmark::State& state, std::vector<double>& ns) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void DrawerCycleItasc(benchmark::State& state) {
-  Deployed& d = Deployed::get();
+void CycleItasc(benchmark::State& state, Deployed& d) {
   d.restart();
   std::vector<double> ns;
   ns.reserve(1 << 20);
@@ -138,6 +161,7 @@ void DrawerCycleItasc(benchmark::State& state) {
   }
   report(state, ns);
 }
+void DrawerCycleItasc(benchmark::State& state) { CycleItasc(state, Deployed::get()); }
 BENCHMARK(DrawerCycleItasc)->Name("DrawerCycle/itasc");
 
 // ---------------------------------------------------------------------------------------------
@@ -230,138 +254,178 @@ void cartesian_closed_form(const KDL::Frame& T, KDL::JntArray& chi) {
   chi(0) = T.p.x(), chi(1) = T.p.y(), chi(2) = T.p.z(), chi(3) = d, chi(4) = e, chi(5) = f;
 }
 
+// The baseline for one or more PR2s, each before its own cupboard (robot r's joints at 17 r in
+// the stacked q, as the engine stacks them): every robot's pull_drawer_handle at priority 1 (rows
+// stacked in robot order), their joint-limit rows at 2, the posture of every joint at 3.
 struct Baseline {
   bool closed_form = false;  // chi_f in closed form instead of ChainIkSolverPos_LMA
-  int n = 17;
-  KDL::Chain arm, cupboard_to_handle;
-  std::vector<int> arm_q;  // the arm chain's joints in the stacked q
-  std::unique_ptr<KDL::ChainFkSolverPos_recursive> arm_fk, cup_fk;
-  std::unique_ptr<KDL::ChainJntToJacSolver> arm_jac;
+  int n = 0;
+  const Deployed* deployed = nullptr;
   struct Vkc {
     KDL::Chain chain;
     std::unique_ptr<KDL::ChainIkSolverPos_LMA> ik;
     std::unique_ptr<KDL::ChainJntToJacSolver> jac;
     KDL::JntArray chi;
   };
-  Vkc pull, open;
-  KDL::Frame world_T_cupboard;
+  struct Part {  // one robot and its cupboard
+    KDL::Chain arm, cupboard_to_handle;
+    std::vector<int> arm_q;  // the arm chain's joints in the stacked q
+    std::unique_ptr<KDL::ChainFkSolverPos_recursive> arm_fk, cup_fk;
+    std::unique_ptr<KDL::ChainJntToJacSolver> arm_jac;
+    Vkc pull, open;
+    KDL::Frame world_T_robot, world_T_cupboard;
+    std::unique_ptr<rt::NAxesGeneratorPos> gen;
+    double q_drawer = 0.0;
+    KDL::Frame gripper, handle;
+  };
+  std::vector<Part> parts;
   std::vector<double> lower, upper, vmax, scale, q_pref;
-  std::unique_ptr<rt::NAxesGeneratorPos> gen;
   std::vector<double> q;
-  double q_drawer = 0.0;
 
   static Baseline& get(bool closed_form) {
-    static Baseline lma = make(false);
-    static Baseline cf = make(true);
+    static Baseline lma = make(Deployed::get(), {0.0}, false);
+    static Baseline cf = make(Deployed::get(), {0.0}, true);
     return closed_form ? cf : lma;
   }
-  static Baseline make(bool closed_form) {
-    Deployed& d = Deployed::get();
+  // The two-robot scene (write_two_pr2_app: robot and cupboard b 3 m to the left of a).
+  static Baseline& two(bool closed_form) {
+    static Baseline lma = make(Deployed::two(), {0.0, 3.0}, false);
+    static Baseline cf = make(Deployed::two(), {0.0, 3.0}, true);
+    return closed_form ? cf : lma;
+  }
+  static Baseline make(const Deployed& d, const std::vector<double>& y_offsets, bool closed_form) {
     Baseline b;
     b.closed_form = closed_form;
+    b.deployed = &d;
     itasc::Diagnostics diags;
     const std::string pr2 = itasc::data_dir() + "/robots/pr2.urdf";
     const std::string cup = itasc::data_dir() + "/robots/cupboard.urdf";
     KDL::Tree tree, cup_tree;
     kdl_parser::treeFromFile(pr2, tree);
     kdl_parser::treeFromFile(cup, cup_tree);
-    tree.getChain("base_footprint", "r_gripper_tool_frame", b.arm);
-    cup_tree.getChain("cupboard", "handle", b.cupboard_to_handle);
     const kin::Model* km = kin::cached_model(pr2, diags);
     const auto names = km->q_names();
-    for (const KDL::Segment& s : b.arm.segments) {
-      if (s.getJoint().getType() == KDL::Joint::None) continue;
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        if (names[i] == s.getJoint().getName()) b.arm_q.push_back(static_cast<int>(i));
+    const int per_robot = km->nq();
+    b.parts.resize(y_offsets.size());
+    for (std::size_t r = 0; r < y_offsets.size(); ++r) {
+      Part& p = b.parts[r];
+      tree.getChain("base_footprint", "r_gripper_tool_frame", p.arm);
+      cup_tree.getChain("cupboard", "handle", p.cupboard_to_handle);
+      for (const KDL::Segment& s : p.arm.segments) {
+        if (s.getJoint().getType() == KDL::Joint::None) continue;
+        for (std::size_t i = 0; i < names.size(); ++i) {
+          if (names[i] == s.getJoint().getName())
+            p.arm_q.push_back(static_cast<int>(r) * per_robot + static_cast<int>(i));
+        }
       }
+      p.arm_fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(p.arm);
+      p.arm_jac = std::make_unique<KDL::ChainJntToJacSolver>(p.arm);
+      p.cup_fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(p.cupboard_to_handle);
+      for (Vkc* v : {&p.pull, &p.open}) {
+        v->chain = v == &p.pull ? vkc_chain({2, 5, 0, 3, 4, 5}) : vkc_chain({0, 1, 2, 3, 4, 5});
+        v->ik = std::make_unique<KDL::ChainIkSolverPos_LMA>(v->chain, 1e-10, 500, 1e-15);
+        v->jac = std::make_unique<KDL::ChainJntToJacSolver>(v->chain);
+        v->chi = KDL::JntArray(6);
+      }
+      p.world_T_robot = KDL::Frame(KDL::Vector(0.0, y_offsets[r], 0.0));
+      p.world_T_cupboard = KDL::Frame(KDL::Vector(0.8, y_offsets[r], 0.0));
     }
-    b.arm_fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(b.arm);
-    b.arm_jac = std::make_unique<KDL::ChainJntToJacSolver>(b.arm);
-    b.cup_fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(b.cupboard_to_handle);
-    for (Vkc* v : {&b.pull, &b.open}) {
-      v->chain = v == &b.pull ? vkc_chain({2, 5, 0, 3, 4, 5}) : vkc_chain({0, 1, 2, 3, 4, 5});
-      v->ik = std::make_unique<KDL::ChainIkSolverPos_LMA>(v->chain, 1e-10, 500, 1e-15);
-      v->jac = std::make_unique<KDL::ChainJntToJacSolver>(v->chain);
-      v->chi = KDL::JntArray(6);
-    }
-    b.world_T_cupboard = KDL::Frame(KDL::Vector(0.8, 0.0, 0.0));
+    b.n = per_robot * static_cast<int>(y_offsets.size());
+    if (static_cast<int>(d.q0.size()) != b.n) std::abort();
     const auto lo = d.engine->lower_limits(), hi = d.engine->upper_limits();
     b.lower.assign(lo.begin(), lo.end());
     b.upper.assign(hi.begin(), hi.end());
     for (int i = 0; i < b.n; ++i) {
-      b.vmax.push_back(km->velocity_limits()[i]);
-      b.scale.push_back(names[i] == "torso_lift_joint" ? 1.0 / std::sqrt(1000.0) : 1.0);
+      b.vmax.push_back(km->velocity_limits()[i % per_robot]);
+      b.scale.push_back(names[static_cast<std::size_t>(i % per_robot)] == "torso_lift_joint"
+                            ? 1.0 / std::sqrt(1000.0)
+                            : 1.0);
     }
-    b.q_pref = b.q = d.q0;
+    // Every robot's preferred configuration: the drawer's (desired_jnt_config.cpf).
+    const std::vector<double>& pref = Deployed::get().q0;
+    for (int i = 0; i < b.n; ++i) b.q_pref.push_back(pref[static_cast<std::size_t>(i % per_robot)]);
     b.restart();
     return b;
   }
 
   void restart() {
-    q = Deployed::get().q0;
-    q_drawer = 0.0;
-    pull.chi.data.setZero();
+    q = deployed->q0;
+    for (Part& p : parts) {
+      p.q_drawer = 0.0;
+      p.pull.chi.data.setZero();
+    }
     measure();
-    gen = std::make_unique<rt::NAxesGeneratorPos>(std::vector<double>{0.1, 0.5, 0.1, 0.5, 0.5, 0.5},
-                                                  std::vector<double>{0.2, 1.0, 0.2, 1.0, 1.0, 1.0},
-                                                  std::vector<double>(6, 0.0));
-    std::vector<double> y(pull.chi.data.data(), pull.chi.data.data() + 6);
-    if (!gen->start(y).ok()) std::abort();
+    for (Part& p : parts) {
+      p.gen = std::make_unique<rt::NAxesGeneratorPos>(
+          std::vector<double>{0.1, 0.5, 0.1, 0.5, 0.5, 0.5},
+          std::vector<double>{0.2, 1.0, 0.2, 1.0, 1.0, 1.0}, std::vector<double>(6, 0.0));
+      std::vector<double> y(p.pull.chi.data.data(), p.pull.chi.data.data() + 6);
+      if (!p.gen->start(y).ok()) std::abort();
+    }
   }
 
-  KDL::Frame gripper, handle;
   void measure() {
-    KDL::JntArray qa(static_cast<unsigned>(arm_q.size()));
-    for (std::size_t i = 0; i < arm_q.size(); ++i) qa(static_cast<unsigned>(i)) = q[arm_q[i]];
-    arm_fk->JntToCart(qa, gripper);
-    KDL::JntArray qc(1);
-    qc(0) = q_drawer;
-    cup_fk->JntToCart(qc, handle);
-    handle = world_T_cupboard * handle;
-    for (Vkc* v : {&pull, &open}) {
-      const KDL::Frame o1 = v == &pull ? handle : world_T_cupboard;
-      if (closed_form) {
-        if (v == &pull) {
-          cylindrical_closed_form(o1.Inverse() * gripper, v->chi);
-        } else {
-          cartesian_closed_form(o1.Inverse() * gripper, v->chi);
+    for (Part& p : parts) {
+      KDL::JntArray qa(static_cast<unsigned>(p.arm_q.size()));
+      for (std::size_t i = 0; i < p.arm_q.size(); ++i) qa(static_cast<unsigned>(i)) = q[p.arm_q[i]];
+      p.arm_fk->JntToCart(qa, p.gripper);
+      p.gripper = p.world_T_robot * p.gripper;
+      KDL::JntArray qc(1);
+      qc(0) = p.q_drawer;
+      p.cup_fk->JntToCart(qc, p.handle);
+      p.handle = p.world_T_cupboard * p.handle;
+      for (Vkc* v : {&p.pull, &p.open}) {
+        const KDL::Frame o1 = v == &p.pull ? p.handle : p.world_T_cupboard;
+        if (closed_form) {
+          if (v == &p.pull) {
+            cylindrical_closed_form(o1.Inverse() * p.gripper, v->chi);
+          } else {
+            cartesian_closed_form(o1.Inverse() * p.gripper, v->chi);
+          }
+          continue;
         }
-        continue;
+        KDL::JntArray out(6);
+        v->ik->CartToJnt(v->chi, o1.Inverse() * p.gripper, out);
+        v->chi = out;
       }
-      KDL::JntArray out(6);
-      v->ik->CartToJnt(v->chi, o1.Inverse() * gripper, out);
-      v->chi = out;
     }
   }
 
   // One cycle; returns the joint velocities sent.
   Eigen::VectorXd cycle(double dt) {
     measure();
-    // Robot Jacobian of the gripper (about its origin, base = world), in the stacked columns.
-    KDL::JntArray qa(static_cast<unsigned>(arm_q.size()));
-    for (std::size_t i = 0; i < arm_q.size(); ++i) qa(static_cast<unsigned>(i)) = q[arm_q[i]];
-    KDL::Jacobian Ja(static_cast<unsigned>(arm_q.size()));
-    arm_jac->JntToJac(qa, Ja);
-    Eigen::MatrixXd J2 = Eigen::MatrixXd::Zero(6, n);
-    for (std::size_t i = 0; i < arm_q.size(); ++i)
-      J2.col(arm_q[i]) = Ja.data.col(static_cast<int>(i));
-    Eigen::MatrixXd J1 = Eigen::MatrixXd::Zero(6, n);  // the handle does not move with q
-    // J_f of the VKC in world coordinates, H its thresholded pseudo-inverse.
-    KDL::Jacobian Jf(6);
-    pull.jac->JntToJac(pull.chi, Jf);
-    const Eigen::Isometry3d T1 = to_eigen(handle);
-    Eigen::MatrixXd Jfw(6, 6);
-    Jfw.topRows(3) = T1.linear() * Jf.data.topRows(3);
-    Jfw.bottomRows(3) = T1.linear() * Jf.data.bottomRows(3);
-    const Eigen::MatrixXd H = pinv(Jfw, 1e-6);
-    Eigen::MatrixXd A1 = H * (J2 - J1);
-    // Controllers.
-    Eigen::VectorXd y = pull.chi.data, yd(6), ff(6);
-    for (int i = 0; i < 6; ++i) {
-      yd[i] = gen->position()[i];
-      ff[i] = gen->velocity()[i];
+    const int np = static_cast<int>(parts.size());
+    Eigen::MatrixXd A1(6 * np, n);
+    Eigen::VectorXd ydot1(6 * np);
+    for (int r = 0; r < np; ++r) {
+      Part& p = parts[static_cast<std::size_t>(r)];
+      // Robot Jacobian of the gripper (about its origin; the robot is only translated in the
+      // world, so the base frame's Jacobian is the world's), in the stacked columns.
+      KDL::JntArray qa(static_cast<unsigned>(p.arm_q.size()));
+      for (std::size_t i = 0; i < p.arm_q.size(); ++i) qa(static_cast<unsigned>(i)) = q[p.arm_q[i]];
+      KDL::Jacobian Ja(static_cast<unsigned>(p.arm_q.size()));
+      p.arm_jac->JntToJac(qa, Ja);
+      Eigen::MatrixXd J2 = Eigen::MatrixXd::Zero(6, n);
+      for (std::size_t i = 0; i < p.arm_q.size(); ++i)
+        J2.col(p.arm_q[i]) = Ja.data.col(static_cast<int>(i));
+      Eigen::MatrixXd J1 = Eigen::MatrixXd::Zero(6, n);  // the handle does not move with q
+      // J_f of the VKC in world coordinates, H its thresholded pseudo-inverse.
+      KDL::Jacobian Jf(6);
+      p.pull.jac->JntToJac(p.pull.chi, Jf);
+      const Eigen::Isometry3d T1 = to_eigen(p.handle);
+      Eigen::MatrixXd Jfw(6, 6);
+      Jfw.topRows(3) = T1.linear() * Jf.data.topRows(3);
+      Jfw.bottomRows(3) = T1.linear() * Jf.data.bottomRows(3);
+      const Eigen::MatrixXd H = pinv(Jfw, 1e-6);
+      A1.middleRows(6 * r, 6) = H * (J2 - J1);
+      // Controller.
+      Eigen::VectorXd y = p.pull.chi.data, yd(6), ff(6);
+      for (int i = 0; i < 6; ++i) {
+        yd[i] = p.gen->position()[i];
+        ff[i] = p.gen->velocity()[i];
+      }
+      ydot1.segment(6 * r, 6) = ff + 2.0 * (yd - y);
     }
-    Eigen::VectorXd ydot1 = ff + 2.0 * (yd - y);
     // Joint-limit avoidance rows, only the joints inside the band.
     std::vector<int> jl;
     std::vector<double> jl_ydot, jl_w;
@@ -398,7 +462,7 @@ struct Baseline {
       Eigen::MatrixXd A;
       Eigen::VectorXd ydot, w;
     };
-    std::vector<L> levels{{A1 * s.asDiagonal(), ydot1, Eigen::VectorXd::Ones(6)},
+    std::vector<L> levels{{A1 * s.asDiagonal(), ydot1, Eigen::VectorXd::Ones(6 * np)},
                           {A2 * s.asDiagonal(), y2, w2},
                           {A3 * s.asDiagonal(), y3, Eigen::VectorXd::Ones(n)}};
     // WDLS (docs/design.md, Solvers), dynamic: Wq = I in the scaled variables.
@@ -431,24 +495,29 @@ struct Baseline {
     }
     qdot *= sc;
     for (int i = 0; i < n; ++i) q[i] = std::clamp(q[i] + qdot[i] * dt, lower[i], upper[i]);
-    (void)gen->step(dt);  // the same generator as the engine's, its status checked there
+    for (Part& p : parts)
+      (void)p.gen->step(dt);  // the engine's generator, its status checked there
     return qdot;
   }
 };
 
-void DrawerCycleBaseline(benchmark::State& state, bool closed_form) {
-  Baseline& b = Baseline::get(closed_form);
+void CycleBaseline(benchmark::State& state, Baseline& b, Deployed& d) {
   b.restart();
   {
     // Both compute the same cycle: from the same state, the same joint velocities.
-    Deployed& d = Deployed::get();
     d.restart();
     (void)d.cycle();
     const Eigen::VectorXd qdot = b.cycle(0.001);
     double diff = 0.0;
     for (int i = 0; i < b.n; ++i) diff = std::max(diff, std::abs(qdot[i] - d.engine->qdot()[i]));
     state.counters["qdot_diff"] = diff;
-    if (diff > 1e-6) state.SkipWithError("the baseline does not compute the engine's cycle");
+    if (diff > 1e-6) {
+      if (std::getenv("ITASC_BENCH_DEBUG"))
+        for (int i = 0; i < b.n; ++i)
+          std::fprintf(stderr, "%d %s q %.6f base %.9f engine %.9f\n", i,
+                       d.engine->joint_names()[i].c_str(), b.q[i], qdot[i], d.engine->qdot()[i]);
+      state.SkipWithError("the baseline does not compute the engine's cycle");
+    }
     b.restart();
     d.restart();
   }
@@ -471,7 +540,20 @@ void DrawerCycleBaseline(benchmark::State& state, bool closed_form) {
   }
   report(state, ns);
 }
+void DrawerCycleBaseline(benchmark::State& state, bool closed_form) {
+  CycleBaseline(state, Baseline::get(closed_form), Deployed::get());
+}
 BENCHMARK_CAPTURE(DrawerCycleBaseline, lma, false)->Name("DrawerCycle/baseline");
 BENCHMARK_CAPTURE(DrawerCycleBaseline, closed_form, true)->Name("DrawerCycle/baseline_closed_form");
+
+// Two PR2s and two drawers (34 joints, bench/synthetic.hpp): the same cycle for both robots.
+void TwoDrawersItasc(benchmark::State& state) { CycleItasc(state, Deployed::two()); }
+void TwoDrawersBaseline(benchmark::State& state, bool closed_form) {
+  CycleBaseline(state, Baseline::two(closed_form), Deployed::two());
+}
+BENCHMARK(TwoDrawersItasc)->Name("TwoDrawersCycle/itasc");
+BENCHMARK_CAPTURE(TwoDrawersBaseline, lma, false)->Name("TwoDrawersCycle/baseline");
+BENCHMARK_CAPTURE(TwoDrawersBaseline, closed_form, true)
+    ->Name("TwoDrawersCycle/baseline_closed_form");
 
 }  // namespace

@@ -237,7 +237,8 @@ struct Humanoid35 {
     // A reference velocity meets every task and bound (each level feasible); the min-norm
     // solutions the levels prefer then press against part of the inequality rows.
     VectorXd ref0(n), dref(n), post0(n);
-    for (int j = 0; j < n; ++j) ref0[j] = 0.4 * N(rng), dref[j] = 0.004 * N(rng), post0[j] = 0.3 * N(rng);
+    for (int j = 0; j < n; ++j)
+      ref0[j] = 0.4 * N(rng), dref[j] = 0.004 * N(rng), post0[j] = 0.3 * N(rng);
     for (int v = 0; v < kVariants; ++v) {
       Problem p(layout);
       const double s = 1.0 + 0.001 * v;

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ratio.hpp"
+#include "scaling_report.hpp"
 
 namespace itasc::bench {
 namespace {
@@ -30,12 +31,33 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const Run& r : runs) {
       const double ns = r.GetAdjustedRealTime() * to_ns(r.time_unit);
       const std::string name = case_name(r.run_name);
+      // A case's failures (its not_ok counter, or an error that ended it): the largest of a run.
+      if (r.error_occurred) not_ok_[name] = std::max(not_ok_[name], 1.0);
+      if (r.aggregate_name != "stddev" && r.aggregate_name != "cv") {
+        const auto c = r.counters.find("not_ok");
+        if (c != r.counters.end()) not_ok_[name] = std::max(not_ok_[name], c->second.value);
+      }
       if (r.run_type == Run::RT_Aggregate) {
         if (r.aggregate_name == "median") medians_[name] = ns;
       } else if (!medians_.count(name) || r.repetitions <= 1) {
         singles_[name].push_back(ns);
       }
     }
+  }
+
+  void PrintScaling(const std::string& svg_path, const std::string& svg_note) const {
+    print_scaling(all_medians(), not_ok_, svg_path, svg_note);
+  }
+
+  std::map<std::string, double> all_medians() const {
+    std::map<std::string, double> med = medians_;
+    for (const auto& [name, v] : singles_) {
+      if (med.count(name)) continue;
+      std::vector<double> s = v;
+      std::sort(s.begin(), s.end());
+      med[name] = s[s.size() / 2];
+    }
+    return med;
   }
 
   void PrintSummary() const {
@@ -111,6 +133,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     benchmark::BenchmarkName copy = n;
     copy.iterations.clear();
     copy.time_type.clear();
+    copy.min_time.clear();
+    copy.repetitions.clear();
     return copy.str();
   }
   static double to_ns(benchmark::TimeUnit u) {
@@ -128,6 +152,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   std::map<std::string, double> medians_;
   std::map<std::string, std::vector<double>> singles_;
+  std::map<std::string, double> not_ok_;
 };
 
 }  // namespace
@@ -139,11 +164,28 @@ Target::Target(std::string name, double min_speedup, double max_median_ns) {
 }  // namespace itasc::bench
 
 int main(int argc, char** argv) {
+  // Our own options (before Google Benchmark sees the arguments):
+  //   --itasc_scaling_svg=FILE   write the scaling plot (bench/scaling.svg) to FILE
+  //   --itasc_svg_note=TEXT      a line under the plot (the machine, the load)
+  std::string svg, note;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--itasc_scaling_svg=", 0) == 0) {
+      svg = a.substr(20);
+    } else if (a.rfind("--itasc_svg_note=", 0) == 0) {
+      note = a.substr(17);
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  argc = kept;
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   itasc::bench::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   reporter.PrintSummary();
+  reporter.PrintScaling(svg, note);
   benchmark::Shutdown();
   return 0;
 }
