@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ratio.hpp"
+#include "scaling_report.hpp"
 
 namespace itasc::bench {
 namespace {
@@ -30,12 +31,33 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const Run& r : runs) {
       const double ns = r.GetAdjustedRealTime() * to_ns(r.time_unit);
       const std::string name = case_name(r.run_name);
+      // A case's failures (its not_ok counter, or an error that ended it): the largest of a run.
+      if (r.error_occurred) not_ok_[name] = std::max(not_ok_[name], 1.0);
+      if (r.aggregate_name != "stddev" && r.aggregate_name != "cv") {
+        const auto c = r.counters.find("not_ok");
+        if (c != r.counters.end()) not_ok_[name] = std::max(not_ok_[name], c->second.value);
+      }
       if (r.run_type == Run::RT_Aggregate) {
         if (r.aggregate_name == "median") medians_[name] = ns;
       } else if (!medians_.count(name) || r.repetitions <= 1) {
         singles_[name].push_back(ns);
       }
     }
+  }
+
+  void PrintScaling(const std::string& svg_path, const std::string& svg_note) const {
+    print_scaling(all_medians(), not_ok_, svg_path, svg_note);
+  }
+
+  std::map<std::string, double> all_medians() const {
+    std::map<std::string, double> med = medians_;
+    for (const auto& [name, v] : singles_) {
+      if (med.count(name)) continue;
+      std::vector<double> s = v;
+      std::sort(s.begin(), s.end());
+      med[name] = s[s.size() / 2];
+    }
+    return med;
   }
 
   void PrintSummary() const {
@@ -46,35 +68,61 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::sort(s.begin(), s.end());
       med[name] = s[s.size() / 2];
     }
-    std::printf("\n%-44s %14s %14s %9s  %s\n", "case (median real time)", "itasc", "baseline",
+    std::printf("\n%-52s %14s %14s %9s  %s\n", "case (median real time)", "itasc", "baseline",
                 "speed-up", "target");
     for (const auto& [name, ns] : med) {
       const auto slash = name.rfind("/itasc");
       if (slash == std::string::npos || slash + 6 != name.size()) continue;
       const std::string kase = name.substr(0, slash);
-      const auto base = med.find(kase + "/baseline");
+      // Every baseline of the case: "<case>/baseline" and "<case>/baseline_<what>"; the target
+      // holds against the fastest of them.
+      std::vector<std::pair<std::string, double>> bases;
+      for (const auto& [other, other_ns] : med) {
+        const std::string prefix = kase + "/baseline";
+        if (other.compare(0, prefix.size(), prefix) != 0) continue;
+        if (other.size() != prefix.size() && other[prefix.size()] != '_') continue;
+        bases.emplace_back(other.size() == prefix.size() ? "" : other.substr(prefix.size() + 1),
+                           other_ns);
+      }
+      double fastest = 0.0;
+      for (const auto& b : bases) fastest = fastest == 0.0 ? b.second : std::min(fastest, b.second);
       const auto tgt = targets().find(kase);
-      std::string verdict = "-";
-      char buf[96];
-      if (base != med.end()) {
-        const double speedup = base->second / ns;
-        std::printf("%-44s %11.3f us %11.3f us %8.2fx  ", kase.c_str(), ns / 1e3,
-                    base->second / 1e3, speedup);
-        if (tgt != targets().end() && tgt->second.min_speedup > 0) {
-          std::snprintf(buf, sizeof buf, ">= %.1fx: %s", tgt->second.min_speedup,
-                        speedup >= tgt->second.min_speedup ? "met" : "NOT MET");
+      char buf[128];
+      if (bases.empty()) {
+        std::printf("%-52s %11.3f us %14s %9s  ", kase.c_str(), ns / 1e3, "-", "-");
+        std::string verdict = "-";
+        if (tgt != targets().end() && tgt->second.max_median_ns > 0) {
+          std::snprintf(buf, sizeof buf, "< %.0f us: %s", tgt->second.max_median_ns / 1e3,
+                        ns <= tgt->second.max_median_ns ? "met" : "NOT MET");
           verdict = buf;
         }
-      } else {
-        std::printf("%-44s %11.3f us %14s %9s  ", kase.c_str(), ns / 1e3, "-", "-");
+        std::printf("%s\n", verdict.c_str());
+        continue;
       }
-      if (tgt != targets().end() && tgt->second.max_median_ns > 0) {
-        std::snprintf(
-            buf, sizeof buf, "%s< %.0f us: %s", verdict == "-" ? "" : (verdict + "; ").c_str(),
-            tgt->second.max_median_ns / 1e3, ns <= tgt->second.max_median_ns ? "met" : "NOT MET");
-        verdict = buf;
+      for (const auto& [what, base_ns] : bases) {
+        const double speedup = base_ns / ns;
+        const std::string label = what.empty() ? kase : kase + " [" + what + "]";
+        std::printf("%-52s %11.3f us %11.3f us %8.2fx  ", label.c_str(), ns / 1e3, base_ns / 1e3,
+                    speedup);
+        std::string verdict = "-";
+        if (base_ns == fastest && tgt != targets().end()) {
+          verdict.clear();
+          if (tgt->second.min_speedup > 0) {
+            std::snprintf(buf, sizeof buf, ">= %.1fx%s: %s", tgt->second.min_speedup,
+                          bases.size() > 1 ? " (the fastest baseline)" : "",
+                          speedup >= tgt->second.min_speedup ? "met" : "NOT MET");
+            verdict = buf;
+          }
+          if (tgt->second.max_median_ns > 0) {
+            std::snprintf(buf, sizeof buf, "%s< %.0f us: %s", verdict.empty() ? "" : "; ",
+                          tgt->second.max_median_ns / 1e3,
+                          ns <= tgt->second.max_median_ns ? "met" : "NOT MET");
+            verdict += buf;
+          }
+          if (verdict.empty()) verdict = "-";
+        }
+        std::printf("%s\n", verdict.c_str());
       }
-      std::printf("%s\n", verdict.c_str());
     }
   }
 
@@ -85,6 +133,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     benchmark::BenchmarkName copy = n;
     copy.iterations.clear();
     copy.time_type.clear();
+    copy.min_time.clear();
+    copy.repetitions.clear();
     return copy.str();
   }
   static double to_ns(benchmark::TimeUnit u) {
@@ -102,6 +152,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
   std::map<std::string, double> medians_;
   std::map<std::string, std::vector<double>> singles_;
+  std::map<std::string, double> not_ok_;
 };
 
 }  // namespace
@@ -113,11 +164,28 @@ Target::Target(std::string name, double min_speedup, double max_median_ns) {
 }  // namespace itasc::bench
 
 int main(int argc, char** argv) {
+  // Our own options (before Google Benchmark sees the arguments):
+  //   --itasc_scaling_svg=FILE   write the scaling plot (bench/scaling.svg) to FILE
+  //   --itasc_svg_note=TEXT      a line under the plot (the machine, the load)
+  std::string svg, note;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--itasc_scaling_svg=", 0) == 0) {
+      svg = a.substr(20);
+    } else if (a.rfind("--itasc_svg_note=", 0) == 0) {
+      note = a.substr(17);
+    } else {
+      argv[kept++] = argv[i];
+    }
+  }
+  argc = kept;
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   itasc::bench::RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   reporter.PrintSummary();
+  reporter.PrintScaling(svg, note);
   benchmark::Shutdown();
   return 0;
 }

@@ -159,7 +159,7 @@ std::size_t state_definition(std::string_view text, std::string_view name) {
 // config it is (null for the others).
 template <class F>
 void for_each_file(const model::Model& m, F&& f) {
-  auto level = [&](const model::Level& l) {
+  auto level = [&](const model::LevelBase& l) {
     if (l.fsm && !l.fsm->file.empty()) f(l.fsm->file, nullptr);
   };
   auto component = [&](const model::Component& c) {
@@ -370,7 +370,7 @@ struct Server::Impl {
   }
 
   // The URDF of a robot or object of the last good model.
-  const kinematics::Model* urdf_of(const model::Model& m, const std::string& entity) {
+  const kinematics::KinematicModel* urdf_of(const model::Model& m, const std::string& entity) {
     const model::Component* c = nullptr;
     for (const model::Robot& r : m.robots) {
       if (r.name == entity) c = &r;
@@ -472,7 +472,7 @@ struct Server::Impl {
       // example's `local gripper = "pr2.r_gripper_tool_frame"`): the links of its URDF.
       if (const auto dot = s.find('.'); dot != std::string::npos) {
         const model::Model* m = model_for(path);
-        const kinematics::Model* k = m ? urdf_of(*m, s.substr(0, dot)) : nullptr;
+        const kinematics::KinematicModel* k = m ? urdf_of(*m, s.substr(0, dot)) : nullptr;
         if (k != nullptr) {
           for (const std::string& f : k->frame_names())
             item(s.substr(0, dot + 1) + f, kReference, "frame of " + s.substr(0, dot));
@@ -529,7 +529,7 @@ struct Server::Impl {
         md = describe_type(*t);
       } else if (const auto dot = tok.text.find('.'); dot != std::string::npos) {
         const model::Model* m = model_for(path);
-        const kinematics::Model* k = m ? urdf_of(*m, tok.text.substr(0, dot)) : nullptr;
+        const kinematics::KinematicModel* k = m ? urdf_of(*m, tok.text.substr(0, dot)) : nullptr;
         if (k != nullptr) {
           if (auto fi = k->frame_index(tok.text.substr(dot + 1))) {
             const kinematics::Link& l = k->links()[*fi];

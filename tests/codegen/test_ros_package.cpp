@@ -26,7 +26,7 @@ const runtime::RegisterBuiltin kRosDriver(&drivers::ros_driver_type);
 
 // An entity's kinematics placed where the model's scene puts it.
 struct Placed {
-  kinematics::Model model;
+  kinematics::KinematicModel model;
   std::unique_ptr<kinematics::Data> data;
 };
 
