@@ -155,7 +155,11 @@ struct Pr2Dart {
       for (int i = 0; i < qd.size(); ++i)
         qd[i] = p.q[static_cast<std::size_t>(k)][d.column_of_dof[static_cast<std::size_t>(i)]];
       d.q.push_back(qd);
-      kin::frame_pose_jacobian(p.model, data, p.q[static_cast<std::size_t>(k)], p.frame, pose, J);
+      if (!kin::frame_pose_jacobian(p.model, data, p.q[static_cast<std::size_t>(k)], p.frame, pose, J)
+               .ok()) {
+        d.mismatch = "our frame_pose_jacobian failed";
+        return d;
+      }
       d.skel->setPositions(qd);
       const Eigen::Isometry3d& T = d.body->getWorldTransform();
       worst = std::max(worst, (T.matrix() - pose.matrix()).cwiseAbs().maxCoeff());
