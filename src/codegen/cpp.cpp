@@ -47,6 +47,33 @@ std::string dbl(double v) {
   return s;
 }
 
+// A Table property's member as the DSL value it was written as (model-defined frames).
+std::string node_expr(const runtime::PropertyNode& n) {
+  using Kind = runtime::PropertyNode::Kind;
+  switch (n.kind) {
+    case Kind::Real: return "num(" + dbl(n.real) + ")";
+    case Kind::Integer: return "integer(" + std::to_string(n.integer) + ")";
+    case Kind::Boolean: return std::string("boolean(") + (n.boolean ? "true" : "false") + ")";
+    case Kind::Text: return "text(" + str(n.text) + ")";
+    case Kind::Array: {
+      std::string s = "list({";
+      for (std::size_t i = 0; i < n.children.size(); ++i) {
+        s += (i ? ", " : "") + node_expr(n.children[i]);
+      }
+      return s + "})";
+    }
+    case Kind::Struct: {
+      std::string s = "table({";
+      for (std::size_t i = 0; i < n.children.size(); ++i) {
+        s += std::string(i ? ", " : "") + "{" + str(n.children[i].name) + ", " +
+             node_expr(n.children[i]) + "}";
+      }
+      return s + "})";
+    }
+  }
+  return "num(0.0)";
+}
+
 std::string value_expr(const ConfigValue& v) {
   auto list = [&](auto&& each, std::size_t n) {
     std::string s = "list({";
@@ -77,6 +104,14 @@ std::string value_expr(const ConfigValue& v) {
       std::string s = "table({";
       for (std::size_t i = 0; i < v.texts.size(); ++i) {
         s += std::string(i ? ", " : "") + "{" + str(v.texts[i]) + ", num(" + dbl(v.reals[i]) + ")}";
+      }
+      return s + "})";
+    }
+    case ValueType::Table: {
+      std::string s = "table({";
+      for (std::size_t i = 0; i < v.nodes.size(); ++i) {
+        s += std::string(i ? ", " : "") + "{" + str(v.nodes[i].name) + ", " + node_expr(v.nodes[i]) +
+             "}";
       }
       return s + "})";
     }
@@ -120,6 +155,8 @@ std::string value_type_enumerator(ValueType t) {
       return "TextArray";
     case ValueType::RealMap:
       return "RealMap";
+    case ValueType::Table:
+      return "Table";
   }
   return "Real";
 }

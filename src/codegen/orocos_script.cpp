@@ -30,6 +30,7 @@ std::string cpf_scalar_type(ValueType t) {
       return "bool";
     case ValueType::Text:
     case ValueType::TextArray:
+    case ValueType::Table:  // written member by member (node_cpf)
       return "string";
   }
   return "string";
@@ -45,6 +46,28 @@ void simple(std::ostringstream& o, const std::string& pad, const std::string& na
   o << pad << "<simple name=\"" << xml_escape(name) << "\" type=\"" << type << "\">";
   if (!doc.empty()) o << "<description>" << xml_escape(doc) << "</description>";
   o << "<value>" << xml_escape(value) << "</value></simple>\n";
+}
+
+// A Table property's member as written (a model-defined frame: a struct of a string and arrays).
+void node_cpf(std::ostringstream& o, const std::string& pad, const runtime::PropertyNode& n) {
+  using Kind = runtime::PropertyNode::Kind;
+  switch (n.kind) {
+    case Kind::Real: simple(o, pad, n.name, "double", number(n.real)); return;
+    case Kind::Integer: simple(o, pad, n.name, "long", std::to_string(n.integer)); return;
+    case Kind::Boolean: simple(o, pad, n.name, "bool", n.boolean ? "1" : "0"); return;
+    case Kind::Text: simple(o, pad, n.name, "string", n.text); return;
+    case Kind::Array:
+    case Kind::Struct:
+      o << pad << "<struct name=\"" << xml_escape(n.name) << "\" type=\""
+        << (n.kind == Kind::Array ? "array" : xml_escape(n.name)) << "\">\n";
+      for (std::size_t i = 0; i < n.children.size(); ++i) {
+        runtime::PropertyNode c = n.children[i];
+        if (n.kind == Kind::Array) c.name = "Element" + std::to_string(i);
+        node_cpf(o, pad + "  ", c);
+      }
+      o << pad << "</struct>\n";
+      return;
+  }
 }
 
 std::string scalar_text(const ConfigValue& v) {
@@ -76,6 +99,11 @@ std::string component_cpf(const ComponentFacts& c, const std::string& header) {
       for (std::size_t i = 0; i < v->texts.size(); ++i) {
         simple(o, "    ", v->texts[i], "double", number(v->reals[i]));
       }
+      o << "  </struct>\n";
+    } else if (s.type == ValueType::Table) {
+      o << "  <struct name=\"" << xml_escape(s.name) << "\" type=\"" << xml_escape(s.name) << "\">";
+      o << "<description>" << xml_escape(s.doc) << "</description>\n";
+      for (const runtime::PropertyNode& n : v->nodes) node_cpf(o, "    ", n);
       o << "  </struct>\n";
     } else if (runtime::is_array(s.type)) {
       o << "  <struct name=\"" << xml_escape(s.name) << "\" type=\"" << cpf_sequence_type(s.type)

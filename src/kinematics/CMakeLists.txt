@@ -1,4 +1,5 @@
 add_library(itasc_kinematics
+  fixed_frame.cpp
   urdf_files.cpp
   verify.cpp
   model.cpp

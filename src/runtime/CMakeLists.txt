@@ -10,7 +10,12 @@ add_library(itasc_runtime
   load.cpp
   properties.cpp
   registry.cpp
-  stall.cpp)
+  stall.cpp
+  # Issue 14 (tracing): the partial controller, the Lissajous and Cartesian generators, frames.
+  partial_pff.cpp
+  lissajous.cpp
+  cartesian_generator.cpp
+  model_frames.cpp)
 # The engine joins every layer below it.
 target_link_libraries(itasc_runtime
   PUBLIC itasc_core itasc_model itasc_kinematics itasc_solver itasc_fsm Eigen3::Eigen

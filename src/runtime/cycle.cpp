@@ -383,9 +383,12 @@ Status task_rows(const Deployment& dep, Data& data, std::size_t ti) noexcept {
   if (const Status c = check_controller(dep, data, ti); !c.ok()) return c;
 
   if (dt.feature) {
+    // The pose the controller aims for, y + error: y_d for a controller of every coordinate, y
+    // itself in the coordinates a partial one leaves free (error 0). (tracing, added)
     Eigen::Isometry3d Td;
-    Eigen::Map<const Eigen::VectorXd> yd(t.y_d.data(), dt.m);
-    (void)dt.vkc->forward(yd, Td);  // y_d has the VKC's size (checked at deploy)
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kin::kMaxVkcDof, 1> aim(dt.m);
+    for (int i = 0; i < dt.m; ++i) aim[i] = t.y[i] + t.error[i];
+    (void)dt.vkc->forward(aim, Td);  // aim has the VKC's size
     t.pos_err = (Td.translation() - t.T.translation()).norm();
     t.rot_err = Eigen::AngleAxisd(Td.linear().transpose() * t.T.linear()).angle();
   } else {

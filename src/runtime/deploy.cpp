@@ -3,6 +3,7 @@
 // named function reporting what it finds wrong; then the Data sized for it, the component
 // instances handed to it, and the statecharts loaded.
 #include "engine_impl.hpp"
+#include "model_frames.hpp"
 
 namespace itasc::runtime {
 
@@ -166,6 +167,9 @@ void Deployer::add_entity(const model::Component& c, const std::string& name, bo
   e.urdf = *urdf;
   e.model = *km;
   e.initial = e.model.initial_configuration();
+  if (const ConfigValue* v = cfg.find("frames")) {
+    (void)add_model_frames(*v, e.model, *urdf, diags);  // (tracing) reported where written
+  }
   if (const ConfigValue* v = cfg.find("initial_configuration")) {
     apply_positions(e.model, *v, e.initial, diags);
   }
@@ -452,6 +456,12 @@ void Deployer::add_task(std::size_t ti) {
   DeployContext ctx;
   ctx.name = mt.name;
   ctx.path = path + ".cc";
+  ctx.diags = &diags;
+  ctx.where = mt.cc.origin.where;
+  if (t.feature) {
+    ctx.vkc = &*t.vkc;
+    for (kin::Primitive p : t.vkc->chain()) ctx.coordinates.emplace_back(kin::primitive_name(p));
+  }
   ctx.outputs = t.m;
   if (!t.feature) {
     const Deployment::Entity& e = D.entities[t.robot];
@@ -462,6 +472,7 @@ void Deployer::add_task(std::size_t ti) {
     }
   }
   std::unique_ptr<ConstraintController> cc = t.cc_type->make_controller(cfg, ctx);
+  if (!cc) return;  // the factory said why
   t.sparse = cc->sparse_rows();
   if (t.cc_type->tolerance) t.tolerance = t.cc_type->tolerance(cfg);
   D.tasks.push_back(std::move(t));
@@ -502,12 +513,20 @@ void Deployer::add_generator(std::size_t gi) {
   ctx.name = mg.name;
   ctx.path = path;
   ctx.outputs = task.m;
+  ctx.diags = &diags;
+  ctx.where = mg.origin.where;
+  if (task.feature) {
+    ctx.vkc = &*task.vkc;
+    for (kin::Primitive p : task.vkc->chain()) ctx.coordinates.emplace_back(kin::primitive_name(p));
+  }
+  std::unique_ptr<SetpointGenerator> made = t->make_generator(cfg, ctx);
+  if (!made) return;  // the factory said why
   Deployment::Generator g;
   g.name = mg.name;
   g.task = ti;
   task.generator = static_cast<int>(D.generators.size());
   D.generators.push_back(std::move(g));
-  generators.push_back(t->make_generator(cfg, ctx));
+  generators.push_back(std::move(made));
 }
 
 // The solver's type and parameters (its config), checked with the rest; built with the Data.

@@ -290,6 +290,7 @@ std::string_view value_type_name(ValueType t) {
     case ValueType::IntegerArray: return "array of int";
     case ValueType::TextArray: return "array of string";
     case ValueType::RealMap: return "struct of named doubles";
+    case ValueType::Table: return "struct of named structs";
   }
   return "?";
 }
@@ -474,6 +475,15 @@ struct Checker {
   bool value(const PropertySpec& s, const PropertyNode& n, ConfigValue& out,
              const std::string& path, std::optional<int> size, const std::string& why) const {
     const std::string label = "property '" + s.name + "'";
+    if (s.type == ValueType::Table) {
+      if (n.kind != Kind::Struct && !(n.kind == Kind::Array && n.children.empty())) {
+        diags.error(path, label + ": expected a struct of named structs but got " + n.describe(),
+                    n.where);
+        return false;
+      }
+      out.nodes = n.children;  // checked by the component type that declared it
+      return true;
+    }
     if (s.type == ValueType::RealMap) {
       if (n.kind != Kind::Struct && !(n.kind == Kind::Array && n.children.empty())) {
         diags.error(path, label + ": expected a struct of named doubles but got " + n.describe(),

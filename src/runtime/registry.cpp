@@ -2,6 +2,7 @@
 
 #include "itasc/runtime/driver.hpp"
 #include "itasc/solver/solver.hpp"
+#include "tracing_types.hpp"
 
 namespace itasc::runtime {
 
@@ -58,6 +59,7 @@ std::vector<PropertySpec> entity_properties(bool robot) {
   p.push_back(PropertySpec("initial_configuration", V::RealMap)
                   .no_default()
                   .described("initial joint positions by joint name (default: the URDF's)"));
+  p.push_back(frames_property());  // (tracing) frames at a fixed offset from a link
   if (robot) {
     p.push_back(PropertySpec("velocity_limit_scale", V::Real)
                     .default_to(1.0)
@@ -418,6 +420,12 @@ Registry make_builtin() {
     t.driver_events = {"e_grasp", "e_release", "e_grasped", "e_grasp_failed", "e_released"};
     r.add(std::move(t));
   }
+  // The tracing application's types (issue 14): a controller of some feature coordinates, the
+  // Lissajous and Cartesian setpoint generators (their own source files).
+  r.add(partial_pff_type());
+  r.add(lissajous_type());
+  r.add(cartesian_generator_type());
+
   for (ComponentType (*make)() : registered()) r.add(make());
   return r;
 }

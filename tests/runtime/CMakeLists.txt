@@ -19,3 +19,9 @@ itasc_add_test(test_faults
   LIBS itasc_runtime)
 add_dependencies(test_faults itasc_faulty)
 target_compile_definitions(test_faults PRIVATE ITASC_FAULTY="$<TARGET_FILE:itasc_faulty>")
+
+# The tracing application (issue 14): its component types, the youBot laser example's acceptance
+# from its log, the drawer on another robot, and the model-line counting script.
+itasc_add_test(test_tracing
+  SOURCES test_tracing_components.cpp test_model_lines.cpp
+  LIBS itasc_runtime)

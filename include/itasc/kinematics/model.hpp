@@ -136,6 +136,8 @@ class Model {
 
  private:
   friend class ModelBuilder;
+  friend std::optional<Model> with_fixed_frame(const Model&, std::string, int,
+                                              const Eigen::Isometry3d&);
   std::string name_;
   std::string source_;
   bool controlled_ = true;
@@ -156,6 +158,14 @@ std::optional<Model> load_urdf_file(const std::string& path, Diagnostics& diags,
 std::optional<Model> load_urdf_string(std::string_view xml, Diagnostics& diags,
                                       const LoadOptions& options = {},
                                       std::string source_name = "<string>");
+
+// A copy of `model` with one more frame, `name`, rigidly attached to frame `parent` at
+// `parent_T_frame` (a tool point, a sensor, a laser pointer on a gripper; what pinocchio's addFrame
+// does). The frame gets the next index (num_frames() of `model`) and moves with the parent's
+// joints. nullopt when the name is a frame already, `parent` is out of range or the offset is
+// not finite (callers report which: the model's diagnostics name the file they come from).
+std::optional<Model> with_fixed_frame(const Model& model, std::string name, int parent,
+                                      const Eigen::Isometry3d& parent_T_frame);
 
 // The workspace for one Model: poses of one configuration. Sized at construction; the
 // algorithms never allocate.

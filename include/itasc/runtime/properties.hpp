@@ -67,6 +67,9 @@ enum class ValueType : std::uint8_t {
   IntegerArray,
   TextArray,
   RealMap,  // named numbers: a struct of doubles in a file, a {name = value} table inline
+  // Named structs (a struct of structs in a file, {name = {...}} inline), kept as written in
+  // ConfigValue::nodes for the component to check member by member (model-defined frames).
+  Table,
 };
 std::string_view value_type_name(ValueType t);  // "double", "int", "uint", "bool", "string", ...
 bool is_array(ValueType t);
@@ -125,6 +128,7 @@ struct ConfigValue {
   std::string text;
   std::vector<double> reals;  // RealArray and IntegerArray (as doubles); RealMap values
   std::vector<std::string> texts;  // TextArray; RealMap names
+  std::vector<PropertyNode> nodes;  // Table: its members as written
   SourceRegion where;
   std::string model_path;
 };

@@ -21,6 +21,9 @@ namespace itasc::solver {
 class Solver;
 class ProblemLayout;
 }  // namespace itasc::solver
+namespace itasc::kinematics {
+class Vkc;
+}
 
 namespace itasc::runtime {
 
@@ -32,6 +35,14 @@ struct DeployContext {
   std::vector<double> lower;   // joint-space tasks: the robot's joint limits
   std::vector<double> upper;
   std::vector<double> velocity;
+  // (tracing, added) Feature-space tasks: the VKC whose feature coordinates are the outputs, and
+  // their names in chain order ("TransX", ...); nullptr and empty for joint-space tasks.
+  const kinematics::Vkc* vkc = nullptr;
+  std::vector<std::string> coordinates;
+  SourceRegion where;  // (tracing, added) where the model writes the component
+  // (tracing, added) Where a factory reports what the property checks cannot see (a name not in
+  // the chain, frequencies without a common period); it then returns nullptr. Set by deploy().
+  Diagnostics* diags = nullptr;
 };
 
 // How a constraint controller relates outputs to the robot (docs/design.md, Loop closure and
