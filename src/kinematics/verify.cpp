@@ -2,6 +2,8 @@
 
 #include <tinyxml2.h>
 
+#include <algorithm>
+
 #include "itasc/core/files.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/core/suggest.hpp"
@@ -88,6 +90,33 @@ std::optional<EntityUrdf> entity_urdf(const model::Model& m, model::EntityKind k
   return std::nullopt;
 }
 
+// (tracing, added) The frames an entity's config adds to its URDF (the `frames` property of robots and
+// objects, src/runtime/model_frames.cpp): their names, from inline tables and .cpf files. The
+// deployment checks what each says (its link, its offset); here they only count as frames.
+static std::vector<std::string> model_defined_frames(const model::Component& c) {
+  std::vector<std::string> names;
+  for (const model::ConfigSource& s : c.config) {
+    if (s.kind == model::ConfigSource::Kind::Inline) {
+      const dsl::Value* f = s.properties.get("frames");
+      if (f == nullptr || !f->is_table()) continue;
+      for (const dsl::Field& x : f->fields) names.push_back(x.key);
+      continue;
+    }
+    const std::optional<std::string> text = read_file(s.file);
+    tinyxml2::XMLDocument doc;
+    if (!text || doc.Parse(text->data(), text->size()) != tinyxml2::XML_SUCCESS) continue;
+    const tinyxml2::XMLElement* root = doc.RootElement();
+    for (auto* e = root ? root->FirstChildElement() : nullptr; e; e = e->NextSiblingElement()) {
+      const char* n = e->Attribute("name");
+      if (n == nullptr || std::string_view(n) != "frames") continue;
+      for (auto* f = e->FirstChildElement(); f; f = f->NextSiblingElement()) {
+        if (const char* fn = f->Attribute("name")) names.emplace_back(fn);
+      }
+    }
+  }
+  return names;
+}
+
 void verify_model(const model::Model& m, Diagnostics& diags) {
   // The kinematic model of every entity, loaded once.
   std::vector<const Model*> robots(m.robots.size(), nullptr), objects(m.objects.size(), nullptr);
@@ -121,8 +150,10 @@ void verify_model(const model::Model& m, Diagnostics& diags) {
       const Model* km = f.entity.kind == model::EntityKind::Robot ? robots[f.entity.index]
                                                                   : objects[f.entity.index];
       if (km == nullptr || km->frame_index(f.frame)) continue;
+      std::vector<std::string> frames = model_defined_frames(component(m, f.entity.kind, f.entity.index));
+      if (std::find(frames.begin(), frames.end(), f.frame) != frames.end()) continue;
       const std::string key = ref == &ts.o1 ? "o1" : "o2";
-      const std::vector<std::string> frames = km->frame_names();
+      for (std::string& n : km->frame_names()) frames.push_back(std::move(n));
       std::string help;
       if (auto close = closest_match(f.frame, frames)) {
         help = "did you mean '" + f.entity.name + "." + *close + "'?";

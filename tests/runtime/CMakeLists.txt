@@ -23,5 +23,5 @@ target_compile_definitions(test_faults PRIVATE ITASC_FAULTY="$<TARGET_FILE:itasc
 # The tracing application (issue 14): its component types, the youBot laser example's acceptance
 # from its log, the drawer on another robot, and the model-line counting script.
 itasc_add_test(test_tracing
-  SOURCES test_tracing_components.cpp test_model_lines.cpp
+  SOURCES test_tracing_components.cpp test_model_lines.cpp test_laser_tracing.cpp
   LIBS itasc_runtime)
