@@ -24,4 +24,5 @@ target_compile_definitions(test_faults PRIVATE ITASC_FAULTY="$<TARGET_FILE:itasc
 # from its log, the drawer on another robot, and the model-line counting script.
 itasc_add_test(test_tracing
   SOURCES test_tracing_components.cpp test_model_lines.cpp test_laser_tracing.cpp
+          test_robot_swap.cpp
   LIBS itasc_runtime)
