@@ -1,5 +1,5 @@
-// Robot and object kinematics from URDF: an immutable KinematicModel (the tree of links and joints) and a
-// preallocated Data (poses of one configuration), with the algorithms as free functions.
+// Robot and object kinematics from URDF: an immutable KinematicModel (the tree of links and joints)
+// and a preallocated Data (poses of one configuration), with the algorithms as free functions.
 //
 //   itasc::Diagnostics diags;
 //   auto model = itasc::kinematics::load_urdf_file("robots/pr2.urdf", diags);
@@ -81,7 +81,7 @@ using LoadOptions = UrdfOptions;
 // The tree of one robot or object. Immutable after loading; copy it freely.
 class KinematicModel {
  public:
-  const std::string& name() const { return name_; }    // the <robot name="...">
+  const std::string& name() const { return name_; }      // the <robot name="...">
   const std::string& source() const { return source_; }  // the file it came from
   // Number of moving joints = size of q = columns of a Jacobian.
   int nq() const { return static_cast<int>(q_joint_.size()); }
@@ -120,7 +120,7 @@ class KinematicModel {
 
   // Internal layout, used by the algorithms (kept public for them, not for users).
   enum class AxisKind : std::uint8_t { PosX, NegX, PosY, NegY, PosZ, NegZ, General };
-  struct Motion {  // one moving joint, with the fixed joints above it folded into its origin
+  struct Motion {       // one moving joint, with the fixed joints above it folded into its origin
     Eigen::Matrix3d R;  // pose of the joint frame at q = 0 in the frame of `parent`
     Eigen::Vector3d p;
     Eigen::Vector3d axis;
@@ -132,7 +132,7 @@ class KinematicModel {
   struct Tail {  // a link relative to the nearest moving joint above it
     Eigen::Matrix3d R;
     Eigen::Vector3d p;
-    int motion = -1;  // -1: relative to the root
+    int motion = -1;        // -1: relative to the root
     bool identity = false;  // R = I and p = 0: the link is the moving joint's frame itself
   };
   const std::vector<Motion>& motions() const { return motions_; }
@@ -140,6 +140,8 @@ class KinematicModel {
 
  private:
   friend class ModelBuilder;
+  friend std::optional<KinematicModel> with_fixed_frame(const KinematicModel&, std::string, int,
+                                                        const Eigen::Isometry3d&);
   std::string name_;
   std::string source_;
   bool controlled_ = true;
@@ -154,12 +156,23 @@ class KinematicModel {
 // Loads a URDF. Problems (unreadable file, malformed XML, missing parent, cycle, unknown joint
 // type, NaN in an origin, limits out of order, ...) are added to `diags` with the file, the
 // element and its line; the result is nullopt when any of them is an error.
-[[nodiscard]] std::optional<KinematicModel> load_urdf_file(const std::string& path, Diagnostics& diags,
-                                    const UrdfOptions& options = {});
+[[nodiscard]] std::optional<KinematicModel> load_urdf_file(const std::string& path,
+                                                           Diagnostics& diags,
+                                                           const UrdfOptions& options = {});
 // `source_name` is what diagnostics name as the file.
-[[nodiscard]] std::optional<KinematicModel> load_urdf_string(std::string_view xml, Diagnostics& diags,
-                                      const UrdfOptions& options = {},
-                                      std::string source_name = "<string>");
+[[nodiscard]] std::optional<KinematicModel> load_urdf_string(std::string_view xml,
+                                                             Diagnostics& diags,
+                                                             const UrdfOptions& options = {},
+                                                             std::string source_name = "<string>");
+
+// A copy of `model` with one more frame, `name`, rigidly attached to frame `parent` at
+// `parent_T_frame` (a tool point, a sensor, a laser pointer on a gripper; what pinocchio's addFrame
+// does). The frame gets the next index (num_frames() of `model`) and moves with the parent's
+// joints. nullopt when the name is a frame already, `parent` is out of range or the offset is
+// not finite (callers report which: the model's diagnostics name the file they come from).
+[[nodiscard]] std::optional<KinematicModel> with_fixed_frame(
+    const KinematicModel& model, std::string name, int parent,
+    const Eigen::Isometry3d& parent_T_frame);
 
 // The workspace for one KinematicModel: poses of one configuration. Sized at construction; the
 // algorithms never allocate.
