@@ -12,7 +12,7 @@ std::optional<KinematicModel> with_fixed_frame(const KinematicModel& model, std:
       model.frame_index(name).has_value() || !parent_T_frame.matrix().allFinite()) {
     return std::nullopt;
   }
-  Model m = model;
+  KinematicModel m = model;
   const int frame = m.num_frames();
   Joint j;
   // The offset as a fixed joint, named after the frame (URDF joints and links have separate
@@ -30,8 +30,8 @@ std::optional<KinematicModel> with_fixed_frame(const KinematicModel& model, std:
   m.links_.push_back(std::move(l));
   // Relative to the nearest moving joint above the parent, as every link is: the parent's tail
   // followed by the offset.
-  const Model::Tail& up = m.tails_[static_cast<std::size_t>(parent)];
-  Model::Tail t;
+  const KinematicModel::Tail& up = m.tails_[static_cast<std::size_t>(parent)];
+  KinematicModel::Tail t;
   t.R = up.R * parent_T_frame.linear();
   t.p = up.R * parent_T_frame.translation() + up.p;
   t.motion = up.motion;

@@ -63,8 +63,8 @@ bool three(const PropertyNode& n, const std::string& path, Diagnostics& diags,
 
 }  // namespace
 
-bool add_model_frames(const ConfigValue& frames, kinematics::Model& model, const std::string& urdf,
-                      Diagnostics& diags) {
+bool add_model_frames(const ConfigValue& frames, kinematics::KinematicModel& model,
+                      const std::string& urdf, Diagnostics& diags) {
   static const std::vector<std::string> fields = {"link", "xyz", "rpy"};
   bool ok = true;
   for (const PropertyNode& f : frames.nodes) {
