@@ -10,6 +10,7 @@ add_library(itasc_runtime
   load.cpp
   properties.cpp
   registry.cpp
+  saturation.cpp
   stall.cpp)
 # The engine joins every layer below it.
 target_link_libraries(itasc_runtime

@@ -103,6 +103,7 @@ Data::Data(const Deployment& dep, std::size_t event_log_capacity,
   holds.resize(dep.held_joints.size());
   external_seen.assign(dep.externals.size(), 0);
   problem = std::make_unique<solver::Problem>(*dep.layout);
+  saturation.size(*dep.layout);
   for (int i = 0; i < dep.n; ++i) problem->joint_weight[i] = 1.0;
   event_names.assign(dep.event_names.begin(), dep.event_names.end());
   pending.reserve(dep.event_queue_capacity);
@@ -497,44 +498,6 @@ Status set_bounds(const Deployment& dep, Data& data) noexcept {
   problem.qdot_min.array() /= dep.joint_scale.array();
   problem.qdot_max.array() /= dep.joint_scale.array();
   return {};
-}
-
-void limit_command(const Deployment& dep, Data& data) noexcept {
-  Eigen::VectorXd& qdot_cmd = data.qdot_cmd;
-  const Eigen::VectorXd& qdot_prev = data.qdot_prev;
-  // Keep every joint within its (scaled) velocity limit by slowing the whole motion down
-  // uniformly: the direction the tasks asked for is kept.
-  double scale = 1.0;
-  int velocity_joint = -1;  // the joint that set the scale (stall detection names it)
-  for (int i = 0; i < dep.n; ++i) {
-    const double v = std::abs(qdot_cmd[i]);
-    if (v * scale > dep.vmax[i]) {
-      scale = dep.vmax[i] / v;
-      velocity_joint = i;
-    }
-  }
-  scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
-  if (scale < 1.0) qdot_cmd *= scale;
-  // Acceleration limits, for every solver: the change from the last command is shortened
-  // uniformly until every joint's change is within amax * period (the direction of the change
-  // is kept; a convex combination of two commands within the velocity limits stays within them).
-  double accel_scale = 1.0;
-  int acceleration_joint = -1;
-  for (int i = 0; i < dep.n; ++i) {
-    const double d = std::abs(qdot_cmd[i] - qdot_prev[i]);
-    const double reach = dep.amax[i] * dep.period;
-    if (d * accel_scale > reach) {
-      accel_scale = reach / d;
-      acceleration_joint = i;
-    }
-  }
-  accel_scale *= 1.0 - 1e-12;  // stay inside the limit after rounding
-  if (accel_scale < 1.0) {
-    for (int i = 0; i < dep.n; ++i) {
-      qdot_cmd[i] = qdot_prev[i] + accel_scale * (qdot_cmd[i] - qdot_prev[i]);
-    }
-  }
-  find_limit(dep, data, velocity_joint, acceleration_joint);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -222,7 +222,8 @@ Status run_cycle(const Deployment& dep, Data& data, const Measured& measured,
       !data.qdot_cmd.allFinite()) {
     return solver_fault(dep, data, s);
   }
-  limit_command(dep, data);
+  r = limit_command(dep, data);
+  if (!r.ok()) return r;
   data.qdot_prev = data.qdot_cmd;
   for (int i = 0; i < dep.n; ++i) {
     data.qdot[i] = data.qdot_cmd[i];

@@ -35,6 +35,7 @@
 #include "itasc/runtime/task_math.hpp"
 #include "itasc/solver/problem.hpp"
 #include "itasc/solver/solver.hpp"
+#include "saturation.hpp"
 #include "stall.hpp"
 
 namespace itasc::runtime {
@@ -262,6 +263,8 @@ struct Data {
   FaultLatch fault;
   // Stall detection (stall.cpp): what limited this cycle's command, each task's progress.
   StallWatch stall;
+  // The command's box and the re-solve with saturated joints fixed (saturation.cpp).
+  Saturation saturation;
 
   int intern(std::string_view e);
   void queue(int ev, bool from_driver = false) noexcept {
@@ -327,8 +330,10 @@ void activate(const Deployment& dep, Data& data, std::size_t ti, int level, bool
 // The solver's joint bounds for this cycle: position and velocity bounds, and the acceleration
 // limits around the last command (uses_bounds solvers only).
 [[nodiscard]] Status set_bounds(const Deployment& dep, Data& data) noexcept;
-// The solver's answer within the velocity and acceleration limits (data.qdot_cmd, in place).
-void limit_command(const Deployment& dep, Data& data) noexcept;
+// The solver's answer within each joint's velocity, position and acceleration limits
+// (data.qdot_cmd, in place; saturation.cpp): the joints outside fixed at their bounds, the
+// problem solved again for the others.
+[[nodiscard]] Status limit_command(const Deployment& dep, Data& data) noexcept;
 // Advances the started generators by one period; their e_<name>_finished events.
 [[nodiscard]] Status step_generators(const Deployment& dep, Data& data) noexcept;
 // e_<task>_converged when task ti converges.

@@ -14,7 +14,7 @@ std::string_view stall_limit_name(StallLimit l) noexcept {
     case StallLimit::PositionLimit:
       return "at its position limit";
     case StallLimit::VelocityScaled:
-      return "at its velocity limit (every command scaled down)";
+      return "at its velocity limit";
     case StallLimit::AccelerationLimited:
       return "at its acceleration limit";
   }

@@ -176,15 +176,18 @@ class FaultyController final : public runtime::ConstraintController {
   double value_;
 };
 
-// The WDLS solver, which from its `fail_after`-th solve on reports a failure at level
-// `fail_level` (1-based) with zero q̇, as a solver given a broken problem does.
+// The WDLS solver, which from its `fail_after`-th cycle on reports a failure at level
+// `fail_level` (1-based) with zero q̇, as a solver given a broken problem does. Cycles are
+// counted as solves of the problem it was first given: the engine solves a second one, with
+// saturated joints fixed, in cycles where joints reach their limits.
 class FailingSolver final : public solver::Solver {
  public:
   FailingSolver(const solver::ProblemLayout& layout, long long after, int level)
       : inner_(layout), after_(after), level_(level) {}
   solver::Status solve(const solver::Problem& p,
                        Eigen::Ref<Eigen::VectorXd> qdot) noexcept override {
-    ++solves_;
+    if (first_ == nullptr) first_ = &p;
+    if (&p == first_) ++solves_;
     const solver::Status s = inner_.solve(p, qdot);
     if (after_ > 0 && solves_ >= after_) {
       qdot.setZero();
@@ -200,6 +203,7 @@ class FailingSolver final : public solver::Solver {
   solver::WdlsSolver inner_;
   long long after_, solves_ = 0;
   int level_;
+  const solver::Problem* first_ = nullptr;
 };
 
 }  // namespace

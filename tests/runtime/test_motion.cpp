@@ -345,5 +345,66 @@ TEST(AccelerationLimits, PandaStepSetpointRampsUpWithinTheLimits) {
   }
 }
 
+// ---------------------------------------------------------------------------------------------
+// Saturation: a joint outside its limits is fixed at the bound and the others are solved for
+// again, instead of the whole command being scaled down with it. The stall model
+// (tests/runtime/data/stall: panda_joint4 sent beyond its upper limit) with that joint's gain
+// raised a million-fold asks it for 4.7e5 rad/s. Under the uniform scaling (main before this
+// change) every other joint then moved at 5e-6 rad/s or less, the task's errors stayed at 0.5
+// rad, and the simulation clamped joint 4 at its limit 201 times: the other joints froze. Now,
+// from the log: joint 4 runs at its velocity limit, then brakes onto its position limit (never
+// beyond: no clamp) and stays there, while every other joint gets exactly what the task asks of
+// it (q̇ = Kp e, the controller's law with Kp = 2) and arrives.
+TEST(Saturation, OneJointFarBeyondItsLimitsDoesNotSlowTheOthers) {
+  itasc::testing::ModelCopy m(itasc::testing::source_path("tests/runtime/data/stall"),
+                              "saturation");
+  ASSERT_EQ(
+      m.replace("app.lua", "config = {{Kp = 2.0}}", "config = {{Kp = {2, 2, 2, 1e6, 2, 2, 2}}}"),
+      1);
+  Log log;
+  std::string out;
+  ASSERT_EQ(run_logged(m.path("app.lua"), "saturation", log, out), 0) << out;
+  ASSERT_GT(log.rows.size(), 200u) << out;
+  Diagnostics d;
+  const auto panda =
+      kinematics::load_urdf_file(itasc::testing::source_path("robots/panda.urdf"), d);
+  ASSERT_TRUE(panda) << itasc::testing::rendered(d);
+  const double vmax4 = panda->velocity_limits()[3], upper4 = panda->upper_limits()[3];
+  const std::string q4 = "q[panda.panda_joint4]", qdot4 = "qdot[panda.panda_joint4]";
+  std::size_t at_velocity_limit = 0, held_at_limit = 0, law_checked = 0;
+  for (std::size_t r = 0; r < log.rows.size(); ++r) {
+    EXPECT_LE(log.at(r, q4), upper4 + 1e-12) << "row " << r;
+    if (std::abs(log.at(r, qdot4)) >= vmax4 * (1.0 - 1e-9)) ++at_velocity_limit;
+    const bool held = std::abs(log.at(r, q4) - upper4) <= 1e-12 && log.at(r, qdot4) == 0.0;
+    if (held) ++held_at_limit;
+    // After the start's acceleration ramp (0.1 s), whatever joint 4 does.
+    if (log.at(r, "time") < 0.1) continue;
+    for (int j = 1; j <= 7; ++j) {
+      if (j == 4) continue;
+      const std::string jn = std::to_string(j);
+      const double asked = 2.0 * log.at(r, "go_home.error[" + jn + "]");
+      EXPECT_NEAR(log.at(r, "qdot[panda.panda_joint" + jn + "]"), asked, 1e-9)
+          << "joint " << j << " at t=" << log.at(r, "time");
+      ++law_checked;
+    }
+  }
+  std::printf(
+      "[ measured ] joint 4 at its velocity limit in %zu cycles, held at its position "
+      "limit in %zu; the other joints' commands equal the task's Kp e in %zu checks\n",
+      at_velocity_limit, held_at_limit, law_checked);
+  EXPECT_GT(at_velocity_limit, 50u);
+  EXPECT_GT(held_at_limit, 100u);
+  EXPECT_EQ(log.at(log.rows.size() - 1, "clamps"), 0.0);
+  // The others arrived (the stall is then raised for joint 4 alone, and ends the run).
+  const std::size_t last = log.rows.size() - 1;
+  for (int j = 1; j <= 7; ++j) {
+    if (j == 4) continue;
+    EXPECT_LT(std::abs(log.at(last, "go_home.error[" + std::to_string(j) + "]")), 0.01) << j;
+  }
+  EXPECT_NE(out.find("while joint 'panda.panda_joint4' was at its position limit"),
+            std::string::npos)
+      << out;
+}
+
 }  // namespace
 }  // namespace itasc::runtime

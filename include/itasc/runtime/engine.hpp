@@ -48,10 +48,10 @@ inline constexpr double kDefaultStallTime = 2.0;
 enum class StallLimit : std::uint8_t {
   None,
   PositionLimit,        // a joint at its position limit (or the solver's margin) pushed outwards
-  VelocityScaled,       // the uniform velocity scaling: one joint at its velocity limit
+  VelocityScaled,       // a joint saturated at its velocity limit (the name is historical)
   AccelerationLimited,  // a joint at its acceleration limit
 };
-// "at its position limit", "at its velocity limit (every command scaled down)", ...
+// "at its position limit", "at its velocity limit", ...
 std::string_view stall_limit_name(StallLimit l) noexcept;
 
 // A task that made no progress (DeployOptions::stall_time) while the command was limited.
