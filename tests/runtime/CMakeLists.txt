@@ -6,7 +6,7 @@ itasc_add_test(test_runtime
 # Smoothness, acceleration limits and faults of whole runs, judged from their logs (issue 21);
 # poses checked against Orocos KDL.
 itasc_add_test(test_motion
-  SOURCES test_motion.cpp
+  SOURCES test_motion.cpp test_long_run.cpp
   LIBS itasc_runtime PkgConfig::KDL KDL::kdl_parser)
 
 # Faults at run time (issue 21): `itasc run` of models whose driver, generator, controller,
