@@ -110,7 +110,7 @@ std::vector<Token> tokenize(const std::string& src) {
 // Events some action of these files raises: every string literal among the arguments of
 // `send_events(...)` / `send_event(...)`, and the first one of `raise(...)`. Every
 // `itasc.raise(event, 'target')` with a literal target goes to `sites`, every
-// `itasc.<function>('literal', ...)` to `calls`.
+// `itasc.<function>(...)` to `calls` (with its first argument when that is a literal).
 std::vector<std::string> scan_raised_events(const std::vector<std::string>& files,
                                             std::vector<RaiseSite>* sites,
                                             std::vector<HostCallSite>* calls) {
@@ -131,8 +131,8 @@ std::vector<std::string> scan_raised_events(const std::vector<std::string>& file
           i + 3 < toks.size() && toks[i + 2].kind == Token::String &&
           toks[i + 3].kind == Token::Punct &&
           (toks[i + 3].text == ")" || toks[i + 3].text == ",")) {
-        HostCallSite site{toks[i].text, toks[i + 2].text, false, 0.0,
-                          SourceRegion{f, toks[i].line, 0}};
+        HostCallSite site{
+            toks[i].text, toks[i + 2].text, true, false, 0.0, SourceRegion{f, toks[i].line, 0}};
         if (toks[i + 3].text == ",") {
           std::string num;
           std::size_t k = i + 4;
@@ -151,6 +151,12 @@ std::vector<std::string> scan_raised_events(const std::vector<std::string>& file
           }
         }
         calls->push_back(std::move(site));
+      } else if (calls != nullptr && i >= 2 && toks[i].kind == Token::Name &&
+                 is(i - 1, Token::Punct, ".") && is(i - 2, Token::Name, "itasc") &&
+                 (i < 3 || !is(i - 3, Token::Punct, ".")) && is(i + 1, Token::Punct, "(")) {
+        // Any other call: only its function is checked.
+        calls->push_back(HostCallSite{toks[i].text, std::string(), false, false, 0.0,
+                                      SourceRegion{f, toks[i].line, 0}});
       }
       if (sites != nullptr && i >= 2 && is(i, Token::Name, "raise") &&
           is(i - 1, Token::Punct, ".") && is(i - 2, Token::Name, "itasc") &&

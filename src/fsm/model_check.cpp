@@ -85,9 +85,23 @@ constexpr NamedCall kNamedCalls[] = {
     {"stop_generator", true}, {"set_goal", true},
 };
 
-// Every itasc.<function>('literal', ...) of the loaded charts checked against the model as the
-// engine checks it at run time (Engine::Impl::unknown): unknown task or setpoint generator with
-// did-you-mean, a literal priority that is no level of the model.
+}  // namespace
+
+std::span<const std::string_view> engine_chart_functions() noexcept {
+  // src/runtime/chart_api.cpp registers these (and the event bus itasc.raise); a test runs a
+  // chart that compares this list with the `itasc` table the engine gives the charts.
+  static constexpr std::string_view kFunctions[] = {
+      "enable_task",    "disable_task", "set_weight", "set_priority", "start_generator",
+      "stop_generator", "set_goal",     "time",       "task_error",   "raise"};
+  return kFunctions;
+}
+
+namespace {
+
+// Every itasc.<function>(...) of the loaded charts checked against the engine's functions (a
+// misspelled one is nil when the action runs), and a literal first argument against the model
+// as the engine checks it at run time (Engine::Impl::unknown): unknown task or setpoint
+// generator with did-you-mean, a literal priority that is no level of the model.
 void check_host_calls(const std::vector<std::unique_ptr<Chart>>& loaded, const model::Model& m,
                       Diagnostics& diags) {
   std::vector<std::string> tasks, generators;
@@ -107,6 +121,27 @@ void check_host_calls(const std::vector<std::unique_ptr<Chart>>& loaded, const m
     if (c == nullptr) continue;
     const ChartModel& cm = c->model();
     for (const HostCallSite& call : cm.host_calls) {
+      const std::span<const std::string_view> api = engine_chart_functions();
+      if (std::find(api.begin(), api.end(), call.function) == api.end()) {
+        const std::pair<std::string, int> key{call.where.file, call.where.line};
+        if (std::find(reported.begin(), reported.end(), key) != reported.end()) continue;
+        reported.push_back(key);
+        const ActionSource* action = cm.action_at(call.where.file, call.where.line);
+        std::vector<std::string> names;
+        std::string list;
+        for (std::string_view f : api) {
+          names.push_back("itasc." + std::string(f));
+          list += (list.empty() ? "" : ", ") + names.back();
+        }
+        std::string help = did_you_mean("itasc." + call.function, names);
+        if (help.empty()) help = "the engine's functions: " + list;
+        diags.error(action != nullptr ? action->path : "root",
+                    "unknown function itasc." + call.function +
+                        " (the action fails when it runs: the engine has no such function)",
+                    call.where, std::move(help));
+        continue;
+      }
+      if (!call.literal) continue;
       const NamedCall* named = nullptr;
       for (const NamedCall& n : kNamedCalls) {
         if (call.function == n.function) named = &n;

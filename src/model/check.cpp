@@ -490,6 +490,7 @@ class Compiler {
       ts.weight_origin = {where_of(s, "weight"), join(p, "weight")};
       ts.priority = static_cast<int>(s.get("priority")->number);
       ts.priority_origin = {where_of(s, "priority"), join(p, "priority")};
+      if (const Value* tt = s.get("transition_time")) ts.transition_time = tt->number;
       for (const char* key : {"o1", "o2"}) {
         if (s.get(key) == nullptr) continue;
         const std::string text = str(s, key);

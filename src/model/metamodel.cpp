@@ -215,9 +215,10 @@ SpecPtr build() {
                                {"priority", meta::Number({.min = 1.0, .max = kMaxPriority})},
                                {"o1", meta::String()},
                                {"o2", meta::String()},
-                               {"robot", meta::String()}},
+                               {"robot", meta::String()},
+                               {"transition_time", meta::Number({.min = 0.0, .max = 60.0})}},
                       .sealed = Sealed::Both,
-                      .optional = {"weight", "o1", "o2", "robot"},
+                      .optional = {"weight", "o1", "o2", "robot", "transition_time"},
                       .postcheck = [](const dsl::Value& v, const std::string& p, Diagnostics& d) {
                         const dsl::Value* pr = v.get("priority");
                         if (pr->number != std::floor(pr->number)) {

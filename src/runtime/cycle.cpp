@@ -538,6 +538,7 @@ Outcome set_task_enabled(const Deployment& dep, Data& data, std::string_view tas
   const int ti = dep.find_task(task);
   if (ti < 0) return Outcome::failure(unknown("task", task, dep.task_names()));
   Data::Task& t = data.tasks[ti];
+  if (t.enabled != on) note_change(dep, data, ti);
   t.enabled = on;
   t.converged = false;
   activate(dep, data, ti, t.level, on && t.weight > 0.0);
@@ -552,6 +553,7 @@ Outcome set_task_weight(const Deployment& dep, Data& data, std::string_view task
                             "' must be a finite number >= 0");
   }
   Data::Task& t = data.tasks[ti];
+  if (t.weight != w) note_change(dep, data, ti);
   t.weight = w;
   activate(dep, data, ti, t.level, t.enabled && w > 0.0);
   return Outcome::success();
@@ -566,6 +568,7 @@ Outcome set_task_priority(const Deployment& dep, Data& data, std::string_view ta
                             " is not a level of this model (levels: " + dep.level_list() + ")");
   }
   Data::Task& t = data.tasks[ti];
+  if (t.priority != p) note_change(dep, data, ti);
   activate(dep, data, ti, t.level, false);
   t.level = static_cast<int>(it - dep.priorities.begin());
   t.priority = p;

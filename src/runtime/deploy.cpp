@@ -374,6 +374,7 @@ void Deployer::add_task(std::size_t ti) {
   t.path = path;
   t.weight = st.weight;
   t.priority = st.priority;
+  t.transition_time = st.transition_time;
   t.level =
       static_cast<int>(std::lower_bound(D.priorities.begin(), D.priorities.end(), st.priority) -
                        D.priorities.begin());

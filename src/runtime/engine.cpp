@@ -195,6 +195,7 @@ Status Engine::start(const Measured& measured) {
   }
   data.in_step = false;
   if (!data.pending.empty()) data.process_events();
+  data.saturation.blend_pending = -1.0;  // the first cycle solves what start() set up
   if (data.fault.active()) return data.fault.status();
   return data.outcome();
 }
@@ -222,6 +223,7 @@ Status run_cycle(const Deployment& dep, Data& data, const Measured& measured,
       !data.qdot_cmd.allFinite()) {
     return solver_fault(dep, data, s);
   }
+  blend_command(dep, data);
   r = limit_command(dep, data);
   if (!r.ok()) return r;
   data.qdot_prev = data.qdot_cmd;

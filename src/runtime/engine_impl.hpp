@@ -90,6 +90,7 @@ struct Deployment {
     bool enabled = true;
     double weight = 1.0;
     int priority = 1;
+    double transition_time = 0.0;  // a run-time change blends in over this time (s)
     int level = 0;
   };
   struct Generator {
@@ -334,6 +335,14 @@ void activate(const Deployment& dep, Data& data, std::size_t ti, int level, bool
 // (data.qdot_cmd, in place; saturation.cpp): the joints outside fixed at their bounds, the
 // problem solved again for the others.
 [[nodiscard]] Status limit_command(const Deployment& dep, Data& data) noexcept;
+// A run-time change of the tasks blended into the solver's answer (saturation.cpp), before
+// limit_command().
+void blend_command(const Deployment& dep, Data& data) noexcept;
+// A change of task ti's setting: blended in over its transition_time from the next cycle on.
+inline void note_change(const Deployment& dep, Data& data, std::size_t ti) noexcept {
+  data.saturation.blend_pending =
+      std::max(data.saturation.blend_pending, dep.tasks[ti].transition_time);
+}
 // Advances the started generators by one period; their e_<name>_finished events.
 [[nodiscard]] Status step_generators(const Deployment& dep, Data& data) noexcept;
 // e_<task>_converged when task ti converges.

@@ -153,6 +153,33 @@ void make_work_problem(const Deployment& dep, Data& data) noexcept {
 
 }  // namespace
 
+void blend_command(const Deployment& dep, Data& data) noexcept {
+  Saturation& s = data.saturation;
+  (void)dep;
+  if (s.blend_pending >= 0.0) {
+    // A change during a blend restarts it from the command as it is, for at least the rest of
+    // the one under way: no step either way.
+    const double rest = s.blend_duration > 0.0 ? s.blend_start + s.blend_duration - data.time : 0.0;
+    const double t = std::max(s.blend_pending, rest);
+    s.blend_pending = -1.0;
+    s.blend_duration = 0.0;
+    if (t > 0.0) {
+      s.blend_offset = data.qdot_prev - data.qdot_cmd;
+      s.blend_start = data.time;
+      s.blend_duration = t;
+    }
+  }
+  s.blend_factor = 0.0;
+  if (!(s.blend_duration > 0.0)) return;
+  const double x = (data.time - s.blend_start) / s.blend_duration;
+  if (x >= 1.0) {
+    s.blend_duration = 0.0;
+    return;
+  }
+  s.blend_factor = 1.0 - x * x * (3.0 - 2.0 * x);
+  data.qdot_cmd += s.blend_factor * s.blend_offset;
+}
+
 Status limit_command(const Deployment& dep, Data& data) noexcept {
   Saturation& s = data.saturation;
   make_box(dep, data);
@@ -166,6 +193,7 @@ Status limit_command(const Deployment& dep, Data& data) noexcept {
     const solver::Status st = data.solver->solve(*s.work, s.trial);
     ++s.resolves;
     data.qdot_cmd = s.trial.cwiseProduct(dep.joint_scale);
+    if (s.blend_factor > 0.0) data.qdot_cmd += s.blend_factor * s.blend_offset;
     if (st.code == solver::StatusCode::InvalidInput ||
         st.code == solver::StatusCode::NotSupported || !data.qdot_cmd.allFinite()) {
       return solver_fault(dep, data, st);

@@ -31,10 +31,19 @@ struct Saturation {
   int fixed_count = 0, resolves = 0, worst = -1;
   BoxBound worst_kind = BoxBound::Velocity;
 
+  // Blending a run-time change of the tasks (enable, disable, weight, priority) into the
+  // command: in the first cycle after it, the difference between the last command and the new
+  // solution becomes an offset that fades out (smoothstep) over the changed task's
+  // transition_time. The command starts where it was and arrives at the new solution.
+  Eigen::VectorXd blend_offset;  // physical units
+  double blend_start = 0.0, blend_duration = 0.0;
+  double blend_pending = -1.0;  // a change's transition time since the last cycle (< 0: none)
+  double blend_factor = 0.0;    // this cycle's share of the offset
+
   void size(const solver::ProblemLayout& layout) {
     const int n = layout.joints();
     work = std::make_unique<solver::Problem>(layout);
-    lo = hi = value = trial = Eigen::VectorXd::Zero(n);
+    lo = hi = value = trial = blend_offset = Eigen::VectorXd::Zero(n);
     lo_kind.assign(static_cast<std::size_t>(n), BoxBound::Velocity);
     hi_kind.assign(static_cast<std::size_t>(n), BoxBound::Velocity);
     fixed.assign(static_cast<std::size_t>(n), 0);

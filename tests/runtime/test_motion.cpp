@@ -406,5 +406,102 @@ TEST(Saturation, OneJointFarBeyondItsLimitsDoesNotSlowTheOthers) {
       << out;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Blended task switching: at the grasp the drawer's iTaSC statechart disables the reach
+// (pull_drawer_handle) and enables the pull (open_drawer); the variant below also lowers the
+// posture's weight there (1 added line, as OpenDrawer.TheItascStatechartChangesAWeight... does).
+// Run once as shipped (transition_time 0: the switch at once, only the acceleration limits
+// bound the step) and once with `transition_time = 0.5` on the three TaskSettings. From the
+// logs: as shipped a joint's velocity steps by half its acceleration limit at the switch;
+// blended, no joint's |Δq̇|/dt over the second after it reaches a tenth of that, the switch
+// takes effect in its cycle (the enabled and weight columns) and the drawer still opens.
+struct SwitchRun {
+  double worst_ratio = 0.0;  // largest |dqdot|/dt over the joint's limit, switch .. switch + 1 s
+  std::string worst_joint;
+  double worst_time = 0.0;
+  double t_switch = 0.0, opened = 0.0, worst_on_handle = 0.0;
+};
+
+SwitchRun run_switch(bool blended) {
+  const std::string tag = blended ? "switch_blended" : "switch_at_once";
+  itasc::testing::ModelCopy m(itasc::testing::source_path("examples/02_open_drawer"), tag);
+  SwitchRun s;
+  EXPECT_EQ(m.replace("itasc_supervisor.lua", "        itasc.enable_task(\"open_drawer\")\n",
+                      "        itasc.enable_task(\"open_drawer\")\n"
+                      "        itasc.set_weight(\"keep_joint_config\", 0.2)\n"),
+            1);
+  if (blended) {
+    EXPECT_EQ(m.replace("itasc.lua", "      priority = 1,\n",
+                        "      priority = 1,\n      transition_time = 0.5,\n"),
+              2);
+    EXPECT_EQ(m.replace("itasc.lua", "      priority = 3,\n",
+                        "      priority = 3,\n      transition_time = 0.5,\n"),
+              1);
+  }
+  Log log;
+  std::string out;
+  EXPECT_EQ(run_logged(m.path("app.lua"), tag, log, out), 0) << out;
+  if (log.rows.size() < 1000) {
+    ADD_FAILURE() << out;
+    return s;
+  }
+  const std::vector<std::string> names = joint_names("robots/pr2.urdf");
+  const std::vector<double> limit = default_limits("robots/pr2.urdf", 1.0);
+  std::size_t sw = 0;
+  for (std::size_t r = 1; r < log.rows.size() && sw == 0; ++r) {
+    if (log.at(r, "open_drawer.enabled") == 1.0 && log.at(r - 1, "open_drawer.enabled") == 0.0)
+      sw = r;
+  }
+  if (sw == 0) {
+    ADD_FAILURE() << "no switch in the log";
+    return s;
+  }
+  s.t_switch = log.at(sw, "time");
+  // The switch in its cycle: the reach off, the pull on, the posture's weight 0.2.
+  EXPECT_EQ(log.at(sw, "pull_drawer_handle.enabled"), 0.0);
+  EXPECT_EQ(log.at(sw, "keep_joint_config.weight"), 0.2);
+  EXPECT_EQ(log.at(sw - 1, "keep_joint_config.weight"), 1.0);
+  for (std::size_t r = sw; r < log.rows.size() && log.at(r, "time") <= s.t_switch + 1.0; ++r) {
+    const double dt = log.at(r, "time") - log.at(r - 1, "time");
+    for (std::size_t j = 0; j < names.size(); ++j) {
+      const std::string c = "qdot[pr2." + names[j] + "]";
+      const double ratio = std::abs(log.at(r, c) - log.at(r - 1, c)) / dt / limit[j];
+      if (ratio > s.worst_ratio) {
+        s.worst_ratio = ratio;
+        s.worst_joint = c;
+        s.worst_time = log.at(r, "time");
+      }
+    }
+  }
+  for (std::size_t r = sw; r < log.rows.size(); ++r) {
+    if (!std::isnan(log.at(r, "pull_drawer_handle.distance")) &&
+        log.at(r, "object[upper_drawer.upper_drawer_joint]") < 0.34) {
+      s.worst_on_handle = std::max(s.worst_on_handle, log.at(r, "pull_drawer_handle.distance"));
+    }
+    s.opened = std::max(s.opened, log.at(r, "object[upper_drawer.upper_drawer_joint]"));
+  }
+  std::printf(
+      "[ measured ] %s: switch at t=%.3f s; largest |dqdot|/dt over the next second "
+      "%.3f of its limit (%s at t=%.3f s); drawer opened %.4f m, gripper at most %.2f mm "
+      "off the handle\n",
+      tag.c_str(), s.t_switch, s.worst_ratio, s.worst_joint.c_str(), s.worst_time, s.opened,
+      s.worst_on_handle * 1e3);
+  return s;
+}
+
+TEST(TaskSwitching, ATransitionTimeBlendsEnableDisableAndWeightWithoutAJump) {
+  const SwitchRun at_once = run_switch(false);
+  const SwitchRun blended = run_switch(true);
+  // As shipped the switch steps a joint's velocity by half its acceleration limit in one cycle
+  // (the torso: 0.07 m/s^2 of 0.13; else this test shows nothing).
+  EXPECT_GE(at_once.worst_ratio, 0.3) << at_once.worst_joint;
+  // Blended: no step, every joint far inside its limit, at the same switch.
+  EXPECT_LE(blended.worst_ratio, 0.1 * at_once.worst_ratio)
+      << blended.worst_joint << " at t=" << blended.worst_time;
+  EXPECT_NEAR(blended.t_switch, at_once.t_switch, 1e-9);
+  EXPECT_GE(blended.opened, 0.30);
+  EXPECT_LT(blended.worst_on_handle, 0.005);
+}
+
 }  // namespace
 }  // namespace itasc::runtime

@@ -84,11 +84,12 @@ struct RaiseSite {
   SourceRegion where;  // the line of the call
 };
 
-// A call `itasc.<function>('name', ...)` whose first argument is a string literal, in one of
-// the chart's files (`itasc check` checks the name against the model).
+// A call `itasc.<function>(...)` in one of the chart's files: `itasc check` checks the function
+// against the engine's API and a literal first argument (a task, a generator) against the model.
 struct HostCallSite {
   std::string function;     // "enable_task", "start_generator", "set_priority", "raise", ...
-  std::string name;         // the literal first argument
+  std::string name;         // the literal first argument (when `literal`)
+  bool literal = true;      // the first argument is a string literal
   bool has_number = false;  // the second argument is a number literal (set_priority's level)
   double number = 0.0;
   SourceRegion where;  // the line of the call
@@ -113,7 +114,7 @@ struct ChartModel {
       external_events;                 // the root's `external_events = {...}` (sent by others)
   std::vector<ActionSource> actions;   // every action function, in load order
   std::vector<RaiseSite> raise_sites;  // itasc.raise calls with a literal target
-  std::vector<HostCallSite> host_calls;  // itasc.* calls with a literal first argument
+  std::vector<HostCallSite> host_calls;  // itasc.* calls (literal first argument or not)
 
   // The action whose function spans `line` of `file` most narrowly; null when none does.
   const ActionSource* action_at(const std::string& file, int line) const;

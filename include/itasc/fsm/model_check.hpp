@@ -4,6 +4,7 @@
 
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "itasc/core/diagnostic.hpp"
 #include "itasc/fsm/host.hpp"
@@ -27,6 +28,9 @@ struct ChartFile {
 // checked against the charts there are: an unknown target is an error at the line of the call,
 // as it would be at run time.
 void check_charts(std::span<const ChartFile> charts, Diagnostics& diags);
+
+// The functions the engine gives the statecharts as itasc.<name> (without the prefix).
+std::span<const std::string_view> engine_chart_functions() noexcept;
 
 // check_charts on every FSM file of the model.
 void check_model_fsms(const model::Model& m, Diagnostics& diags);

@@ -145,6 +145,9 @@ struct TaskSetting {
   IndexRef task;
   double weight = 1.0;
   int priority = 1;  // lower number = more important
+  // Seconds over which a run-time change of this task (enable, disable, weight, priority)
+  // blends into the command; 0: at once (the acceleration limits still bound the step).
+  double transition_time = 0.0;
   std::optional<FrameRef> o1, o2;
   std::optional<IndexRef> robot;  // into Model::robots: a joint-space task
   Origin origin;
