@@ -17,6 +17,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "itasc/core/diagnostic.hpp"
@@ -167,8 +168,18 @@ struct EngineCase {
   }
 };
 
+// One deployment per case, kept for the program's lifetime (Google Benchmark calls a case's
+// function once per repetition and per trial run).
+EngineCase& engine_case(int arms, int levels, bool hqp) {
+  static std::map<std::tuple<int, int, bool>, std::unique_ptr<EngineCase>> cases;
+  auto& c = cases[{arms, levels, hqp}];
+  if (!c) c = EngineCase::make(itasc::bench::write_synthetic_app(arms, levels, hqp), levels);
+  return *c;
+}
+
 void ScalingCycle(benchmark::State& state, int arms, int levels, bool hqp) {
-  const auto c = EngineCase::make(itasc::bench::write_synthetic_app(arms, levels, hqp), levels);
+  EngineCase* c = &engine_case(arms, levels, hqp);
+  if (c->error.empty()) c->restart();
   if (!c->error.empty()) {
     state.SkipWithError(c->error.c_str());
     return;

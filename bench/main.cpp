@@ -37,21 +37,26 @@ class RatioReporter : public benchmark::ConsoleReporter {
         const auto c = r.counters.find("not_ok");
         if (c != r.counters.end()) not_ok_[name] = std::max(not_ok_[name], c->second.value);
       }
+      const double cpu_ns = r.GetAdjustedCPUTime() * to_ns(r.time_unit);
       if (r.run_type == Run::RT_Aggregate) {
-        if (r.aggregate_name == "median") medians_[name] = ns;
+        if (r.aggregate_name == "median") medians_[name] = ns, cpu_medians_[name] = cpu_ns;
       } else if (!medians_.count(name) || r.repetitions <= 1) {
         singles_[name].push_back(ns);
+        cpu_singles_[name].push_back(cpu_ns);
       }
     }
   }
 
   void PrintScaling(const std::string& svg_path, const std::string& svg_note) const {
-    print_scaling(all_medians(), not_ok_, svg_path, svg_note);
+    print_scaling(all_medians(medians_, singles_), all_medians(cpu_medians_, cpu_singles_), not_ok_,
+                  svg_path, svg_note);
   }
 
-  std::map<std::string, double> all_medians() const {
-    std::map<std::string, double> med = medians_;
-    for (const auto& [name, v] : singles_) {
+  static std::map<std::string, double> all_medians(
+      const std::map<std::string, double>& medians,
+      const std::map<std::string, std::vector<double>>& singles) {
+    std::map<std::string, double> med = medians;
+    for (const auto& [name, v] : singles) {
       if (med.count(name)) continue;
       std::vector<double> s = v;
       std::sort(s.begin(), s.end());
@@ -61,15 +66,16 @@ class RatioReporter : public benchmark::ConsoleReporter {
   }
 
   void PrintSummary() const {
-    std::map<std::string, double> med = medians_;
-    for (const auto& [name, v] : singles_) {
-      if (med.count(name)) continue;
-      std::vector<double> s = v;
-      std::sort(s.begin(), s.end());
-      med[name] = s[s.size() / 2];
-    }
-    std::printf("\n%-52s %14s %14s %9s  %s\n", "case (median real time)", "itasc", "baseline",
-                "speed-up", "target");
+    const std::map<std::string, double> med = all_medians(medians_, singles_);
+    // The CPU-time speed-up beside it: on a shared machine the real times include the time the
+    // case waited for a core, which the CPU times do not.
+    const std::map<std::string, double> cpu = all_medians(cpu_medians_, cpu_singles_);
+    const auto cpu_ratio = [&](const std::string& base, const std::string& ours) {
+      const auto b = cpu.find(base), o = cpu.find(ours);
+      return b == cpu.end() || o == cpu.end() || o->second <= 0.0 ? 0.0 : b->second / o->second;
+    };
+    std::printf("\n%-52s %14s %14s %9s %9s  %s\n", "case (median real time)", "itasc", "baseline",
+                "speed-up", "(CPU)", "target");
     for (const auto& [name, ns] : med) {
       const auto slash = name.rfind("/itasc");
       if (slash == std::string::npos || slash + 6 != name.size()) continue;
@@ -89,7 +95,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
       const auto tgt = targets().find(kase);
       char buf[128];
       if (bases.empty()) {
-        std::printf("%-52s %11.3f us %14s %9s  ", kase.c_str(), ns / 1e3, "-", "-");
+        std::printf("%-52s %11.3f us %14s %9s %9s  ", kase.c_str(), ns / 1e3, "-", "-", "-");
         std::string verdict = "-";
         if (tgt != targets().end() && tgt->second.max_median_ns > 0) {
           std::snprintf(buf, sizeof buf, "< %.0f us: %s", tgt->second.max_median_ns / 1e3,
@@ -102,8 +108,10 @@ class RatioReporter : public benchmark::ConsoleReporter {
       for (const auto& [what, base_ns] : bases) {
         const double speedup = base_ns / ns;
         const std::string label = what.empty() ? kase : kase + " [" + what + "]";
-        std::printf("%-52s %11.3f us %11.3f us %8.2fx  ", label.c_str(), ns / 1e3, base_ns / 1e3,
-                    speedup);
+        const double cpu_speedup =
+            cpu_ratio(kase + "/baseline" + (what.empty() ? "" : "_" + what), name);
+        std::printf("%-52s %11.3f us %11.3f us %8.2fx %8.2fx  ", label.c_str(), ns / 1e3,
+                    base_ns / 1e3, speedup, cpu_speedup);
         std::string verdict = "-";
         if (base_ns == fastest && tgt != targets().end()) {
           verdict.clear();
@@ -153,6 +161,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
   std::map<std::string, double> medians_;
   std::map<std::string, std::vector<double>> singles_;
   std::map<std::string, double> not_ok_;
+  std::map<std::string, double> cpu_medians_;
+  std::map<std::string, std::vector<double>> cpu_singles_;
 };
 
 }  // namespace

@@ -50,7 +50,7 @@ void write_svg(const std::vector<Series>& series, const std::string& path,
     << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" "
        "fill=\"white\"/>\n";
   s << "<text x=\"" << L
-    << "\" y=\"22\" font-size=\"14\">Median time per solve (dashed) and per engine cycle "
+    << "\" y=\"22\" font-size=\"14\">Median CPU time per solve (dashed) and per engine cycle "
        "(solid) against the joint count</text>\n";
   for (int n : {7, 14, 28, 56, 112}) {
     s << "<line x1=\"" << X(n) << "\" y1=\"" << T << "\" x2=\"" << X(n) << "\" y2=\"" << H - B
@@ -95,11 +95,9 @@ void write_svg(const std::vector<Series>& series, const std::string& path,
   std::printf("scaling plot written to %s\n", path.c_str());
 }
 
-}  // namespace
-
-void print_scaling(const std::map<std::string, double>& medians,
-                   const std::map<std::string, double>& not_ok, const std::string& svg_path,
-                   const std::string& svg_note) {
+// One table (real or CPU time) of the scaling cases; returns its series.
+std::vector<Series> table(const std::map<std::string, double>& medians,
+                          const std::map<std::string, double>& not_ok, const char* title) {
   static const std::regex re("Scaling/(WDLS|HQP)/L([0-9]+)/n([0-9]+)/(solve|cycle)");
   std::map<std::string, Series> by_key;
   for (const auto& [name, ns] : medians) {
@@ -113,20 +111,19 @@ void print_scaling(const std::map<std::string, double>& medians,
     s.ns[std::stoi(m[3])] = ns;
     if (const auto it = not_ok.find(name); it != not_ok.end()) s.not_ok += it->second;
   }
-  if (by_key.empty()) return;
   std::vector<Series> series;
+  if (by_key.empty()) return series;
   for (auto& [k, s] : by_key) series.push_back(s);
   std::sort(series.begin(), series.end(), [](const Series& a, const Series& b) {
     return std::tie(b.what, a.solver, a.levels) <
            std::tie(a.what, b.solver, b.levels);  // solve first
   });
   std::printf(
-      "\nScaling (median real time, us; exponent: least-squares fit of t ~ n^e over the joint "
-      "counts, "
-      "and the slope from 56 to 112 joints)\n");
+      "\nScaling: median %s, us (exponent: least-squares fit of t ~ n^e over the joint counts; "
+      "56->112: the slope between the two largest)\n",
+      title);
   std::printf("%-20s %9s %9s %9s %9s %9s %8s %9s %7s\n", "case", "n=7", "n=14", "n=28", "n=56",
               "n=112", "exponent", "56->112", "not Ok");
-  double total_not_ok = 0.0;
   for (const Series& s : series) {
     char label[64];
     std::snprintf(label, sizeof label, "%s %s L%d", s.solver.c_str(), s.what.c_str(), s.levels);
@@ -143,24 +140,36 @@ void print_scaling(const std::map<std::string, double>& medians,
     else
       std::printf(" %8s %9s", "-", "-");
     std::printf(" %7.0f\n", s.not_ok);
-    total_not_ok += s.not_ok;
   }
+  return series;
+}
+
+}  // namespace
+
+void print_scaling(const std::map<std::string, double>& medians,
+                   const std::map<std::string, double>& cpu_medians,
+                   const std::map<std::string, double>& not_ok, const std::string& svg_path,
+                   const std::string& svg_note) {
+  const std::vector<Series> series = table(medians, not_ok, "real time");
+  if (series.empty()) return;
+  const std::vector<Series> cpu = table(cpu_medians, not_ok, "CPU time");
+  double total_not_ok = 0.0;
+  for (const Series& s : series) total_not_ok += s.not_ok;
   std::printf(
-      "algorithm: per level O(m n r) for m = 6 rows in a null space of dimension r <= n (WDLS: A Z "
-      "and the "
-      "reflectors applied to Z; HQP: the same plus its r x r factors): exponent 2 in n at a fixed "
-      "number of "
-      "levels; HQP's active set adds O(n^2) per bound it activates (exponent 3 only when O(n) "
-      "bounds are "
-      "active)\n");
+      "algorithm: per level O(m n r) for m = 6 rows in a null space of dimension r <= n (WDLS: "
+      "A Z and the reflectors applied to Z; HQP: the same and its r x r factor): exponent 2 in n "
+      "at a fixed number of levels; HQP's active set adds O(r^2) per bound it activates "
+      "(exponent 3 only when O(n) bounds are active)\n");
   const auto target = medians.find("Scaling/HQP/L6/n112/cycle");
-  if (target != medians.end())
+  if (target != medians.end()) {
+    const auto c = cpu_medians.find(target->first);
     std::printf(
-        "target: 112-joint 6-level HQP cycle < 1000 us: %.1f us, %s; every solve and cycle Ok: "
-        "%s\n",
+        "target: 112-joint 6-level HQP cycle < 1000 us (real time): %.1f us, %s (CPU time %.1f "
+        "us); every solve and cycle Ok: %s\n",
         target->second / 1e3, target->second < 1e6 ? "met" : "NOT MET",
-        total_not_ok == 0.0 ? "yes" : "NO");
-  if (!svg_path.empty()) write_svg(series, svg_path, svg_note);
+        c == cpu_medians.end() ? 0.0 : c->second / 1e3, total_not_ok == 0.0 ? "yes" : "NO");
+  }
+  if (!svg_path.empty()) write_svg(cpu, svg_path, svg_note);
 }
 
 }  // namespace itasc::bench

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -16,9 +17,21 @@ namespace {
 
 namespace fs = std::filesystem;
 
+fs::path& bench_root() {
+  static fs::path root;
+  return root;
+}
+void remove_bench_root() {
+  std::error_code ec;
+  if (!bench_root().empty()) fs::remove_all(bench_root(), ec);
+}
+
 std::string fresh_folder(const std::string& name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("itasc_bench_" + std::to_string(::getpid())) / name;
+  if (bench_root().empty()) {
+    bench_root() = fs::temp_directory_path() / ("itasc_bench_" + std::to_string(::getpid()));
+    std::atexit(remove_bench_root);  // the generated applications go with the program
+  }
+  const fs::path dir = bench_root() / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
