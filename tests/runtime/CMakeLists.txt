@@ -6,7 +6,7 @@ itasc_add_test(test_runtime
 # Smoothness, acceleration limits and faults of whole runs, judged from their logs (issue 21);
 # poses checked against Orocos KDL.
 itasc_add_test(test_motion
-  SOURCES test_motion.cpp
+  SOURCES test_motion.cpp test_long_run.cpp
   LIBS itasc_runtime PkgConfig::KDL KDL::kdl_parser)
 
 # Faults at run time (issue 21): `itasc run` of models whose driver, generator, controller,
@@ -19,3 +19,10 @@ itasc_add_test(test_faults
   LIBS itasc_runtime)
 add_dependencies(test_faults itasc_faulty)
 target_compile_definitions(test_faults PRIVATE ITASC_FAULTY="$<TARGET_FILE:itasc_faulty>")
+
+# The tracing application (issue 14): its component types, the youBot laser example's acceptance
+# from its log, the drawer on another robot, and the model-line counting script.
+itasc_add_test(test_tracing
+  SOURCES test_tracing_components.cpp test_model_lines.cpp test_laser_tracing.cpp
+          test_robot_swap.cpp
+  LIBS itasc_runtime)
