@@ -10,6 +10,7 @@ add_library(itasc_runtime
   load.cpp
   properties.cpp
   registry.cpp
+  saturation.cpp
   stall.cpp
   # Issue 14 (tracing): the partial controller, the Lissajous and Cartesian generators, frames.
   partial_pff.cpp
