@@ -21,7 +21,7 @@ namespace itasc::runtime {
 namespace {
 
 std::optional<model::Model> load(const std::string& file, Diagnostics& d) {
-  model::LoadOptions lo;
+  model::LoadAndCheckOptions lo;
   static const model::Catalog catalog = runtime_catalog();
   lo.catalog = &catalog;
   return model::load_and_check(file, lo, d);
