@@ -5,8 +5,8 @@
 -- (i) reach_start brings the laser over the figure's first point, beam down, on a Cartesian path;
 -- (ii) on e_start_tracing, cartesian_tracing constrains the spot alone (distance and angles free)
 -- to follow the figure of lissajous.cpf; (iii) after its periods (or on e_stop_tracing) the
--- application stops. The figure (0.6 m x 0.4 m) is larger than the arm covers with the base
--- standing: the base drives, the arm's pitch joints help.
+-- application stops. The figure (0.6 m x 0.4 m) is beyond the laser's reach with the base standing
+-- (though not beyond its pointing): the base drives, the arm's pitch joints help.
 local vkc = VKC{type = "iTaSC::VKC_sixDof", config = {{chain = {"TransX", "TransY", "RotZ", "RotX", "RotY", "TransZ"}}}}
 local upright = Rotation{X_x=1, Y_x=0, Z_x=0, X_y=0, Y_y=1, Z_y=0, X_z=0, Y_z=0, Z_z=1}
 -- The arm bent forward, the gripper pointing down 0.37 m in front of the base, 0.24 m high.
