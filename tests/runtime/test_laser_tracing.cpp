@@ -320,3 +320,48 @@ TEST(LaserTracingCheck, ACartesianGeneratorOnAJointTask) {
 
 }  // namespace
 }  // namespace itasc::runtime
+
+namespace itasc::runtime {
+namespace {
+
+// The laser's frame from a .cpf file instead of the inline table: accepted as o2 by the check, and
+// a wrong field in it reported at the file's line.
+TEST(LaserTracingCheck, ModelDefinedFramesFromACpfFile) {
+  itasc::testing::ModelCopy m("examples/06_youbot_laser_tracing", "laser_cpf_frames");
+  ASSERT_EQ(m.replace("app.lua",
+                      "config = {{initial_configuration = bent,\n      frames = {laser = {link = "
+                      "\"arm_link_5\", xyz = {0, 0, 0.05}, rpy = {0, 3.14159265359, 0}}}}}}},",
+                      "config = {\"file://laser.cpf\", {initial_configuration = bent}}}},"),
+            1);
+  const std::string cpf =
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+      "<properties>\n"
+      "  <struct name=\"frames\" type=\"frames\">\n"
+      "    <struct name=\"laser\" type=\"frame\">\n"
+      "      <simple name=\"link\" type=\"string\"><value>arm_link_5</value></simple>\n"
+      "      <struct name=\"xyz\" type=\"array\"><simple name=\"Element0\" type=\"double\"><value>0</value></simple>"
+      "<simple name=\"Element1\" type=\"double\"><value>0</value></simple>"
+      "<simple name=\"Element2\" type=\"double\"><value>0.05</value></simple></struct>\n"
+      "      <struct name=\"rpy\" type=\"array\"><simple name=\"Element0\" type=\"double\"><value>0</value></simple>"
+      "<simple name=\"Element1\" type=\"double\"><value>3.14159265359</value></simple>"
+      "<simple name=\"Element2\" type=\"double\"><value>0</value></simple></struct>\n"
+      "    </struct>\n"
+      "  </struct>\n"
+      "</properties>\n";
+  std::ofstream(m.path("laser.cpf")) << cpf;
+  std::string out;
+  EXPECT_EQ(itasc("check " + m.path("app.lua"), "laser_cpf_ok", out, nullptr), 0) << out;
+  // A field misspelt in the file.
+  std::string bad = cpf;
+  bad.replace(bad.find("name=\"rpy\""), 10, "name=\"rpz\"");
+  std::ofstream(m.path("laser.cpf")) << bad;
+  EXPECT_EQ(itasc("check " + m.path("app.lua"), "laser_cpf_bad", out, nullptr), 1) << out;
+  EXPECT_NE(out.find(m.path("laser.cpf") + ":7: err@ app.itasc.robots[1].config[1].frames.laser.rpz: "
+                                           "unknown field 'rpz' of frame 'laser'"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("help: did you mean 'rpy'?"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace itasc::runtime
