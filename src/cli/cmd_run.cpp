@@ -81,6 +81,10 @@ class Logger {
     for (const std::string& n : e.joint_names()) h += ",qdot[" + n + "]";
     for (const std::string& n : e.joint_names()) h += ",qdot_measured[" + n + "]";
     for (const std::string& n : e.object_joint_names()) h += ",object[" + n + "]";
+    // (comanip) The external wrench on each frame a controller yields to.
+    for (const std::string& f : e.driver_context().wrench_frames) {
+      for (const char* c : {"fx", "fy", "fz", "mx", "my", "mz"}) h += ",wrench[" + f + "]." + c;
+    }
     for (std::size_t i = 0; i < e.task_count(); ++i) {
       const runtime::TaskView t = e.task(i);
       const std::string p(t.name);
@@ -90,6 +94,9 @@ class Logger {
         for (std::size_t k = 0; k < t.y.size(); ++k) {
           h += "," + p + "." + what + "[" + std::to_string(k + 1) + "]";
         }
+      }
+      for (std::size_t k = 0; k < t.force.size(); ++k) {
+        h += "," + p + ".force[" + std::to_string(k + 1) + "]";
       }
       h += "," + p + ".position_error," + p + ".orientation_error";
       if (t.feature_space) h += "," + p + ".distance," + p + ".angle";
@@ -121,6 +128,19 @@ class Logger {
       array("qdot", e.qdot());
       array("qdot_measured", measured);
       array("objects", e.object_q());
+      if (!e.wrenches().empty()) {
+        line_ += ",\"wrenches\":[";
+        for (std::size_t k = 0; k < e.wrenches().size(); ++k) {
+          if (k) line_ += ',';
+          line_ += '[';
+          for (int c = 0; c < 6; ++c) {
+            if (c) line_ += ',';
+            num(e.wrenches()[k][c]);
+          }
+          line_ += ']';
+        }
+        line_ += ']';
+      }
       line_ += ",\"tasks\":{";
       for (std::size_t i = 0; i < e.task_count(); ++i) {
         const runtime::TaskView t = e.task(i);
@@ -134,6 +154,7 @@ class Logger {
         array("y_d", t.y_d);
         array("ydot_d", t.ydot_d);
         array("error", t.error);
+        if (!t.force.empty()) array("force", t.force);
         line_ += ",\"position_error\":";
         num(t.position_error);
         line_ += ",\"orientation_error\":";
@@ -191,6 +212,7 @@ class Logger {
       list(e.qdot());
       list(measured);
       list(e.object_q());
+      for (const runtime::Wrench& w : e.wrenches()) list(std::span<const double>(w.data(), 6));
       for (std::size_t i = 0; i < e.task_count(); ++i) {
         const runtime::TaskView t = e.task(i);
         line_ += t.enabled ? ",1," : ",0,";
@@ -200,6 +222,7 @@ class Logger {
         list(t.y_d);
         list(t.ydot_d);
         list(t.error);
+        list(t.force);
         line_ += ',';
         num(t.position_error);
         line_ += ',';

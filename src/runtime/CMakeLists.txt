@@ -1,6 +1,7 @@
 add_library(itasc_runtime
   chart_api.cpp
   components.cpp
+  compliance.cpp
   cycle.cpp
   deploy.cpp
   driver.cpp

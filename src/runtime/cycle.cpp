@@ -86,6 +86,7 @@ Data::Data(const Deployment& dep, std::size_t event_log_capacity,
     t.error.assign(m, 0.0);
     t.w.assign(m, 1.0);
     t.ydot.assign(m, 0.0);
+    if (dt.wrench >= 0) t.force.assign(m, 0.0);
     if (dt.feature) {
       t.J1.setZero(6, dep.n);
       t.J2.setZero(6, dep.n);
@@ -100,6 +101,7 @@ Data::Data(const Deployment& dep, std::size_t event_log_capacity,
   generators.resize(dep.generators.size());
   frame_poses.assign(dep.frame_refs.size(), Eigen::Isometry3d::Identity());
   object_q = dep.object_initial;
+  wrenches.assign(dep.context.wrench_frames.size(), Wrench::Zero());
   holds.resize(dep.held_joints.size());
   external_seen.assign(dep.externals.size(), 0);
   problem = std::make_unique<solver::Problem>(*dep.layout);
@@ -268,6 +270,20 @@ Status evaluate_kinematics(const Deployment& dep, Data& data, const Measured* m)
     const Deployment::HeldJoint& hj = dep.held_joints[k];
     const GraspPair& pair = dep.context.grasp_pairs[k];
     const bool held = m != nullptr ? m->grasped[k] != 0 : h.active;
+    if (hj.qi < 0) {
+      // (comanip) A carried object follows the tool rigidly, from where both were at the grasp
+      // (the frames still hold the last evaluation); released, it stays where it was put.
+      kin::Data& kd = *data.entities[hj.entity].kin;
+      if (held && !h.active) {
+        h.tool_T_root = data.frame_poses[pair.tool_frame].inverse() * kd.world_T_root;
+      }
+      h.active = held;
+      if (held) kd.world_T_root = pose(data, dep.frame_refs[pair.tool_frame]) * h.tool_T_root;
+      if (!kd.world_T_root.matrix().allFinite()) {
+        return fail(StatusCode::NotFinite, "carried object's pose not finite", static_cast<int>(k));
+      }
+      continue;
+    }
     if (held && !h.active) {
       // Grasped since the last period: from where the tool and the object were then (the
       // frames and the object's kinematics still hold the last evaluation).
@@ -365,6 +381,12 @@ Status task_rows(const Deployment& dep, Data& data, std::size_t ti) noexcept {
     if (!r.ok()) return r;
     t.Jq = t.J2 - t.J1;
     t.A.noalias() = t.H * t.Jq;  // C_f = I, C_q = 0: A = C_q - C_f H J_q (J_q = J(o1) - J(o2))
+    // (comanip) The wrench on o2 as forces on the feature coordinates: the power it puts into
+    // the chain, w . (J_f chidot), is force . chidot.
+    if (dt.wrench >= 0) {
+      const Wrench& w = data.wrenches[static_cast<std::size_t>(dt.wrench)];
+      for (int i = 0; i < dt.m; ++i) t.force[i] = t.Jf.col(i).dot(w);
+    }
   }
   // Setpoints: the generator's, or "stay where you are" until one is started.
   const Data::Generator* g = dt.generator >= 0 ? &data.generators[dt.generator] : nullptr;
@@ -376,7 +398,8 @@ Status task_rows(const Deployment& dep, Data& data, std::size_t ti) noexcept {
     std::fill(t.ydot_ff.begin(), t.ydot_ff.end(), 0.0);
   }
   const CcInput in{t.y, t.y_d, t.ydot_ff,
-                   dt.feature ? std::span<const double>() : std::span<const double>(t.ydot)};
+                   dt.feature ? std::span<const double>() : std::span<const double>(t.ydot),
+                   t.force};
   const CcOutput out{t.ydot_d, t.error, t.w};
   const Status r = t.cc->compute(in, out);
   if (!r.ok()) return controller_fault(dep, data, ti, r);
@@ -460,7 +483,8 @@ void monitor(const Deployment& dep, Data& data, std::size_t ti) noexcept {
   const Deployment::Task& dt = dep.tasks[ti];
   Data::Task& t = data.tasks[ti];
   const Data::Generator* g = dt.generator >= 0 ? &data.generators[dt.generator] : nullptr;
-  bool now = t.enabled && t.weight > 0.0 && (g == nullptr || (g->started && g->g->finished()));
+  bool now = t.enabled && t.weight > 0.0 && (g == nullptr || (g->started && g->g->finished())) &&
+             t.cc->settled();
   if (dt.feature) {
     now = now && t.pos_err <= dt.tolerance.position && t.rot_err <= dt.tolerance.orientation;
   } else {

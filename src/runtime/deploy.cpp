@@ -169,6 +169,7 @@ void Deployer::add_entity(const model::Component& c, const std::string& name, bo
   if (const ConfigValue* v = cfg.find("initial_configuration")) {
     apply_positions(e.model, *v, e.initial, diags);
   }
+  if (!robot && t) e.carried = cfg.boolean("carried");
   if (const ConfigValue* v = cfg.find("root_link")) {
     const auto f = e.model.frame_index(v->text);
     if (!f) {
@@ -453,6 +454,7 @@ void Deployer::add_task(std::size_t ti) {
   ctx.name = mt.name;
   ctx.path = path + ".cc";
   ctx.outputs = t.m;
+  ctx.period = D.period;
   if (!t.feature) {
     const Deployment::Entity& e = D.entities[t.robot];
     for (int i = 0; i < t.m; ++i) {
@@ -569,6 +571,14 @@ void Deployer::build_driver_context() {
   for (std::size_t ei = 0; ei < D.entities.size(); ++ei) {
     frame({static_cast<int>(ei), D.entities[ei].root_link});
   }
+  // (comanip) The frames whose external wrench a controller yields to: o2 of those tasks.
+  for (Deployment::Task& t : D.tasks) {
+    if (!t.feature || t.cc_type == nullptr || !t.cc_type->takes_wrench) continue;
+    const std::string& name = c.frames[static_cast<std::size_t>(frame(t.o2))];
+    const auto it = std::find(c.wrench_frames.begin(), c.wrench_frames.end(), name);
+    t.wrench = static_cast<int>(it - c.wrench_frames.begin());
+    if (it == c.wrench_frames.end()) c.wrench_frames.push_back(name);
+  }
   for (const Deployment::Task& t : D.tasks) {
     if (!t.feature) continue;
     for (FrameAt r : {t.o1, t.o2}) {
@@ -578,9 +588,10 @@ void Deployer::build_driver_context() {
         if (e.robot) continue;
         // The nearest joint that moves the object frame (prismatic: a drawer, the grasp pulls
         // it along its axis; revolute or continuous: a door, the grasp turns it about its axis).
-        const int joint = e.model.frame_motion(o.frame);
-        if (joint < 0) continue;
-        const GraspPair p{frame(r), frame(o), e.offset + joint};
+        // (comanip) A carried object (a tray): the grasp moves all of it (joint -1).
+        const int joint = e.carried ? -1 : e.model.frame_motion(o.frame);
+        if (joint < 0 && !e.carried) continue;
+        const GraspPair p{frame(r), frame(o), joint < 0 ? -1 : e.offset + joint};
         bool known = false;
         for (const GraspPair& q : c.grasp_pairs) {
           known = known || (q.tool_frame == p.tool_frame && q.object_frame == p.object_frame);

@@ -87,6 +87,8 @@ Measured Engine::make_measured() const {
   m.grasped.assign(impl_->dep->context.grasp_pairs.size(), 0);
   m.external_frames.assign(impl_->dep->externals.size(), Eigen::Isometry3d::Identity());
   m.external_frames_valid.assign(impl_->dep->externals.size(), 0);
+  m.wrenches.assign(impl_->dep->context.wrench_frames.size(), Wrench::Zero());
+  m.wrenches_valid.assign(impl_->dep->context.wrench_frames.size(), 0);
   return m;
 }
 
@@ -145,6 +147,19 @@ Status check_measured(const Deployment& dep, const Measured& m) noexcept {
                 "Measured: grasped must have one entry per grasp pair (use "
                 "Engine::make_measured())");
   }
+  const std::size_t nw = dep.context.wrench_frames.size();
+  if (m.wrenches.size() != nw || m.wrenches_valid.size() != nw) {
+    return fail(StatusCode::WrongSize,
+                "Measured: wrenches and wrenches_valid must have one entry per "
+                "DriverContext::wrench_frames entry (use Engine::make_measured())");
+  }
+  for (std::size_t k = 0; k < nw; ++k) {
+    if (m.wrenches_valid[k] && !m.wrenches[k].allFinite()) {
+      // No index: measured_fault() reads an index as a joint's.
+      return fail(StatusCode::NotFinite,
+                  "Measured: an external wrench (Measured::wrenches) is not finite");
+    }
+  }
   for (std::size_t i = 0; i < n; ++i) {
     if (!std::isfinite(m.q[i]) || !std::isfinite(m.qdot[i])) {
       return fail(StatusCode::NotFinite, "Measured: joint position or velocity not finite",
@@ -160,6 +175,13 @@ Status check_measured(const Deployment& dep, const Measured& m) noexcept {
   return {};
 }
 
+// (comanip) This period's external wrenches: the measured ones, zero where there is none.
+void take_wrenches(Data& data, const Measured& m) noexcept {
+  for (std::size_t k = 0; k < data.wrenches.size(); ++k) {
+    data.wrenches[k] = m.wrenches_valid[k] ? m.wrenches[k] : Wrench::Zero();
+  }
+}
+
 }  // namespace
 
 Status Engine::start(const Measured& measured) {
@@ -172,6 +194,7 @@ Status Engine::start(const Measured& measured) {
   std::copy(measured.q.begin(), measured.q.end(), data.q.begin());
   std::copy(measured.qdot.begin(), measured.qdot.end(), data.qdot.begin());
   for (int i = 0; i < dep.n; ++i) data.qdot_prev[i] = measured.qdot[i];
+  take_wrenches(data, measured);
   // Outputs at the initial configuration, so that generators started while entering start
   // from where the tasks are.
   r = evaluate_kinematics(dep, data, &measured);
@@ -208,6 +231,7 @@ Status run_cycle(const Deployment& dep, Data& data, const Measured& measured,
   if (!r.ok()) return measured_fault(dep, data, measured, r);
   std::copy(measured.q.begin(), measured.q.end(), data.q.begin());
   std::copy(measured.qdot.begin(), measured.qdot.end(), data.qdot.begin());
+  take_wrenches(data, measured);
   r = evaluate_kinematics(dep, data, &measured);
   if (!r.ok()) return r;
   r = evaluate_tasks(dep, data, /*enabled_only=*/true);
@@ -392,11 +416,14 @@ TaskView Engine::task(std::size_t i) const noexcept {
   v.orientation_error = t.rot_err;
   v.distance = t.dist;
   v.angle = t.angle;
+  v.force = t.force;
   const StallWatch::Task& w = impl_->data.stall.tasks[i];
   v.stall = w.last;
   v.stalled = w.stalled;
   return v;
 }
+
+std::span<const Wrench> Engine::wrenches() const noexcept { return impl_->data.wrenches; }
 
 std::vector<std::string> Engine::active_states() const {
   std::vector<std::string> out;

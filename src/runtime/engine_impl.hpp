@@ -69,6 +69,7 @@ struct Deployment {
     Eigen::Isometry3d location = Eigen::Isometry3d::Identity();      // world <- root_link
     Eigen::Isometry3d world_T_root = Eigen::Isometry3d::Identity();  // world <- URDF root
     Eigen::VectorXd initial;  // the configuration deployed (URDF, then initial_configuration)
+    bool carried = false;     // (comanip) objects: a grasp carries it rigidly (`carried`)
   };
   struct Task {
     std::string name, path;
@@ -80,6 +81,7 @@ struct Deployment {
     std::optional<kin::Vkc> vkc;
     double svd_threshold = 1e-6;
     int generator = -1;
+    int wrench = -1;  // (comanip) index into context.wrench_frames: its CC takes o2's wrench
     int m = 0;                // outputs
     std::vector<int> blocks;  // its first solver block in each level
     ConvergenceTolerance tolerance;
@@ -104,7 +106,8 @@ struct Deployment {
     Eigen::Isometry3d link_T_root = Eigen::Isometry3d::Identity();
     bool has_initial = false;
   };
-  // The object joint a grasp pair moves (context.grasp_pairs order).
+  // The object joint a grasp pair moves (context.grasp_pairs order); qi = -1: the whole
+  // object, carried rigidly by the gripper (an object with `carried` set).
   struct HeldJoint {
     int entity = -1, qi = -1;  // the object entity and its joint
   };
@@ -171,6 +174,7 @@ struct Data {
     int level = 0;
     std::unique_ptr<ConstraintController> cc;
     std::vector<double> y, y_d, ydot_ff, ydot_d, error, w, ydot;
+    std::vector<double> force;  // J_f^T w on o2 (tasks whose CC takes a wrench; else empty)
     Eigen::VectorXd chi;  // m entries (feature tasks)
     Mat6X J1, J2, Jq;     // 6 x n (feature tasks)
     Mat6F Jf;
@@ -195,6 +199,8 @@ struct Data {
     Eigen::Vector3d pivot = Eigen::Vector3d::Zero();
     Eigen::Vector3d p0 = Eigen::Vector3d::Zero();
     double q0 = 0.0;
+    // (comanip) A carried object: its URDF root in the tool frame, fixed at the grasp.
+    Eigen::Isometry3d tool_T_root = Eigen::Isometry3d::Identity();
   };
   struct ChartSlot {
     std::string name;
@@ -230,6 +236,7 @@ struct Data {
   std::vector<Generator> generators;
   std::vector<Eigen::Isometry3d> frame_poses;  // Deployment::frame_refs' world poses
   std::vector<double> object_q;                // measured, or the engine's estimate
+  std::vector<Wrench> wrenches;                // context.wrench_frames: this period's (0: none)
   std::vector<Hold> holds;
   std::vector<std::uint8_t> external_seen;   // per Deployment::externals: a pose was applied
   std::unique_ptr<solver::Problem> problem;  // the values of Deployment::layout

@@ -1,5 +1,6 @@
 #include "itasc/runtime/registry.hpp"
 
+#include "itasc/runtime/compliance.hpp"
 #include "itasc/runtime/driver.hpp"
 #include "itasc/solver/solver.hpp"
 
@@ -58,6 +59,14 @@ std::vector<PropertySpec> entity_properties(bool robot) {
   p.push_back(PropertySpec("initial_configuration", V::RealMap)
                   .no_default()
                   .described("initial joint positions by joint name (default: the URDF's)"));
+  if (!robot) {
+    // (comanip) A free body (a tray, a bar): grasped, it moves rigidly with the gripper.
+    p.push_back(PropertySpec("carried", V::Boolean)
+                    .default_to(0.0)
+                    .described("a gripper that grasps one of its frames carries the whole object "
+                               "rigidly (a tray, a bar; default: the object moves only by its "
+                               "joints)"));
+  }
   if (robot) {
     p.push_back(PropertySpec("velocity_limit_scale", V::Real)
                     .default_to(1.0)
@@ -196,6 +205,19 @@ Registry make_builtin() {
                  "(0..1.75 rad; door_handle)",
                  entity_properties(false)},
                 "robots/cupboard.urdf", {"iTaSC::Cupboard", "cupboard"}));
+  // (comanip) A free body for two hands: a grasp carries it (`carried` defaults to true).
+  {
+    std::vector<PropertySpec> p = entity_properties(false);
+    for (PropertySpec& s : p) {
+      if (s.name == "carried") s.default_to(1.0);
+    }
+    r.add(shipped(
+        {"itasc::Tray", K::Object,
+         "a tray 0.30 x 0.50 m carried by two hands: frames tray (its centre), "
+         "left_handle and right_handle (on the near edge, 0.188 m either side, raised 0.3 rad)",
+         std::move(p)},
+        "robots/tray.urdf", {"iTaSC::Tray", "tray"}));
+  }
 
   // Virtual kinematic chains.
   r.add({"iTaSC::VKC_sixDof",
@@ -262,6 +284,99 @@ Registry make_builtin() {
     t.make_controller = [](const Config& c, const DeployContext& ctx) {
       return std::make_unique<JointLimitAvoidance>(ctx.lower, ctx.upper, c.real("margin"),
                                                    c.real("Kp"));
+    };
+    r.add(std::move(t));
+  }
+
+  // (comanip) Impedance: a spring and a damper per feature coordinate that yield to the
+  // external wrench on o2 (src/runtime/compliance.cpp).
+  {
+    ComponentType t{"itasc::CC_impedance",
+                    K::ConstraintController,
+                    "velocity-resolved impedance on the feature coordinates: D (ydot - ydot_ff) "
+                    "= K (y_d - y) + J_f^T w, w the external wrench on o2 (a push of F moves a "
+                    "coordinate F/K off its setpoint)",
+                    {PropertySpec("stiffness", V::RealArray)
+                         .needed()
+                         .at_least(1e-9)
+                         .sized(ArraySize::by("n_outputs"))
+                         .broadcasts()
+                         .described("K per output (N/m for a translation, N m/rad for a rotation)"),
+                     PropertySpec("damping", V::RealArray)
+                         .needed()
+                         .at_least(1e-9)
+                         .sized(ArraySize::by("n_outputs"))
+                         .broadcasts()
+                         .described("D per output (N s/m, N m s/rad); K/D is the P gain (1/s)")}};
+    for (PropertySpec& p : pff_properties(false)) {
+      if (p.name != "Kp") t.properties.push_back(std::move(p));
+    }
+    t.space = OutputSpace::Feature;
+    t.takes_wrench = true;
+    t.tolerance = [](const Config& c) {
+      ConvergenceTolerance tol;
+      tol.position = c.real("position_tolerance");
+      tol.orientation = c.real("orientation_tolerance");
+      return tol;
+    };
+    t.make_controller = [](const Config& c, const DeployContext&) {
+      return std::make_unique<ImpedanceController>(copy(c.reals("stiffness")),
+                                                   copy(c.reals("damping")), copy(c.reals("W")));
+    };
+    r.add(std::move(t));
+  }
+  // (comanip) Admittance: the feature coordinates move with the external wrench on o2
+  // (src/runtime/compliance.cpp).
+  {
+    ComponentType t{"itasc::CC_admittance",
+                    K::ConstraintController,
+                    "admittance on the feature coordinates: each moves at gain x (|force| - "
+                    "dead_band) in the direction of the external wrench on o2 (J_f^T w), within "
+                    "max_vel; still inside the dead band",
+                    {PropertySpec("gain", V::RealArray)
+                         .needed()
+                         .at_least(0.0)
+                         .sized(ArraySize::by("n_outputs"))
+                         .broadcasts()
+                         .described("velocity per unit of force beyond the dead band ((m/s)/N, "
+                                    "(rad/s)/(N m)); 0: the coordinate does not yield"),
+                     PropertySpec("dead_band", V::RealArray)
+                         .default_to(0.0)
+                         .at_least(0.0)
+                         .sized(ArraySize::by("n_outputs"))
+                         .broadcasts()
+                         .described("forces up to this are ignored (N, N m)"),
+                     PropertySpec("max_vel", V::RealArray)
+                         .needed()
+                         .at_least(1e-9)
+                         .sized(ArraySize::by("n_outputs"))
+                         .broadcasts()
+                         .described("largest |desired velocity| per output (m/s, rad/s)"),
+                     PropertySpec("idle_time", V::Real)
+                         .default_to(1.0)
+                         .at_least(0.0)
+                         .described("e_<task>_converged once pushed and then no output pushed "
+                                    "beyond its dead band for this long (s): the person let go")}};
+    for (PropertySpec& p : pff_properties(false)) {
+      if (p.name == "Kp") {
+        p.default_to(0.0).described(
+            "gain towards the setpoint added to the admittance (1/s); "
+            "0: the coordinate stays where the push left it");
+      }
+      t.properties.push_back(std::move(p));
+    }
+    t.space = OutputSpace::Feature;
+    t.takes_wrench = true;
+    t.tolerance = [](const Config& c) {
+      ConvergenceTolerance tol;
+      tol.position = c.real("position_tolerance");
+      tol.orientation = c.real("orientation_tolerance");
+      return tol;
+    };
+    t.make_controller = [](const Config& c, const DeployContext& ctx) {
+      return std::make_unique<AdmittanceController>(
+          copy(c.reals("gain")), copy(c.reals("dead_band")), copy(c.reals("max_vel")),
+          copy(c.reals("Kp")), copy(c.reals("W")), c.real("idle_time"), ctx.period);
     };
     r.add(std::move(t));
   }
@@ -412,7 +527,25 @@ Registry make_builtin() {
                                .default_to(0.01)
                                .at_least(0.0)
                                .described("e_grasp attaches a gripper to a handle closer than "
-                                          "this (m)")})};
+                                          "this (m)"),
+                           // (comanip) The scripted person (driver.hpp, Options).
+                           PropertySpec("wrench_frame", V::Text)
+                               .no_default()
+                               .described("the frame the scripted person pushes: o2 of a task "
+                                          "whose controller takes a wrench (\"pr2.r_gripper_tool_"
+                                          "frame\")"),
+                           PropertySpec("wrench_profile", V::RealArray)
+                               .no_default()
+                               .described("pushes, 8 numbers each: start and end (s), fx fy fz "
+                                          "(N), mx my mz (N m), world coordinates"),
+                           PropertySpec("wrench_ramp", V::Real)
+                               .default_to(0.2)
+                               .at_least(0.0)
+                               .described("each push rises and falls smoothly over this (s)"),
+                           PropertySpec("wrench_start_event", V::Text)
+                               .no_default()
+                               .described("the profile's times count from this event (default: "
+                                          "from the start of the run)")})};
     t.make_driver = &SimulationDriver::make;
     t.check_driver = &SimulationDriver::check;
     t.driver_events = {"e_grasp", "e_release", "e_grasped", "e_grasp_failed", "e_released"};

@@ -64,8 +64,10 @@ void watch_progress(const Deployment& dep, Data& data) noexcept {
         dt.generator >= 0 ? &data.generators[static_cast<std::size_t>(dt.generator)] : nullptr;
     // Watched: an active task, not converged, whose setpoint is where it is going (a moving
     // setpoint has its own progress); not the joint-limit task, which has its own setpoint.
+    // (comanip) An admittance task's rest is wherever the push leaves it: final once settled.
     const bool final_setpoint =
-        g == nullptr ? !t.cc->has_own_setpoint() : g->started && g->g->finished();
+        (g == nullptr ? !t.cc->has_own_setpoint() : g->started && g->g->finished()) &&
+        t.cc->settled();
     const bool watched = t.enabled && t.weight > 0.0 && !t.converged && final_setpoint;
     const double e = t.pos_err + t.rot_err;
     const bool progress =

@@ -19,3 +19,9 @@ itasc_add_test(test_faults
   LIBS itasc_runtime)
 add_dependencies(test_faults itasc_faulty)
 target_compile_definitions(test_faults PRIVATE ITASC_FAULTY="$<TARGET_FILE:itasc_faulty>")
+
+# The measured wrench input, the impedance and admittance controllers, the simulation's scripted
+# person and the drawer's pull swapped to impedance (issues 15 and 22).
+itasc_add_test(test_compliance
+  SOURCES test_compliance.cpp test_comanipulation.cpp
+  LIBS itasc_runtime)

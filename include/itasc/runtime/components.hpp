@@ -114,6 +114,11 @@ struct CcInput {
   std::span<const double> y_d;      // desired outputs (from the setpoint generator)
   std::span<const double> ydot_ff;  // feed-forward velocity
   std::span<const double> ydot;     // measured output velocity (may be empty)
+  // (comanip, added) The external wrench on o2 as generalized forces on the outputs,
+  // force = J_f^T w (N for a translation, N m for a rotation; w in world coordinates about o2's
+  // origin, J_f the VKC's Jacobian in world coordinates): only for controllers whose type takes
+  // a wrench (ComponentType::takes_wrench), else empty. Zero while the driver has none.
+  std::span<const double> force = {};
 };
 
 struct CcOutput {
@@ -132,6 +137,9 @@ class ConstraintController {
   // Most rows are usually weightless (inactive); the engine then gives each row its own solver
   // block so that idle rows cost nothing.
   virtual bool sparse_rows() const noexcept { return false; }
+  // (comanip) Whether the task is at rest in the controller's own sense too (an admittance
+  // task: nobody has pushed it for its idle time); e_<task>_converged also waits for it.
+  virtual bool settled() const noexcept { return true; }
 };
 
 // iTaSC::CC_sixDof_pff and iTaSC::CC_PDFJoints: ydot_d = ydot_ff + K_p (y_d - y) (+ K_d on the

@@ -96,6 +96,9 @@ struct TaskView {
   // Feature-space tasks: distance and rotation angle between o1 and o2.
   double distance = 0.0;
   double angle = 0.0;
+  // (comanip) Tasks whose controller takes a wrench: the external wrench on o2 as forces on the
+  // outputs (CcInput::force); empty for the others.
+  std::span<const double> force;
   // Its latest stall (Stall::happened() false when none), and whether it is still stalled (no
   // progress since).
   Stall stall;
@@ -248,6 +251,9 @@ class Engine {
   std::span<const double> upper_limits() const noexcept;
   std::size_t task_count() const noexcept;
   TaskView task(std::size_t i) const noexcept;
+  // (comanip) The external wrench on each DriverContext::wrench_frames entry this period (zero
+  // where the driver measured none).
+  std::span<const Wrench> wrenches() const noexcept;
   std::vector<std::string> active_states() const;  // per chart: "itasc: root.running.reaching"
   std::vector<std::string> chart_names() const;
   // The deployed solver (its type() and the report() of the last cycle).

@@ -42,6 +42,11 @@ namespace itasc::runtime {
 class Config;
 class Engine;
 
+// (comanip, added) An external wrench on a frame: force (N) then moment (N m) about the frame's
+// origin, both in world coordinates, acting on the body the frame belongs to (a person pushing
+// the gripper forward is a force along +x of the world when the world's x points forward).
+using Wrench = Eigen::Matrix<double, 6, 1>;
+
 // What the robot tells the engine each period. Sized once by Engine::make_measured(); the
 // caller (or a driver) overwrites the values in place, never resizes.
 struct Measured {
@@ -62,6 +67,11 @@ struct Measured {
   // pair's object (the gripper closed on the handle). An object joint it does not measure then
   // follows the tool frame along the joint's axis, from where both were when the flag rose.
   std::vector<std::uint8_t> grasped;
+  // (comanip, added) The external wrench on each DriverContext::wrench_frames entry (a force
+  // sensor, or the simulation's scripted person), flagged by wrenches_valid. Where the flag is 0
+  // the engine takes no wrench (zero) for that frame this period.
+  std::vector<Wrench> wrenches;
+  std::vector<std::uint8_t> wrenches_valid;
 };
 
 // What the engine asks of the robot each period.
@@ -95,7 +105,8 @@ struct SceneEntity {
 struct GraspPair {
   int tool_frame = -1;      // index into DriverContext::frames
   int object_frame = -1;    // index into DriverContext::frames
-  int object_joint = -1;    // index into object_q of the joint nearest the object frame
+  int object_joint = -1;    // index into object_q of the joint nearest the object frame;
+                            // (comanip) -1: the object is carried whole (its `carried` property)
 };
 
 // Handed to a driver's factory. Valid for the engine's lifetime.
@@ -125,6 +136,10 @@ struct DriverContext {
     SourceRegion where;        // where the model wrote it
   };
   std::vector<ExternalFrame> external_frames;
+  // (comanip, added) The frames whose external wrench the engine takes (Measured::wrenches
+  // order): o2 of every task whose constraint controller yields to a wrench (an impedance or
+  // admittance controller), each once, named as in `frames` ("pr2.r_gripper_tool_frame").
+  std::vector<std::string> wrench_frames;
 };
 
 // The engine's state a driver may use when it writes (poses are world frame, this period).

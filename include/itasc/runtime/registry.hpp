@@ -29,6 +29,7 @@ struct DeployContext {
   std::string name;            // the entity's name (task, generator, ...)
   std::string path;            // its model path
   int outputs = 0;             // outputs of the task it belongs to / feeds
+  double period = 0.001;       // (comanip) s, the control period (controllers that time things)
   std::vector<double> lower;   // joint-space tasks: the robot's joint limits
   std::vector<double> upper;
   std::vector<double> velocity;
@@ -64,6 +65,10 @@ struct ComponentType {
   // ("robots/pr2.urdf"); empty when a model must give its own (config property `urdf`).
   std::string urdf;
   OutputSpace space = OutputSpace::Feature;  // constraint controllers only
+  // (comanip, added) Feature-space constraint controllers that yield to an external wrench on o2
+  // (CcInput::force): the engine asks the driver for the wrench on that frame
+  // (DriverContext::wrench_frames).
+  bool takes_wrench = false;
 
   // Exactly the one matching `kind` is set (robots, objects and VKCs are built by the engine
   // from their URDF and chain; their entries carry properties only).
