@@ -1,25 +1,19 @@
 -- The iTaSC level: approach and grasp the tray with both hands, carry it with the person until
 -- the person lets go (the admittance task converges: no push for its idle_time) or an operator
 -- raises e_put_down, put it down, release it.
-local reached = {}  -- the hands on their handles (each converges once per approach)
+local function tasks(on, off) for _, t in ipairs(on) do itasc.enable_task(t) end for _, t in ipairs(off) do itasc.disable_task(t) end end
+local reached = {}  -- the hands on their handles (each task converges once per approach)
 local function hand(task) return function() reached[task] = true; return reached.reach_left and reached.reach_right end end
 local fsm = rfsm.library("lifecycle.lua").itasc{
-  entry = {configured = function()
-    for _, t in ipairs{"hold_grasp", "follow_person", "place_tray"} do itasc.disable_task(t) end
+  entry = {configured = function() tasks({}, {"hold_grasp", "follow_person", "place_tray"})
     itasc.start_generator("look_at_tray_gen"); itasc.start_generator("keep_posture_gen") end},
   running = rfsm.state{
-    approaching = rfsm.state{entry = function()
-      reached = {}; itasc.start_generator("reach_left_gen"); itasc.start_generator("reach_right_gen") end},
+    approaching = rfsm.state{entry = function() reached = {}; itasc.start_generator("reach_left_gen"); itasc.start_generator("reach_right_gen") end},
     grasping = rfsm.state{entry = function() itasc.raise("e_grasp") end},
-    carrying = rfsm.state{entry = function()
-      itasc.disable_task("reach_left"); itasc.disable_task("reach_right")
-      itasc.enable_task("hold_grasp"); itasc.start_generator("hold_grasp_gen")
-      itasc.enable_task("follow_person") end},
-    putting_down = rfsm.state{entry = function()
-      itasc.disable_task("follow_person"); itasc.enable_task("place_tray"); itasc.start_generator("place_tray_gen") end},
+    carrying = rfsm.state{entry = function() tasks({"hold_grasp", "follow_person"}, {"reach_left", "reach_right"}); itasc.start_generator("hold_grasp_gen") end},
+    putting_down = rfsm.state{entry = function() tasks({"place_tray"}, {"follow_person"}); itasc.start_generator("place_tray_gen") end},
     releasing = rfsm.state{entry = function() itasc.raise("e_release") end},
-    done = rfsm.state{entry = function()
-      itasc.disable_task("place_tray"); itasc.disable_task("hold_grasp"); itasc.raise("e_stop", "application") end},
+    done = rfsm.state{entry = function() tasks({}, {"place_tray", "hold_grasp"}); itasc.raise("e_stop", "application") end},
     rfsm.transition{src = "initial", tgt = "approaching"},
     rfsm.transition{src = "approaching", tgt = "grasping", events = {"e_reach_left_converged"}, guard = hand("reach_left")},
     rfsm.transition{src = "approaching", tgt = "grasping", events = {"e_reach_right_converged"}, guard = hand("reach_right")},
