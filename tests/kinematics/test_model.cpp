@@ -454,7 +454,7 @@ TEST(ShippedUrdfs, EveryRegisteredTypeShipsItsFileAndAModelMayOverrideIt) {
   ASSERT_TRUE(pr2.has_value());
   EXPECT_EQ(*pr2, data_dir() + "/robots/pr2.urdf");
   EXPECT_TRUE(std::filesystem::exists(*pr2));
-  EXPECT_EQ(shipped_models().size(), 5u);
+  EXPECT_EQ(shipped_models().size(), 6u);  // pr2, youBot, panda, cupboard, fixed object, tray
   for (const runtime::ComponentType* s : shipped_models())
     EXPECT_TRUE(std::filesystem::exists(data_dir() + "/" + s->urdf)) << s->urdf;
   EXPECT_EQ(shipped_urdf_for_type("pr2"), pr2);

@@ -28,7 +28,7 @@ TEST(OneRegistry, ItascRobotTakesEveryNameOfEveryShippedType) {
     for (const std::string& alias : t.aliases) EXPECT_EQ(status_of("robot " + alias), 0) << alias;
     names += 1 + static_cast<int>(t.aliases.size());
   }
-  EXPECT_EQ(names, 15);  // five types, each with its other spelling and its short name
+  EXPECT_EQ(names, 18);  // six types, each with its other spelling and its short name
 }
 
 TEST(OneRegistry, ItascCheckTakesTheSameNamesInAModel) {
