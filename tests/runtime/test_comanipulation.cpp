@@ -43,7 +43,7 @@ struct Pr2 {
   Eigen::Isometry3d pose(const std::string& frame) const {
     return kin::frame_pose(*data, *model->frame_index(frame));
   }
-  std::optional<kin::Model> model;
+  std::optional<kin::KinematicModel> model;
   std::unique_ptr<kin::Data> data;
   std::vector<std::string> names;
 };
@@ -56,7 +56,7 @@ double angle_of(const Eigen::Matrix3d& R) { return Eigen::AngleAxisd(R).angle();
 // coordinates the engine itself measures.
 TEST(Comanipulation, ATaskBetweenTwoFramesOfOneRobotTakesBothChainsJacobians) {
   Diagnostics d;
-  model::LoadOptions lo;
+  model::LoadAndCheckOptions lo;
   static const model::Catalog catalog = runtime_catalog();
   lo.catalog = &catalog;
   auto m = model::load_and_check(kApp, lo, d);

@@ -28,7 +28,7 @@ namespace {
 using itasc::testing::ModelCopy;
 
 std::optional<model::Model> load(const std::string& file, Diagnostics& d) {
-  model::LoadOptions lo;
+  model::LoadAndCheckOptions lo;
   static const model::Catalog catalog = runtime_catalog();
   lo.catalog = &catalog;
   return model::load_and_check(file, lo, d);
@@ -322,7 +322,7 @@ TEST(ScriptedPerson, ItascCheckReportsAProfileThatCannotWork) {
   for (const Case& c : cases) {
     ImpedanceDrawer drawer("check_" + std::to_string(++k), c.lines);
     Diagnostics d;
-    model::LoadOptions lo;
+    model::LoadAndCheckOptions lo;
     static const model::Catalog catalog = runtime_catalog();
     lo.catalog = &catalog;
     lo.passes.push_back(deployment_pass());
