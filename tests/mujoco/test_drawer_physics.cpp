@@ -17,6 +17,7 @@
 #include <map>
 #include <sstream>
 
+#include "../runtime/run_log.hpp"
 #include "itasc/core/source.hpp"
 #include "itasc/kinematics/model.hpp"
 #include "support.hpp"
@@ -26,43 +27,7 @@ namespace {
 namespace fs = std::filesystem;
 using itasc::testing::ModelCopy;
 
-struct Log {
-  std::map<std::string, std::size_t> column;
-  std::vector<std::vector<std::string>> rows;
-
-  std::size_t col(const std::string& name) const {
-    const auto it = column.find(name);
-    if (it == column.end()) {
-      ADD_FAILURE() << "no column " << name;
-      return 0;
-    }
-    return it->second;
-  }
-  double num(std::size_t row, const std::string& name) const {
-    return std::strtod(rows[row][col(name)].c_str(), nullptr);
-  }
-  const std::string& text(std::size_t row, const std::string& name) const {
-    return rows[row][col(name)];
-  }
-  std::size_t first_with_event(const std::string& event, std::size_t from = 0) const {
-    for (std::size_t i = from; i < rows.size(); ++i) {
-      std::istringstream words(text(i, "events"));
-      for (std::string w; words >> w;) {
-        if (w == event) return i;
-      }
-    }
-    return rows.size();
-  }
-};
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string cell;
-  std::istringstream in(line);
-  while (std::getline(in, cell, ',')) out.push_back(cell);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
+using Log = itasc::testing::RunLog;  // the log read by column name, as the runtime tests do
 
 struct Outcome {
   int exit_code = -1;
@@ -89,9 +54,9 @@ Outcome run(const ModelCopy& app, const std::string& args = "") {
   std::ifstream in(log);
   std::string line;
   std::getline(in, line);
-  const std::vector<std::string> header = split(line);
+  const std::vector<std::string> header = itasc::testing::split_csv(line);
   for (std::size_t i = 0; i < header.size(); ++i) o.log.column[header[i]] = i;
-  while (std::getline(in, line)) o.log.rows.push_back(split(line));
+  while (std::getline(in, line)) o.log.rows.push_back(itasc::testing::split_csv(line));
   return o;
 }
 
@@ -112,19 +77,19 @@ void check_drawer_in_physics(const ModelCopy& app, const std::string& what) {
   const std::string drawer = "object[upper_drawer.upper_drawer_joint]";
 
   // Reached before the grasp; the weld closed (e_grasped, no e_grasp_failed).
-  const std::size_t grasp = log.first_with_event("e_grasp");
+  const std::size_t grasp = log.find_event("e_grasp");
   ASSERT_LT(grasp, log.rows.size()) << "no e_grasp\n" << o.output;
   const double reach_pos = log.num(grasp, "pull_drawer_handle.distance");
   const double reach_rot = log.num(grasp, "pull_drawer_handle.angle");
   EXPECT_LT(reach_pos, 0.002) << what;
   EXPECT_LT(reach_rot, 0.02) << what;
-  EXPECT_LE(log.first_with_event("e_grasped"), grasp + 1) << o.output;
-  EXPECT_EQ(log.first_with_event("e_grasp_failed"), log.rows.size()) << o.output;
+  EXPECT_LE(log.find_event("e_grasped"), grasp + 1) << o.output;
+  EXPECT_EQ(log.find_event("e_grasp_failed"), log.rows.size()) << o.output;
   // The drawer, measured by the physics, did not move before the arm held it.
   for (std::size_t i = 0; i < grasp; ++i) ASSERT_LT(std::abs(log.num(i, drawer)), 1e-9) << i;
 
   // Pulling: the weld keeps the gripper on the handle until the release.
-  const std::size_t release = log.first_with_event("e_release", grasp);
+  const std::size_t release = log.find_event("e_release", grasp);
   ASSERT_LT(release, log.rows.size()) << "never released\n" << o.output;
   double worst_on_handle = 0.0;
   for (std::size_t i = grasp; i < release; ++i) {
@@ -213,12 +178,12 @@ TEST(DrawerPhysics, TheDoorApplicationSwingsTheDoorOpenOnMujoco) {
   const Log& log = o.log;
   const std::size_t last = log.rows.size() - 1;
   const std::string door = "object[upper_drawer.door_joint]";
-  const std::size_t grasp = log.first_with_event("e_grasp");
+  const std::size_t grasp = log.find_event("e_grasp");
   ASSERT_LT(grasp, log.rows.size()) << o.output;
   EXPECT_LT(log.num(grasp, "pull_drawer_handle.distance"), 0.002);
-  EXPECT_LE(log.first_with_event("e_grasped"), grasp + 1) << o.output;
+  EXPECT_LE(log.find_event("e_grasped"), grasp + 1) << o.output;
   for (std::size_t i = 0; i < grasp; ++i) ASSERT_LT(std::abs(log.num(i, door)), 1e-9) << i;
-  const std::size_t release = log.first_with_event("e_release", grasp);
+  const std::size_t release = log.find_event("e_release", grasp);
   ASSERT_LT(release, log.rows.size()) << o.output;
   double worst_on_handle = 0.0;
   for (std::size_t i = grasp; i < release; ++i) {
